@@ -1,0 +1,34 @@
+# Two commands on a fresh machine: `make run` (install + quick main job) and `make test`
+# (install + the whole test suite). Both go through `make install`.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: install run run-full test bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml scripts/system-deps.sh
+	bash scripts/system-deps.sh
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+	$(BIN)/python -m pip install -q -e '.[test]'
+	$(BIN)/python -c "import open3d, pybullet, clingo, rdflib, cv2, sklearn" 
+	touch $(STAMP)
+
+run: install
+	$(BIN)/rocs run --profile quick
+	@echo "The full protocol (110 objects x 10 repetitions): $(BIN)/rocs run --profile full"
+
+run-full: install
+	$(BIN)/rocs run --profile full
+
+test: install
+	$(BIN)/python -m pytest -q
+
+bench: install
+	$(BIN)/python benchmarks/run_all.py
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache

@@ -1,0 +1,37 @@
+# RoCS configuration. Every command that reads configuration takes --config FILE.
+
+knowledge:
+  # The defaults reproduce the published RoCS knowledge base: k = 4 for every property,
+  # per-instance means over repetitions, values as measured (no scaling).
+  seed: 0
+  k_default: 4
+  k: {}              # per-property override, e.g. {size: 5}
+  aggregation: mean  # mean | median over an instance's repetitions
+  scaling: none      # none | standard | minmax, per dimension, before k-means
+  n_init: 100        # k-means restarts; the lowest-inertia partition wins
+
+export:
+  base_iri: "https://rocs.example.org/kb#"
+
+substitution:
+  # A functional property says what an object is for, a physical one only what it is
+  # like: functional agreement counts twice, and what the task needs counts twice again.
+  physical_weight: 1
+  functional_weight: 2
+  task_weight: 4
+  # Decline when the best candidate reaches less than this fraction of the missing
+  # tool's similarity with itself.
+  adequacy: 0.5
+  tasks:
+    serve: {needs: [support]}
+    carry_liquid: {needs: [containment]}
+    push: {needs: [movability]}
+    stop: {needs: [blockage]}
+
+acquisition:
+  catalog: config/catalog/household.yaml
+  seed: 0
+  workers: 1
+  profiles:
+    full: {instances: null, repetitions: 10}
+    quick: {instances: 2, repetitions: 2}

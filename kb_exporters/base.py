@@ -1,0 +1,52 @@
+"""The one exporter interface: every format is an :class:`Exporter` selected by name."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Protocol
+
+from rocs.knowledge import KnowledgeBase, load_kb
+from rocs.store import Store
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    """What goes into an export.
+
+    Attributes:
+        instances: include instances and their ``holds`` facts.
+        measurements: include measured values (formats that can carry them).
+        classes_only: only classes and their memberships (overrides ``instances``).
+        base_iri: base IRI of RDF exports.
+    """
+
+    instances: bool = True
+    measurements: bool = False
+    classes_only: bool = False
+    base_iri: str = "https://rocs.example.org/kb#"
+
+    @property
+    def with_instances(self) -> bool:
+        return self.instances and not self.classes_only
+
+
+class ExportSource:
+    """What an exporter reads: the store and, built on first use, its knowledge base."""
+
+    def __init__(self, store: Store):
+        self.store = store
+
+    @cached_property
+    def kb(self) -> KnowledgeBase:
+        return load_kb(self.store)
+
+
+class Exporter(Protocol):
+    """A format. ``export`` writes ``out`` and returns a summary for the CLI's report."""
+
+    name: str
+    description: str
+
+    def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict: ...

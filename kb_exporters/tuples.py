@@ -1,0 +1,37 @@
+"""Fuzzy tuples ``<class, quality, membership>`` as CSV or JSON (by the file's suffix)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+from kb_exporters.base import ExportOptions, ExportSource
+from rocs.errors import RocsError
+
+
+def tuples(kb) -> list[tuple[str, str, float]]:
+    """Every stored membership as ``(class, quality, proportion)``, sorted."""
+    return [(cls, label, m.proportion) for cls, qs in sorted(kb.memberships.items()) for label, m in sorted(qs.items())]
+
+
+class TuplesExporter:
+    name = "tuples"
+    description = "fuzzy tuples <class, quality, membership> as CSV (class,quality,membership) or JSON, by suffix"
+
+    def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict:
+        rows = tuples(source.kb)
+        out = Path(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        suffix = out.suffix.lower()
+        if suffix == ".csv":
+            with out.open("w", newline="", encoding="utf-8") as handle:
+                writer = csv.writer(handle, lineterminator="\n")
+                writer.writerow(["class", "quality", "membership"])
+                writer.writerows([c, q, repr(m)] for c, q, m in rows)
+        elif suffix == ".json":
+            payload = {"provenance": source.kb.provenance, "tuples": [{"class": c, "quality": q, "membership": m} for c, q, m in rows]}
+            out.write_text(json.dumps(payload, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+        else:
+            raise RocsError(f"{out}: tuples are written as .csv or .json, not {suffix or 'a file without suffix'}")
+        return {"file": str(out), "tuples": len(rows)}

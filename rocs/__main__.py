@@ -1,0 +1,3 @@
+from rocs.cli import main
+
+main()

@@ -1,0 +1,105 @@
+"""Commands on stores and knowledge: import-rocs, build-kb, export, info."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from kb_exporters import EXPORTERS, ExportOptions, ExportSource
+from rocs.cli import app
+from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.dataset import import_rocs
+from rocs.errors import RocsError
+from rocs.knowledge import build_kb
+from rocs.store import Store
+
+
+@app.command("import-rocs")
+def import_rocs_command(
+    src: Path = typer.Argument(..., help="Directory in the RoCS dataset layout (one CSV per property)."),
+    run_dir: Path = typer.Argument(..., help="Run directory; its store.sqlite is created when absent."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Import a dataset in the published RoCS layout into a run directory's store.
+
+    The whole source is validated first; a bad file changes nothing. Re-importing the same
+    data adds nothing.
+    """
+    cfg = config(config_file)
+    with Store(run_dir, create=True) as store:
+        report = import_rocs(src, store, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
+    lines = [
+        f"imported {src} into {run_dir}",
+        f"  {report['classes']} classes, {report['instances']} instances, {report['observations']} observations "
+        f"(instance x repetition), {report['experiment_observations']} experiment records: "
+        f"{report['inserted']} new, {report['already_stored']} already stored",
+    ]
+    lines += [f"  warning: {w}" for w in report["warnings"]]
+    emit(report, as_json, "\n".join(lines))
+
+
+@app.command("build-kb")
+def build_kb_command(
+    run_dir: Path = typer.Argument(..., help="Run directory with measurements."),
+    k: int = typer.Option(None, "--k", min=1, help="Number of qualities for every property (overrides the config's per-property k)."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Generate the knowledge base: qualities by k-means, holds, class memberships."""
+    cfg = config(config_file)
+    with Store(run_dir) as store:
+        kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
+        counts = store.counts()
+    report = {
+        "run_id": kb.provenance.get("run_id"),
+        "classes": len(kb.classes),
+        "instances": len(kb.holds),
+        "qualities": {p: len(kb.qualities_of(p)) for p in kb.properties},
+        "holds": counts["holds"],
+        "memberships": counts["memberships"],
+    }
+    emit(report, as_json, f"built a knowledge base in {run_dir}: {report['classes']} classes, {report['instances']} instances, "
+         f"{len(kb.qualities)} qualities over {len(kb.properties)} properties, {report['memberships']} memberships")
+
+
+@app.command("export")
+def export_command(
+    fmt: str = typer.Argument(..., metavar="FORMAT", help="One of: " + ", ".join(sorted(EXPORTERS)) + "."),
+    run_dir: Path = typer.Argument(..., help="Run directory with a built knowledge base."),
+    out: Path = typer.Option(..., "--out", "-o", help="Output file (or directory for rocs-csv and rocs-json)."),
+    instances: bool = typer.Option(True, "--instances/--no-instances", help="Include instances and their holds facts."),
+    measurements: bool = typer.Option(False, "--measurements", help="Include measured values (ASP and RDF formats)."),
+    classes_only: bool = typer.Option(False, "--classes-only", help="Only classes and their memberships."),
+    base_iri: str = typer.Option(None, "--base-iri", help="Base IRI of RDF exports (default from the config)."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Export the knowledge base (or the measurements) in one format."""
+    exporter = EXPORTERS.get(fmt)
+    if exporter is None:
+        raise RocsError(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
+    cfg = config(config_file)
+    options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri)
+    with Store(run_dir) as store:
+        report = exporter.export(ExportSource(store), out, options)
+    emit({"format": fmt, **report}, as_json, f"wrote {fmt} to {out}")
+
+
+@app.command("info")
+def info_command(
+    run_dir: Path = typer.Argument(..., help="Run directory."),
+    as_json: bool = JsonOption,
+) -> None:
+    """Show what a run directory's store holds and the runs that made it."""
+    with Store(run_dir) as store:
+        report = {
+            "schema_version": store.schema_version,
+            "counts": store.counts(),
+            "runs": [{"id": r.id, "kind": r.kind, "started_at": r.started_at, "config_hash": r.config_hash, "seeds": r.seeds} for r in store.runs()],
+        }
+    lines = [f"{run_dir}: schema {report['schema_version']}"]
+    lines += [f"  {name}: {n}" for name, n in report["counts"].items()]
+    lines += [f"  run {r['started_at']} {r['kind']} {r['id']}" for r in report["runs"]]
+    emit(report, as_json, "\n".join(lines))

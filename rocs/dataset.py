@@ -1,0 +1,316 @@
+"""The published RoCS dataset layout: read it into store records, write it from a store.
+
+The layout (Thosar et al. 2021, gitlab.com/rocs_data/rocs-dataset): one CSV per property,
+first column ``instance_name`` as ``<class>_<number>_<repetition>`` (class names contain
+underscores: ``metal_box_3_7``), then one column per dimension; heaviness is
+``weight.csv`` in kilograms. The functional properties may have files of their own.
+
+Everything is validated before anything is written, so a bad file leaves the store as it
+was; errors name the file, the line and what was expected.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from collections import defaultdict
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rocs.errors import RocsError
+from rocs.properties import ALL, FUNCTIONAL, PHYSICAL, PropertyDef, compose
+from rocs.store import OK, ObservationRecord, Store
+
+INSTANCE_COLUMN = "instance_name"
+IMPORT_BACKEND = "import"
+# Values of functional files are kept as the source gave them, in observations of their own.
+FUNCTIONAL_EXPERIMENT = "functional"
+
+# Published file stems that differ from the property name.
+_FILE_STEM = {"heaviness": "weight"}
+_PROPERTY_OF_STEM = {_FILE_STEM.get(name, name): name for name in ALL}
+
+# <class>_<number>_<repetition>: the class is everything before the last two numbers.
+_OBSERVATION_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)_(?P<repetition>\d+)$")
+_INSTANCE_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)$")
+
+# The real containment.csv names three columns for four values per row.
+_CONTAINMENT_SHORT_HEADER = ("length", "width", "hollowness")
+
+
+def file_name(prop: str) -> str:
+    """The CSV file name of a property in the published layout."""
+    return f"{_FILE_STEM.get(prop, prop)}.csv"
+
+
+def parse_observation_name(name: str) -> tuple[str, int, int]:
+    """Split ``<class>_<number>_<repetition>`` into ``(class, number, repetition)``.
+
+    Raises:
+        ValueError: when the name does not have that shape.
+    """
+    match = _OBSERVATION_NAME.match(name)
+    if not match:
+        raise ValueError(f"instance name {name!r} is not <class>_<number>_<repetition>")
+    return match["cls"], int(match["number"]), int(match["repetition"])
+
+
+def class_of_instance(instance: str) -> str:
+    """The class of an instance named ``<class>_<number>``."""
+    match = _INSTANCE_NAME.match(instance)
+    if not match:
+        raise ValueError(f"instance name {instance!r} is not <class>_<number>")
+    return match["cls"]
+
+
+def instance_sort_key(instance: str) -> tuple[str, int]:
+    match = _INSTANCE_NAME.match(instance)
+    return (match["cls"], int(match["number"])) if match else (instance, 0)
+
+
+@dataclass
+class PropertyFile:
+    """One parsed CSV: ``rows[(instance, repetition)] = values`` in the property's dimension order."""
+
+    path: Path
+    prop: PropertyDef
+    rows: dict[tuple[str, int], list[float]]
+    classes: dict[str, str]
+    lines: dict[tuple[str, int], int]
+
+
+@dataclass
+class ImportResult:
+    """What an import found: records to store, warnings, and counts for the report."""
+
+    records: list[ObservationRecord]
+    warnings: list[str] = field(default_factory=list)
+    files: dict[str, int] = field(default_factory=dict)
+
+    def report(self) -> dict:
+        instances = {r.instance for r in self.records}
+        classes = {r.class_name for r in self.records}
+        pairs = {(r.instance, r.repetition) for r in self.records}
+        return {
+            "files": self.files,
+            "classes": len(classes),
+            "instances": len(instances),
+            "observations": len(pairs),
+            "experiment_observations": len(self.records),
+            "warnings": self.warnings,
+        }
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> PropertyFile:
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise RocsError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1) if any(cell.strip() for cell in row)]
+    if not rows:
+        raise RocsError(f"{path}: empty file, expected a header or rows of {INSTANCE_COLUMN},{','.join(prop.dimensions)}")
+
+    order = list(range(len(prop.dimensions)))  # file column j+1 holds dimension order[j]
+    width = len(prop.dimensions)
+    first_line, first = rows[0]
+    has_header = first[0].strip() == INSTANCE_COLUMN or not all(_is_number(c) for c in first[1:])
+    if has_header:
+        header = tuple(c.strip() for c in first[1:])
+        rows = rows[1:]
+        row_widths = {len(r) - 1 for _, r in rows}
+        if prop.name == "containment" and header == _CONTAINMENT_SHORT_HEADER and row_widths == {4}:
+            # The published file names three columns but every row holds length, width,
+            # height and hollowness: read it as the composition size + hollowness.
+            warnings.append(
+                f"{path.name}: header names 3 value columns ({','.join(header)}) but every row has 4 values; "
+                f"read as {','.join(prop.dimensions)} (size + hollowness, the composition the paper defines)"
+            )
+        else:
+            unknown = [h for h in header if h not in prop.dimensions]
+            if unknown or len(set(header)) != len(header) or len(header) != width:
+                raise RocsError(
+                    f"{path}:{first_line}: header {','.join(first)} does not name the dimensions of {prop.name}; "
+                    f"expected {INSTANCE_COLUMN},{','.join(prop.dimensions)} in any order"
+                )
+            order = [prop.dimensions.index(h) for h in header]
+
+    parsed: dict[tuple[str, int], list[float]] = {}
+    lines: dict[tuple[str, int], int] = {}
+    classes: dict[str, str] = {}
+    for line, row in rows:
+        name = row[0].strip()
+        try:
+            cls, number, repetition = parse_observation_name(name)
+        except ValueError as exc:
+            raise RocsError(f"{path}:{line}: {exc}") from None
+        if len(row) - 1 != width:
+            raise RocsError(f"{path}:{line}: {name} has {len(row) - 1} values, expected {width} ({','.join(prop.dimensions)})")
+        values = [math.nan] * width
+        for j, cell in enumerate(row[1:]):
+            column = prop.dimensions[order[j]]
+            try:
+                value = float(cell)
+            except ValueError:
+                raise RocsError(f"{path}:{line}: column {column} of {name} is {cell!r}, not a number") from None
+            if not math.isfinite(value):
+                raise RocsError(f"{path}:{line}: column {column} of {name} is {cell.strip()}, expected a finite number")
+            values[order[j]] = value
+        instance = f"{cls}_{number}"
+        key = (instance, repetition)
+        if key in parsed:
+            raise RocsError(f"{path}:{line}: repetition {repetition} of {instance} already given on line {lines[key]}")
+        parsed[key] = values
+        lines[key] = line
+        classes[instance] = cls
+    return PropertyFile(path, prop, parsed, classes, lines)
+
+
+def _check_repetitions(files: list[PropertyFile]) -> None:
+    """Every instance has repetitions 1..n, the same ones in every file."""
+    reference = files[0]
+    for pf in files:
+        by_instance: dict[str, set[int]] = defaultdict(set)
+        for instance, repetition in pf.rows:
+            by_instance[instance].add(repetition)
+        for instance, reps in sorted(by_instance.items()):
+            expected = set(range(1, max(reps) + 1))
+            if reps != expected:
+                missing = sorted(expected - reps)
+                raise RocsError(f"{pf.path}: {instance} lacks repetition(s) {missing} (has {sorted(reps)})")
+        if pf is reference:
+            continue
+        only_here = sorted(pf.rows.keys() - reference.rows.keys())
+        only_there = sorted(reference.rows.keys() - pf.rows.keys())
+        if only_here or only_there:
+            examples = [f"{i} repetition {r} only in {pf.path.name}" for i, r in only_here[:3]]
+            examples += [f"{i} repetition {r} missing from {pf.path.name} (in {reference.path.name})" for i, r in only_there[:3]]
+            raise RocsError(f"{pf.path.parent}: files disagree on the observations they hold: " + "; ".join(examples))
+
+
+def read_rocs_dir(src: Path) -> ImportResult:
+    """Read a directory in the RoCS layout into observation records.
+
+    Functional files present are checked against the composition of the physical values;
+    a mismatch is a warning (the real data has one) and the file's values are kept as
+    given. Functional files absent are composed later, by knowledge generation.
+    """
+    src = Path(src)
+    if not src.is_dir():
+        raise RocsError(f"{src}: not a directory")
+    csv_paths = sorted(p for p in src.iterdir() if p.suffix.lower() == ".csv")
+    if not csv_paths:
+        raise RocsError(f"{src}: no CSV files; expected {', '.join(file_name(p) for p in ALL)}")
+    warnings: list[str] = []
+    files: list[PropertyFile] = []
+    for path in csv_paths:
+        prop_name = _PROPERTY_OF_STEM.get(path.stem)
+        if prop_name is None:
+            raise RocsError(f"{path}: unknown property file; expected one of {', '.join(sorted(file_name(p) for p in ALL))}")
+        files.append(_read_property_file(path, ALL[prop_name], warnings))
+    physical = [f for f in files if f.prop.is_physical]
+    functional = [f for f in files if not f.prop.is_physical]
+    if not physical:
+        raise RocsError(f"{src}: no physical property file; expected at least one of {', '.join(file_name(p) for p in PHYSICAL)}")
+    _check_repetitions(files)
+    classes = physical[0].classes
+
+    keys = sorted(physical[0].rows, key=lambda k: (*instance_sort_key(k[0]), k[1]))
+    values_by_key = {
+        key: {pf.prop.name: dict(zip(pf.prop.dimensions, pf.rows[key])) for pf in physical}
+        for key in keys
+    }
+    for pf in functional:
+        mismatched = sorted(
+            (k for k in keys if (composed := compose(pf.prop, values_by_key[k])) is not None and composed != pf.rows[k]),
+            key=lambda k: (*instance_sort_key(k[0]), k[1]),
+        )
+        if mismatched:
+            instances = sorted({i for i, _ in mismatched}, key=instance_sort_key)
+            warnings.append(
+                f"{pf.path.name}: {len(mismatched)} rows differ from the composition of the physical files "
+                f"(instances {', '.join(instances)}); the file's values are kept as given"
+            )
+
+    records: list[ObservationRecord] = []
+    for key in keys:
+        instance, repetition = key
+        by_experiment: dict[str, dict] = defaultdict(dict)
+        for pf in files:
+            experiment = pf.prop.experiment if pf.prop.is_physical else FUNCTIONAL_EXPERIMENT
+            for dim, value in zip(pf.prop.dimensions, pf.rows[key]):
+                by_experiment[experiment][(pf.prop.name, dim)] = (value, OK, "")
+        for experiment, values in sorted(by_experiment.items()):
+            records.append(ObservationRecord(instance, classes[instance], repetition, experiment, IMPORT_BACKEND, None, OK, "", values))
+    return ImportResult(records, warnings, {pf.path.name: len(pf.rows) for pf in files})
+
+
+def import_rocs(src: Path, store: Store, *, config_json: dict, config_hash: str) -> dict:
+    """Validate ``src`` completely, then store it in one transaction; return the report."""
+    result = read_rocs_dir(src)
+    with store.transaction() as conn:
+        run_id = store.begin_run(conn, "import-rocs", config=config_json, config_hash=config_hash, seeds={}, details={"source": str(src), "warnings": result.warnings})
+        inserted, skipped = store.add_observations(result.records, run_id=run_id, conn=conn)
+    report = result.report()
+    report.update({"run_id": run_id, "inserted": inserted, "already_stored": skipped})
+    return report
+
+
+def _fmt(value: float) -> str:
+    # repr is the shortest text that reads back as the same float.
+    return repr(float(value))
+
+
+def write_rocs_dir(store: Store, out: Path) -> dict[str, int]:
+    """Write the store's measurements in the RoCS layout; return rows per file.
+
+    Physical files hold the stored values; failed measurements have no place in the
+    layout and are left out (counted in the return value under ``failed``). Functional
+    files hold the stored functional values where the source gave them, the composition
+    otherwise.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    values: dict[tuple[str, int], dict[str, dict[str, float]]] = defaultdict(lambda: defaultdict(dict))
+    failed = 0
+    for row in store.measurements(include_failed=True):
+        if row["value"] is None:
+            failed += 1
+            continue
+        values[(row["instance"], row["repetition"])][row["property"]][row["dimension"]] = row["value"]
+    keys = sorted(values, key=lambda k: (*instance_sort_key(k[0]), k[1]))
+    written: dict[str, int] = {}
+    for prop in ALL.values():
+        lines = []
+        for key in keys:
+            by_prop = values[key]
+            stored = by_prop.get(prop.name, {})
+            if len(stored) == len(prop.dimensions):
+                vector = [stored[d] for d in prop.dimensions]
+            elif prop.name in FUNCTIONAL:
+                vector = compose(prop, by_prop)
+            else:
+                vector = None
+            if vector is None:
+                continue
+            instance, repetition = key
+            lines.append([f"{instance}_{repetition}", *map(_fmt, vector)])
+        if not lines:
+            continue
+        path = out / file_name(prop.name)
+        with path.open("w", newline="", encoding="utf-8") as handle:
+            writer = csv.writer(handle, lineterminator="\n")
+            writer.writerow([INSTANCE_COLUMN, *prop.dimensions])
+            writer.writerows(lines)
+        written[path.name] = len(lines)
+    if failed:
+        written["failed"] = failed
+    return written

@@ -1,0 +1,91 @@
+"""Sub-categorization: k-means turns a property's numbers into robot-centric symbols.
+
+:class:`SubCategorizer` behaves like a scikit-learn estimator: ``fit`` learns the
+centroids and the label order, ``transform`` maps new values to quality indices, so a
+new object can be attributed without re-clustering.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.cluster import KMeans
+
+
+class SubCategorizer:
+    """Cluster one property's per-instance values into ``k`` ordered qualities.
+
+    Qualities are numbered from 0 by their centroid's mean in the clustered (possibly
+    scaled) space, ties broken by comparing centroids lexicographically, so that labels
+    do not depend on k-means' arbitrary cluster numbering.
+
+    Args:
+        k: number of qualities wanted; fewer are made when there are fewer distinct values.
+        seed: seed of the k-means initialisation.
+        n_init: k-means restarts; the partition of lowest inertia is kept.
+        scaling: ``"none"``, ``"standard"`` (zero mean, unit variance per dimension) or
+            ``"minmax"`` (each dimension to [0, 1]).
+
+    Attributes:
+        centroids_: array of shape (k_, d), centroids in the original units, in label order.
+        labels_: array of shape (n,), the quality index of each fitted row.
+        k_: the number of qualities actually made.
+        inertia_: k-means inertia of the kept partition (in the clustered space).
+    """
+
+    def __init__(self, k: int = 4, *, seed: int = 0, n_init: int = 100, scaling: str = "none"):
+        self.k = k
+        self.seed = seed
+        self.n_init = n_init
+        self.scaling = scaling
+
+    def _fit_scaler(self, X: np.ndarray) -> None:
+        if self.scaling == "standard":
+            self.offset_ = X.mean(axis=0)
+            scale = X.std(axis=0)
+        elif self.scaling == "minmax":
+            self.offset_ = X.min(axis=0)
+            scale = X.max(axis=0) - self.offset_
+        elif self.scaling == "none":
+            self.offset_ = np.zeros(X.shape[1])
+            scale = np.ones(X.shape[1])
+        else:
+            raise ValueError(f"unknown scaling {self.scaling!r}; expected none, standard or minmax")
+        # A constant dimension carries no information; leave it unscaled instead of dividing by 0.
+        self.scale_ = np.where(scale > 0, scale, 1.0)
+
+    def _scaled(self, X: np.ndarray) -> np.ndarray:
+        return (X - self.offset_) / self.scale_
+
+    def fit(self, X: np.ndarray) -> "SubCategorizer":
+        """Learn centroids from ``X`` of shape (n, d), one row per instance."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[:, None]
+        if len(X) == 0:
+            raise ValueError("cannot sub-categorize an empty set of values")
+        self._fit_scaler(X)
+        Z = self._scaled(X)
+        k = min(self.k, len(np.unique(Z, axis=0)))
+        km = KMeans(n_clusters=k, n_init=self.n_init, random_state=self.seed, algorithm="lloyd").fit(Z)
+        centers = km.cluster_centers_
+        order = sorted(range(k), key=lambda c: (float(centers[c].mean()), tuple(centers[c])))
+        rank = np.empty(k, dtype=int)
+        rank[order] = np.arange(k)
+        self.k_ = k
+        self.labels_ = rank[km.labels_]
+        self.centers_scaled_ = centers[order]
+        self.centroids_ = self.centers_scaled_ * self.scale_ + self.offset_
+        self.inertia_ = float(km.inertia_)
+        return self
+
+    def transform(self, X: np.ndarray) -> np.ndarray:
+        """The quality index of each row of ``X`` (shape (n, d)): its nearest centroid."""
+        X = np.asarray(X, dtype=float)
+        if X.ndim == 1:
+            X = X[:, None]
+        Z = self._scaled(X)
+        distances = ((Z[:, None, :] - self.centers_scaled_[None, :, :]) ** 2).sum(axis=2)
+        return distances.argmin(axis=1)
+
+    def fit_transform(self, X: np.ndarray) -> np.ndarray:
+        return self.fit(X).labels_

@@ -1,0 +1,474 @@
+"""The attribute-value store: every measured value, quality and membership, with provenance.
+
+A store lives in a *run directory* as ``store.sqlite`` (the embedded default) or at any
+SQLAlchemy URL (PostgreSQL for a store several robots share). All access goes through
+SQLAlchemy Core, so the same code runs on both. Every write is one transaction: a write
+that fails leaves the store as it was.
+
+Tables:
+    meta          key/value, among them the schema version
+    runs          one row per command run: kind, config, config hash, versions, seeds
+    instances     object instances and their classes
+    observations  one per (instance, repetition, experiment): backend, seed, status, reason
+    measurements  one per (observation, property, dimension): value, status, reason
+    qualities     generated qualities: label, property, index, centroid
+    holds         (instance, property) -> quality
+    memberships   (class, quality) -> proportion, count, class size
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import platform
+import uuid
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+
+import sqlalchemy as sa
+from sqlalchemy.exc import DatabaseError, IntegrityError
+
+from rocs.errors import RocsError
+
+SCHEMA_VERSION = 1
+STORE_FILE = "store.sqlite"
+
+# Status of an observation or a measurement.
+OK = "ok"
+SANITIZED = "sanitized"  # a value set by one of the paper's sanitizing rules (e.g. hollowness 0)
+FAILED = "failed"  # no value; the reason says why
+
+metadata_obj = sa.MetaData()
+
+meta_table = sa.Table(
+    "meta",
+    metadata_obj,
+    sa.Column("key", sa.String(64), primary_key=True),
+    sa.Column("value", sa.Text, nullable=False),
+)
+
+runs_table = sa.Table(
+    "runs",
+    metadata_obj,
+    sa.Column("id", sa.String(36), primary_key=True),
+    sa.Column("kind", sa.String(32), nullable=False),
+    sa.Column("started_at", sa.String(40), nullable=False),
+    sa.Column("config_hash", sa.String(32), nullable=False),
+    sa.Column("config", sa.Text, nullable=False),
+    sa.Column("versions", sa.Text, nullable=False),
+    sa.Column("seeds", sa.Text, nullable=False),
+    sa.Column("details", sa.Text, nullable=False),
+)
+
+instances_table = sa.Table(
+    "instances",
+    metadata_obj,
+    sa.Column("name", sa.String(255), primary_key=True),
+    sa.Column("class_name", sa.String(255), nullable=False, index=True),
+)
+
+observations_table = sa.Table(
+    "observations",
+    metadata_obj,
+    sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
+    sa.Column("instance", sa.String(255), sa.ForeignKey("instances.name"), nullable=False),
+    sa.Column("repetition", sa.Integer, nullable=False),
+    sa.Column("experiment", sa.String(32), nullable=False),
+    sa.Column("backend", sa.String(32), nullable=False),
+    sa.Column("seed", sa.BigInteger, nullable=True),
+    sa.Column("status", sa.String(16), nullable=False),
+    sa.Column("reason", sa.Text, nullable=False, default=""),
+    sa.Column("run_id", sa.String(36), sa.ForeignKey("runs.id"), nullable=False),
+    sa.UniqueConstraint("instance", "repetition", "experiment", name="uq_observation"),
+)
+
+measurements_table = sa.Table(
+    "measurements",
+    metadata_obj,
+    sa.Column("observation_id", sa.Integer, sa.ForeignKey("observations.id"), primary_key=True),
+    sa.Column("property", sa.String(32), primary_key=True),
+    sa.Column("dimension", sa.String(32), primary_key=True),
+    sa.Column("value", sa.Float, nullable=True),
+    sa.Column("status", sa.String(16), nullable=False),
+    sa.Column("reason", sa.Text, nullable=False, default=""),
+)
+
+qualities_table = sa.Table(
+    "qualities",
+    metadata_obj,
+    sa.Column("label", sa.String(64), primary_key=True),
+    sa.Column("property", sa.String(32), nullable=False),
+    sa.Column("idx", sa.Integer, nullable=False),
+    sa.Column("centroid", sa.Text, nullable=False),
+    sa.Column("run_id", sa.String(36), sa.ForeignKey("runs.id"), nullable=False),
+)
+
+holds_table = sa.Table(
+    "holds",
+    metadata_obj,
+    sa.Column("instance", sa.String(255), sa.ForeignKey("instances.name"), primary_key=True),
+    sa.Column("property", sa.String(32), primary_key=True),
+    sa.Column("quality", sa.String(64), sa.ForeignKey("qualities.label"), nullable=False),
+)
+
+memberships_table = sa.Table(
+    "memberships",
+    metadata_obj,
+    sa.Column("class_name", sa.String(255), primary_key=True),
+    sa.Column("quality", sa.String(64), sa.ForeignKey("qualities.label"), primary_key=True),
+    sa.Column("proportion", sa.Float, nullable=False),
+    sa.Column("count", sa.Integer, nullable=False),
+    sa.Column("class_size", sa.Integer, nullable=False),
+)
+
+
+@dataclass(frozen=True)
+class ObservationRecord:
+    """One experiment on one instance and repetition, as it goes into the store.
+
+    ``values`` maps ``(property, dimension)`` to ``(value, status, reason)``; a failed
+    measurement has value ``None``.
+    """
+
+    instance: str
+    class_name: str
+    repetition: int
+    experiment: str
+    backend: str
+    seed: int | None
+    status: str
+    reason: str = ""
+    values: dict[tuple[str, str], tuple[float | None, str, str]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RunInfo:
+    id: str
+    kind: str
+    started_at: str
+    config_hash: str
+    config: dict
+    versions: dict
+    seeds: dict
+    details: dict
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python and of the libraries that shape RoCS's numbers."""
+    out = {"python": platform.python_version()}
+    for dist in ("rocs", "numpy", "scikit-learn", "open3d", "opencv-python-headless", "pybullet", "clingo", "rdflib", "sqlalchemy"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def store_url(run_dir_or_url: Path | str) -> str:
+    """The SQLAlchemy URL of a run directory's store, or the URL itself."""
+    text = str(run_dir_or_url)
+    if "://" in text:
+        return text
+    return f"sqlite:///{Path(text) / STORE_FILE}"
+
+
+class Store:
+    """The attribute-value store of one run directory (or one database URL).
+
+    Args:
+        location: a run directory (the store is ``<dir>/store.sqlite``) or an SQLAlchemy URL.
+        create: create the directory and schema when absent; otherwise a missing store is
+            an error.
+    """
+
+    def __init__(self, location: Path | str, *, create: bool = False):
+        self.location = str(location)
+        url = store_url(location)
+        if url.startswith("sqlite:///"):
+            path = Path(url.removeprefix("sqlite:///"))
+            if not path.exists():
+                if not create:
+                    raise RocsError(f"{path}: no RoCS store here (run `rocs import-rocs` or `rocs acquire` first)")
+                path.parent.mkdir(parents=True, exist_ok=True)
+            self.engine = sa.create_engine(url, connect_args={"timeout": 60})
+            sa.event.listen(self.engine, "connect", _sqlite_pragmas)
+        else:
+            self.engine = sa.create_engine(url, pool_pre_ping=True)
+        self._check_or_create_schema(create)
+
+    # -- schema ---------------------------------------------------------------------------
+
+    def _check_or_create_schema(self, create: bool) -> None:
+        try:
+            inspector = sa.inspect(self.engine)
+            tables = set(inspector.get_table_names())
+        except DatabaseError as exc:
+            raise RocsError(f"{self.location}: not a RoCS store (the file is not a database: {exc.orig})") from None
+        if not tables:
+            if not create:
+                raise RocsError(f"{self.location}: empty database, not a RoCS store")
+            with self.engine.begin() as conn:
+                metadata_obj.create_all(conn)
+                conn.execute(meta_table.insert(), [{"key": "schema_version", "value": str(SCHEMA_VERSION)}, {"key": "format", "value": "rocs-store"}])
+            return
+        if "meta" not in tables:
+            raise RocsError(f"{self.location}: not a RoCS store (no meta table; tables: {', '.join(sorted(tables))})")
+        with self.engine.connect() as conn:
+            rows = dict(conn.execute(sa.select(meta_table.c.key, meta_table.c.value)).all())
+        if rows.get("format") != "rocs-store":
+            raise RocsError(f"{self.location}: not a RoCS store (meta.format is {rows.get('format')!r})")
+        version = int(rows.get("schema_version", "0"))
+        if version > SCHEMA_VERSION:
+            raise RocsError(
+                f"{self.location}: store schema version {version} is newer than this RoCS understands "
+                f"({SCHEMA_VERSION}); upgrade RoCS to read it"
+            )
+        if version < SCHEMA_VERSION:
+            raise RocsError(f"{self.location}: store schema version {version} is older than {SCHEMA_VERSION} and has no migration")
+
+    @property
+    def schema_version(self) -> int:
+        with self.engine.connect() as conn:
+            return int(conn.execute(sa.select(meta_table.c.value).where(meta_table.c.key == "schema_version")).scalar_one())
+
+    @contextmanager
+    def transaction(self) -> Iterator[sa.Connection]:
+        """One transaction: everything inside commits together or not at all."""
+        with self.engine.begin() as conn:
+            yield conn
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+    def __enter__(self) -> "Store":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    # -- runs -----------------------------------------------------------------------------
+
+    def begin_run(self, conn: sa.Connection, kind: str, *, config: dict, config_hash: str, seeds: dict, details: dict | None = None) -> str:
+        """Record a run (inside the caller's transaction) and return its id."""
+        run_id = str(uuid.uuid4())
+        conn.execute(
+            runs_table.insert().values(
+                id=run_id,
+                kind=kind,
+                started_at=_dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                config_hash=config_hash,
+                config=json.dumps(config, sort_keys=True),
+                versions=json.dumps(versions(), sort_keys=True),
+                seeds=json.dumps(seeds, sort_keys=True),
+                details=json.dumps(details or {}, sort_keys=True),
+            )
+        )
+        return run_id
+
+    def runs(self, kind: str | None = None) -> list[RunInfo]:
+        query = sa.select(runs_table).order_by(runs_table.c.started_at, runs_table.c.id)
+        if kind:
+            query = query.where(runs_table.c.kind == kind)
+        with self.engine.connect() as conn:
+            return [
+                RunInfo(r.id, r.kind, r.started_at, r.config_hash, json.loads(r.config), json.loads(r.versions), json.loads(r.seeds), json.loads(r.details))
+                for r in conn.execute(query)
+            ]
+
+    # -- instances and observations ------------------------------------------------------
+
+    def add_observations(self, records: Iterable[ObservationRecord], *, run_id: str, conn: sa.Connection) -> tuple[int, int]:
+        """Insert observations and their measurements inside the caller's transaction.
+
+        An observation already stored with the same values is skipped (re-import and
+        resume never duplicate); one stored with different values is an error, because
+        silently replacing a measurement loses data.
+
+        Returns:
+            ``(inserted, skipped)``.
+        """
+        known_instances = dict(conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name)).all())
+        existing = {
+            (r.instance, r.repetition, r.experiment): r.id
+            for r in conn.execute(sa.select(observations_table.c.id, observations_table.c.instance, observations_table.c.repetition, observations_table.c.experiment))
+        }
+        inserted = skipped = 0
+        new_instances: list[dict] = []
+        for rec in records:
+            cls = known_instances.get(rec.instance)
+            if cls is None:
+                known_instances[rec.instance] = rec.class_name
+                new_instances.append({"name": rec.instance, "class_name": rec.class_name})
+            elif cls != rec.class_name:
+                raise RocsError(f"instance {rec.instance!r} is stored as class {cls!r}, not {rec.class_name!r}")
+            key = (rec.instance, rec.repetition, rec.experiment)
+            if key in existing:
+                stored = self._values_of(conn, existing[key])
+                if not _same_values(stored, rec.values):
+                    raise RocsError(
+                        f"observation {rec.instance} repetition {rec.repetition} ({rec.experiment}) is already stored "
+                        "with different values; refusing to overwrite it"
+                    )
+                skipped += 1
+                continue
+            if new_instances:
+                conn.execute(instances_table.insert(), new_instances)
+                new_instances = []
+            obs_id = conn.execute(
+                observations_table.insert().values(
+                    instance=rec.instance,
+                    repetition=rec.repetition,
+                    experiment=rec.experiment,
+                    backend=rec.backend,
+                    seed=rec.seed,
+                    status=rec.status,
+                    reason=rec.reason,
+                    run_id=run_id,
+                )
+            ).inserted_primary_key[0]
+            existing[key] = obs_id
+            if rec.values:
+                conn.execute(
+                    measurements_table.insert(),
+                    [
+                        {"observation_id": obs_id, "property": prop, "dimension": dim, "value": value, "status": status, "reason": reason}
+                        for (prop, dim), (value, status, reason) in rec.values.items()
+                    ],
+                )
+            inserted += 1
+        if new_instances:
+            conn.execute(instances_table.insert(), new_instances)
+        return inserted, skipped
+
+    @staticmethod
+    def _values_of(conn: sa.Connection, obs_id: int) -> dict[tuple[str, str], tuple[float | None, str, str]]:
+        m = measurements_table.c
+        rows = conn.execute(sa.select(m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id == obs_id))
+        return {(r.property, r.dimension): (r.value, r.status, r.reason) for r in rows}
+
+    def has_observation(self, instance: str, repetition: int, experiment: str) -> bool:
+        o = observations_table.c
+        with self.engine.connect() as conn:
+            return conn.execute(
+                sa.select(o.id).where(o.instance == instance, o.repetition == repetition, o.experiment == experiment)
+            ).first() is not None
+
+    def observation_keys(self) -> set[tuple[str, int, str]]:
+        """``(instance, repetition, experiment)`` of every stored observation."""
+        o = observations_table.c
+        with self.engine.connect() as conn:
+            return {(r.instance, r.repetition, r.experiment) for r in conn.execute(sa.select(o.instance, o.repetition, o.experiment))}
+
+    def instances(self) -> dict[str, str]:
+        """``{instance: class}`` of every stored instance, sorted by name."""
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name).order_by(instances_table.c.name))
+            return dict(rows.all())
+
+    def observations(self) -> list[dict]:
+        o = observations_table.c
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(observations_table).order_by(o.instance, o.repetition, o.experiment))
+            return [dict(r._mapping) for r in rows]
+
+    def measurements(self, *, include_failed: bool = False) -> list[dict]:
+        """Every measurement joined with its observation, in a stable order.
+
+        Each row has ``instance``, ``class_name``, ``repetition``, ``experiment``,
+        ``property``, ``dimension``, ``value``, ``status`` and ``reason``.
+        """
+        o, m, i = observations_table.c, measurements_table.c, instances_table.c
+        query = (
+            sa.select(o.instance, i.class_name, o.repetition, o.experiment, m.property, m.dimension, m.value, m.status, m.reason)
+            .select_from(measurements_table.join(observations_table, m.observation_id == o.id).join(instances_table, i.name == o.instance))
+            .order_by(o.instance, o.repetition, m.property, m.dimension)
+        )
+        if not include_failed:
+            query = query.where(m.status != FAILED)
+        with self.engine.connect() as conn:
+            return [dict(r._mapping) for r in conn.execute(query)]
+
+    def counts(self) -> dict[str, int]:
+        """Row counts of every table, for reports."""
+        out = {}
+        with self.engine.connect() as conn:
+            for table in (instances_table, observations_table, measurements_table, qualities_table, holds_table, memberships_table, runs_table):
+                out[table.name] = conn.execute(sa.select(sa.func.count()).select_from(table)).scalar_one()
+            out["classes"] = conn.execute(sa.select(sa.func.count(sa.distinct(instances_table.c.class_name)))).scalar_one()
+        return out
+
+    # -- knowledge -----------------------------------------------------------------------
+
+    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[dict], memberships: list[dict]) -> None:
+        """Replace the generated knowledge (inside the caller's transaction).
+
+        ``qualities`` rows: label, property, idx, centroid (list of floats);
+        ``holds`` rows: instance, property, quality;
+        ``memberships`` rows: class_name, quality, proportion, count, class_size.
+        """
+        conn.execute(memberships_table.delete())
+        conn.execute(holds_table.delete())
+        conn.execute(qualities_table.delete())
+        if qualities:
+            conn.execute(qualities_table.insert(), [{**q, "centroid": json.dumps(list(q["centroid"])), "run_id": run_id} for q in qualities])
+        if holds:
+            conn.execute(holds_table.insert(), holds)
+        if memberships:
+            conn.execute(memberships_table.insert(), memberships)
+
+    def qualities(self) -> list[dict]:
+        q = qualities_table.c
+        with self.engine.connect() as conn:
+            rows = conn.execute(sa.select(qualities_table).order_by(q.property, q.idx))
+            return [{**dict(r._mapping), "centroid": json.loads(r.centroid)} for r in rows]
+
+    def holds(self) -> list[dict]:
+        h = holds_table.c
+        with self.engine.connect() as conn:
+            return [dict(r._mapping) for r in conn.execute(sa.select(holds_table).order_by(h.instance, h.property))]
+
+    def memberships(self) -> list[dict]:
+        m = memberships_table.c
+        with self.engine.connect() as conn:
+            return [dict(r._mapping) for r in conn.execute(sa.select(memberships_table).order_by(m.class_name, m.quality))]
+
+
+def _same_values(a: dict, b: dict) -> bool:
+    if a.keys() != b.keys():
+        return False
+    for key, (va, sa_, ra) in a.items():
+        vb, sb, rb = b[key]
+        if sa_ != sb or ra != rb:
+            return False
+        if (va is None) != (vb is None):
+            return False
+        if va is not None and va != vb:
+            return False
+    return True
+
+
+def _sqlite_pragmas(dbapi_conn, _record) -> None:
+    cursor = dbapi_conn.cursor()
+    # WAL lets readers (a report) run while a writer (an acquisition) commits.
+    cursor.execute("PRAGMA journal_mode=WAL")
+    cursor.execute("PRAGMA foreign_keys=ON")
+    cursor.execute("PRAGMA synchronous=NORMAL")
+    cursor.close()
+
+
+__all__ = [
+    "FAILED",
+    "OK",
+    "SANITIZED",
+    "SCHEMA_VERSION",
+    "STORE_FILE",
+    "IntegrityError",
+    "ObservationRecord",
+    "RunInfo",
+    "Store",
+    "store_url",
+    "versions",
+]
