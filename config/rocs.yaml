@@ -10,6 +10,16 @@ knowledge:
   scaling: none      # none | standard | minmax, per dimension, before k-means
   n_init: 100        # k-means restarts; the lowest-inertia partition wins
 
+extraction:
+  # The paper's parameters (section 2).
+  voxel_leaf: 0.0025         # m
+  ransac_iterations: 10000
+  ransac_threshold: 0.02     # m
+  normal_agreement: 0.95     # flatness is 0 below this share of agreeing normals
+  hollowness_min_depth: 0.01 # m; hollowness is 0 when h - b is below it
+  effort_limit: 8.0          # N m; the press stops beyond it
+  seed: 0
+
 export:
   base_iri: "https://rocs.example.org/kb#"
 

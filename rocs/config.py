@@ -50,6 +50,18 @@ class KnowledgeConfig(_Strict):
         return self.k.get(prop, self.k_default)
 
 
+class ExtractionConfig(_Strict):
+    """Parameters of property extraction (paper section 2; DESIGN.md)."""
+
+    voxel_leaf: float = Field(0.0025, gt=0, description="voxel-grid leaf size before segmentation, metres")
+    ransac_iterations: int = Field(10_000, ge=1, description="maximum RANSAC iterations")
+    ransac_threshold: float = Field(0.02, gt=0, description="RANSAC inlier distance, metres")
+    normal_agreement: float = Field(0.95, gt=0, le=1, description="share of plane points whose normals must agree for flatness")
+    hollowness_min_depth: float = Field(0.01, ge=0, description="h - b below this (metres) sanitizes hollowness to 0")
+    effort_limit: float = Field(8.0, gt=0, description="press stops when any joint effort exceeds this, newton-metres")
+    seed: int = Field(0, description="seed of RANSAC sampling")
+
+
 class ExportConfig(_Strict):
     """Parameters of the exporters."""
 
@@ -112,6 +124,7 @@ class RocsConfig(_Strict):
     """The whole of ``config/rocs.yaml``."""
 
     knowledge: KnowledgeConfig = KnowledgeConfig()
+    extraction: ExtractionConfig = ExtractionConfig()
     export: ExportConfig = ExportConfig()
     substitution: SubstitutionConfig = SubstitutionConfig()
     acquisition: AcquisitionConfig = AcquisitionConfig()

@@ -1,0 +1,128 @@
+"""ASP facts for clingo: the knowledge base as ground atoms that ``reasoning/`` reads.
+
+Fact schema (every program in ``reasoning/`` relies on exactly this):
+
+==========================  ===========================================================
+``class(C)``                C is an object class
+``instance(I)``             I is an observed object instance
+``instance_of(I, C)``       instance I belongs to class C
+``property(P)``             P is one of the ten properties
+``physical(P)``             P is a physical property (size, flatness, ...)
+``functional(P)``           P is a functional property (containment, support, ...)
+``quality(Q, P)``           Q is a quality of property P
+``quality_index(Q, N)``     Q is the N-th quality of its property (0 = lowest centroid)
+``holds(I, Q)``             instance I has quality Q
+``membership(C, Q, M)``     M per mille of class C's instances hold Q (integer 0..1000;
+                            clingo has no floats); absent means 0
+``class_size(C, N)``        class C has N instances
+``measured(I, P, D, R, V)`` (with ``--measurements``) repetition R of instance I measured
+                            dimension D of P as V micro-units (an integer, value x 10^6)
+``provenance(K, V)``        run id, config hash, tool version, seeds, as strings
+==========================  ===========================================================
+
+Names are never pasted: a name that is a safe clingo constant (lower-case start, letters,
+digits, underscores) is written as is; any other name is a quoted string with ``\\``,
+``"`` and newlines escaped, so no name can end a fact or add a rule.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from kb_exporters.base import ExportOptions, ExportSource
+from rocs.knowledge import KnowledgeBase
+from rocs.properties import ALL
+
+_CONSTANT = re.compile(r"^_*[a-z][A-Za-z0-9_']*$")
+# Words clingo reserves; a class called "not" must be quoted.
+_RESERVED = {"not", "inf", "sup", "infimum", "supremum"}
+
+
+def term(name: str) -> str:
+    """A clingo term that denotes ``name`` and nothing else.
+
+    >>> term("metal_box")
+    'metal_box'
+    >>> term('Box "A". evil :- x.')
+    '"Box \\\\"A\\\\". evil :- x."'
+    """
+    if _CONSTANT.match(name) and "'" not in name and name not in _RESERVED:
+        return name
+    escaped = name.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return f'"{escaped}"'
+
+
+def symbol_name(symbol) -> str:
+    """The Python name back from a clingo symbol made by :func:`term`."""
+    import clingo
+
+    if symbol.type == clingo.SymbolType.String:
+        return symbol.string
+    return str(symbol)
+
+
+def per_mille(proportion: float) -> int:
+    """A membership proportion as the integer per mille clingo can compare."""
+    return int(round(proportion * 1000))
+
+
+def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measurements: list[dict] | None = None) -> str:
+    """The knowledge base as ASP facts, one per line, in a stable order."""
+    lines: list[str] = ["% RoCS knowledge base facts; schema in kb_exporters/asp.py"]
+    for key, value in sorted(_flat_provenance(kb.provenance).items()):
+        lines.append(f"provenance({term(key)},{term(value)}).")
+    for prop in kb.properties:
+        lines.append(f"property({prop}).")
+        lines.append(f"{'physical' if ALL[prop].is_physical else 'functional'}({prop}).")
+    for prop in kb.properties:
+        for q in kb.qualities_of(prop):
+            lines.append(f"quality({term(q.label)},{prop}).")
+            lines.append(f"quality_index({term(q.label)},{q.index}).")
+    for cls in sorted(kb.memberships):
+        c = term(cls)
+        lines.append(f"class({c}).")
+        size = max((m.class_size for m in kb.memberships[cls].values()), default=0)
+        lines.append(f"class_size({c},{size}).")
+        for label, m in sorted(kb.memberships[cls].items()):
+            lines.append(f"membership({c},{term(label)},{per_mille(m.proportion)}).")
+    if options.with_instances:
+        for instance in sorted(kb.holds):
+            i = term(instance)
+            lines.append(f"instance({i}).")
+            lines.append(f"instance_of({i},{term(kb.instances[instance])}).")
+            for prop in kb.properties:
+                label = kb.holds[instance].get(prop)
+                if label is not None:
+                    lines.append(f"holds({i},{term(label)}).")
+    if measurements:
+        for row in measurements:
+            if row["value"] is None:
+                continue
+            lines.append(
+                f"measured({term(row['instance'])},{row['property']},{term(row['dimension'])},{row['repetition']},{int(round(row['value'] * 1_000_000))})."
+            )
+    return "\n".join(lines) + "\n"
+
+
+def _flat_provenance(provenance: dict) -> dict[str, str]:
+    out = {}
+    for key in ("run_id", "config_hash", "rocs_version", "started_at"):
+        if key in provenance:
+            out[key] = str(provenance[key])
+    for key, value in sorted(provenance.get("seeds", {}).items()):
+        out[f"seed_{key}"] = str(value)
+    return out
+
+
+class AspExporter:
+    name = "asp"
+    description = "ASP facts for clingo (class/1, instance/1, holds/2, membership/3 in per mille, ...)"
+
+    def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict:
+        measurements = source.store.measurements() if options.measurements and options.with_instances else None
+        text = facts(source.kb, options, measurements)
+        out = Path(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text, encoding="utf-8")
+        return {"file": str(out), "facts": text.count("\n") - 1}
