@@ -34,7 +34,7 @@ from kb_exporters.base import ExportOptions, ExportSource
 from rocs.knowledge import KnowledgeBase
 from rocs.properties import ALL
 
-_CONSTANT = re.compile(r"^_*[a-z][A-Za-z0-9_']*$")
+_CONSTANT = re.compile(r"^_*[a-z][A-Za-z0-9_]*$")
 # Words clingo reserves; a class called "not" must be quoted.
 _RESERVED = {"not", "inf", "sup", "infimum", "supremum"}
 
@@ -47,9 +47,15 @@ def term(name: str) -> str:
     >>> term('Box "A". evil :- x.')
     '"Box \\\\"A\\\\". evil :- x."'
     """
-    if _CONSTANT.match(name) and "'" not in name and name not in _RESERVED:
+    if _CONSTANT.match(name) and name not in _RESERVED:
         return name
-    escaped = name.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return string(name)
+
+
+def string(text: str) -> str:
+    """A clingo string literal for any text (provenance values stay strings even when
+    they happen to look like constants)."""
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
     return f'"{escaped}"'
 
 
@@ -71,7 +77,7 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
     """The knowledge base as ASP facts, one per line, in a stable order."""
     lines: list[str] = ["% RoCS knowledge base facts; schema in kb_exporters/asp.py"]
     for key, value in sorted(_flat_provenance(kb.provenance).items()):
-        lines.append(f"provenance({term(key)},{term(value)}).")
+        lines.append(f"provenance({term(key)},{string(value)}).")
     for prop in kb.properties:
         lines.append(f"property({prop}).")
         lines.append(f"{'physical' if ALL[prop].is_physical else 'functional'}({prop}).")
