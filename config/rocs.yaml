@@ -45,3 +45,10 @@ acquisition:
   profiles:
     full: {instances: null, repetitions: 10}
     quick: {instances: 2, repetitions: 2}
+
+evaluation:
+  # The paper's section 4: k = 2..11 for the semantics pyramid (11 = the number of classes),
+  # and one substitution scenario per class with 5 randomly drawn available classes.
+  seed: 0
+  semantics_k: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11]
+  substitution_choices: 5

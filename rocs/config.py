@@ -120,6 +120,21 @@ class AcquisitionConfig(_Strict):
     )
 
 
+class EvaluationConfig(_Strict):
+    """Parameters of the paper's evaluation (section 4) as ``rocs evaluate report`` runs it."""
+
+    seed: int = Field(0, description="seed of the semantics k-means and of the substitution scenarios")
+    semantics_k: list[int] = Field(default_factory=lambda: list(range(2, 12)), description="k of each row of the semantics pyramid")
+    substitution_choices: int = Field(5, ge=1, description="available classes drawn for each substitution scenario")
+
+    @field_validator("semantics_k")
+    @classmethod
+    def _positive_k(cls, value: list[int]) -> list[int]:
+        if not value or any(k < 1 for k in value):
+            raise ValueError(f"must be a non-empty list of k >= 1, got {value}")
+        return value
+
+
 class RocsConfig(_Strict):
     """The whole of ``config/rocs.yaml``."""
 
@@ -128,6 +143,7 @@ class RocsConfig(_Strict):
     export: ExportConfig = ExportConfig()
     substitution: SubstitutionConfig = SubstitutionConfig()
     acquisition: AcquisitionConfig = AcquisitionConfig()
+    evaluation: EvaluationConfig = EvaluationConfig()
 
     def digest(self) -> str:
         """A stable hash of the configuration, recorded with every run."""
