@@ -113,7 +113,7 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
 
 def _flat_provenance(provenance: dict) -> dict[str, str]:
     out = {}
-    for key in ("run_id", "config_hash", "rocs_version", "started_at"):
+    for key in ("run_id", "config_hash", "rocs_version"):
         if key in provenance:
             out[key] = str(provenance[key])
     for key, value in sorted(provenance.get("seeds", {}).items()):

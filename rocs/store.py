@@ -21,7 +21,6 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import platform
-import uuid
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -252,8 +251,14 @@ class Store:
     # -- runs -----------------------------------------------------------------------------
 
     def begin_run(self, conn: sa.Connection, kind: str, *, config: dict, config_hash: str, seeds: dict, details: dict | None = None) -> str:
-        """Record a run (inside the caller's transaction) and return its id."""
-        run_id = str(uuid.uuid4())
+        """Record a run (inside the caller's transaction) and return its id.
+
+        The id is ``<sequence>-<kind>-<config hash>``: the same steps with the same
+        configuration give the same ids in any store, so exports that cite it stay
+        byte-identical across identical runs.
+        """
+        sequence = conn.execute(sa.select(sa.func.count()).select_from(runs_table)).scalar_one() + 1
+        run_id = f"{sequence:04d}-{kind}-{config_hash[:8] or 'noconfig'}"
         conn.execute(
             runs_table.insert().values(
                 id=run_id,

@@ -127,7 +127,6 @@ def load_kb(store: Store) -> KnowledgeBase:
         run = builds[-1]
         provenance = {
             "run_id": run.id,
-            "started_at": run.started_at,
             "config_hash": run.config_hash,
             "rocs_version": run.versions.get("rocs", "unknown"),
             "versions": run.versions,
