@@ -1,0 +1,62 @@
+% ERSATZ-style substitution: which available object stands in for a missing tool?
+%
+% Input, the KB facts (schema in kb_exporters/asp.py):
+%   class/1, instance/1, property/1, physical/1, functional/1, quality/2,
+%   holds/2, membership/3 (per mille)
+% Input, the query (reasoning/substitution.py writes these):
+%   missing(T)           the missing tool, a class
+%   available(X)         a candidate, a class or an observed instance
+%   task(K), needs(K,P)  optional: the task and the functional properties it needs
+%   weight(physical,W), weight(functional,W), weight(task,W)   integer weights
+%   adequacy(A)          per mille of the missing tool's self-similarity a substitute must reach
+% Output:
+%   score(X,S)           S = sum over P of weight(P) * sum over qualities Q of P of
+%                        min(m_T(Q), m_X(Q))
+%   contribution(X,P,C)  the part of score(X,_) that property P carried (weighted)
+%   shared(X,Q,O,C)      quality Q is shared by X and T with overlap O per mille, carrying C
+%   self_score(S)        the score of the missing tool against itself
+%   choose(X)            the candidate #maximize selects (one per optimal answer set, so
+%                        tied candidates come out as several optimal answer sets)
+%   adequate             the chosen candidate reaches adequacy of the self-similarity
+%   substitute(X)        choose(X), when adequate
+%   declined             no adequate substitute
+
+% --- fuzzy memberships: a class has its proportions, an observed instance 1000 for what it holds
+object(T) :- missing(T).
+object(X) :- available(X).
+m(X,Q,M) :- object(X), class(X), membership(X,Q,M), M > 0.
+m(X,Q,1000) :- object(X), instance(X), holds(X,Q).
+
+% --- weights: what an object is for (functional) above what it is like (physical),
+%     and what the task needs above the rest
+needed(P) :- task(K), needs(K,P), functional(P).
+weight_of(P,W) :- physical(P), weight(physical,W).
+weight_of(P,W) :- functional(P), not needed(P), weight(functional,W).
+weight_of(P,W) :- needed(P), weight(task,W).
+
+% --- overlap quality by quality: min of the two memberships, weighted by its property
+shared(X,Q,M1,M1*W) :- available(X), missing(T), m(T,Q,M1), m(X,Q,M2), M1 <= M2,
+                       quality(Q,P), weight_of(P,W), W > 0.
+shared(X,Q,M2,M2*W) :- available(X), missing(T), m(T,Q,M1), m(X,Q,M2), M2 < M1,
+                       quality(Q,P), weight_of(P,W), W > 0.
+contribution(X,P,C) :- available(X), property(P), C = #sum { V,Q : shared(X,Q,_,V), quality(Q,P) }.
+score(X,S) :- available(X), S = #sum { C,P : contribution(X,P,C) }.
+self_score(S) :- S = #sum { M*W,Q : missing(T), m(T,Q,M), quality(Q,P), weight_of(P,W) }.
+
+% --- selection: exactly one candidate, the best; a tie leaves several optimal answer sets
+1 { choose(X) : available(X) } 1.
+#maximize { S,X : choose(X), score(X,S) }.
+
+% --- adequacy: a robot must be able to decline
+adequate :- choose(X), score(X,S), self_score(T), adequacy(A), 1000*S >= A*T.
+substitute(X) :- choose(X), adequate.
+declined :- choose(_), not adequate.
+
+#show score/2.
+#show contribution/3.
+#show shared/4.
+#show self_score/1.
+#show choose/1.
+#show adequate/0.
+#show substitute/1.
+#show declined/0.

@@ -1,0 +1,334 @@
+"""ERSATZ-style substitution: which available object stands in for a missing tool.
+
+The ranking comes from clingo (``ersatz.lp``); :mod:`reasoning.baseline` computes the same
+formula with NumPy as a cross-check and benchmark baseline. Both take a validated
+:class:`Request` and produce the same :class:`Substitution`.
+
+The score of a candidate ``X`` for the missing tool ``T`` is::
+
+    score(X) = sum over properties P of weight(P) * sum over qualities Q of P of
+               min(m_T(Q), m_X(Q))
+
+with memberships in per mille (a class's proportions; an observed instance has 1000 for
+each quality it holds). ``weight(P)`` is ``physical_weight`` for a physical property,
+``functional_weight`` for a functional one and ``task_weight`` for a functional property
+the task needs. The best candidate is declined when its score is below ``adequacy`` times
+the missing tool's score against itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+
+from kb_exporters.asp import facts, per_mille, symbol_name, term
+from rocs.config import SubstitutionConfig
+from rocs.errors import RocsError
+from rocs.knowledge import KnowledgeBase
+from rocs.properties import ALL
+
+from reasoning.solving import Solver
+
+# clingo integers are 32-bit; the adequacy test multiplies a score by up to 1000.
+_CLINGO_INT_MAX = 2**31 - 1
+
+CLASS = "class"
+INSTANCE = "instance"
+
+
+def ersatz_program() -> str:
+    """The text of ``reasoning/ersatz.lp`` as shipped with the package."""
+    return resources.files("reasoning").joinpath("ersatz.lp").read_text(encoding="utf-8")
+
+
+@dataclass(frozen=True)
+class Request:
+    """A validated substitution question.
+
+    Attributes:
+        missing: the missing tool, a class of the KB.
+        candidates: ``(name, kind)`` of each available object, ``kind`` being
+            ``"class"`` or ``"instance"``, in the order given.
+        task: the task, or ``None``.
+        needs: the functional properties the task needs (empty without a task).
+        weights: ``{"physical": w, "functional": w, "task": w}``, integers.
+        adequacy: the configured fraction of the self-similarity a substitute must reach.
+    """
+
+    missing: str
+    candidates: tuple[tuple[str, str], ...]
+    task: str | None
+    needs: tuple[str, ...]
+    weights: dict[str, int]
+    adequacy: float
+
+    @property
+    def adequacy_per_mille(self) -> int:
+        # clingo has no floats: the fraction is compared in per mille on both sides.
+        return per_mille(self.adequacy)
+
+    def weight_of(self, prop: str) -> int:
+        if ALL[prop].is_physical:
+            return self.weights["physical"]
+        return self.weights["task"] if prop in self.needs else self.weights["functional"]
+
+
+@dataclass(frozen=True)
+class SharedQuality:
+    """A quality the candidate shares with the missing tool.
+
+    Attributes:
+        quality: its label.
+        property: the property it is a quality of.
+        overlap: ``min(m_missing, m_candidate)``, per mille.
+        contribution: ``overlap * weight(property)``, its part of the score.
+    """
+
+    quality: str
+    property: str
+    overlap: int
+    contribution: int
+
+
+@dataclass(frozen=True)
+class RankedCandidate:
+    """One candidate's score and its explanation.
+
+    Attributes:
+        candidate: the class or instance name.
+        kind: ``"class"`` or ``"instance"``.
+        score: the weighted overlap with the missing tool.
+        contributions: ``{property: weighted overlap}`` for every property of the KB.
+        shared: the shared qualities, largest contribution first.
+    """
+
+    candidate: str
+    kind: str
+    score: int
+    contributions: dict[str, int]
+    shared: tuple[SharedQuality, ...]
+
+
+@dataclass(frozen=True)
+class Substitution:
+    """The answer to a substitution question.
+
+    Attributes:
+        missing: the missing tool.
+        task: the task, or ``None``.
+        substitute: the chosen candidate, ``None`` when none is adequate. With a tie it is
+            the first of ``ties`` in name order, and ``ties`` says that it is one of several.
+        adequate: whether the best candidate reaches the adequacy threshold.
+        ties: the candidates with the best score (one when there is no tie).
+        ranking: all candidates, best first, equal scores in name order.
+        self_score: the missing tool's score against itself.
+        adequacy: the fraction of ``self_score`` a substitute must reach.
+    """
+
+    missing: str
+    task: str | None
+    substitute: str | None
+    adequate: bool
+    ties: tuple[str, ...]
+    ranking: tuple[RankedCandidate, ...]
+    self_score: int
+    adequacy: float
+
+    @property
+    def best_score(self) -> int:
+        return self.ranking[0].score
+
+    def to_json(self) -> dict:
+        return {
+            "missing": self.missing,
+            "task": self.task,
+            "substitute": self.substitute,
+            "adequate": self.adequate,
+            "ties": list(self.ties),
+            "best_score": self.best_score,
+            "self_score": self.self_score,
+            "adequacy": self.adequacy,
+            "ranking": [
+                {
+                    "candidate": c.candidate,
+                    "score": c.score,
+                    "contributions": dict(c.contributions),
+                    "shared": [{"quality": s.quality, "property": s.property, "overlap": s.overlap, "contribution": s.contribution} for s in c.shared],
+                }
+                for c in self.ranking
+            ],
+        }
+
+
+def kind_of(kb: KnowledgeBase, name: str, what: str) -> str:
+    """Whether ``name`` is a class or an instance of ``kb``; ``what`` names the argument
+    in the error."""
+    is_class = name in kb.memberships
+    is_instance = name in kb.holds
+    if is_class and is_instance:
+        raise RocsError(f"{what}: {name!r} is both a class and an instance in this knowledge base; it cannot be told apart")
+    if is_class:
+        return CLASS
+    if is_instance:
+        return INSTANCE
+    raise RocsError(
+        f"{what}: unknown object {name!r}; expected a class ({', '.join(kb.classes)}) "
+        f"or the name of an observed instance (such as {', '.join(sorted(kb.holds)[:3])})"
+    )
+
+
+def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None) -> Request:
+    """Validate a substitution question against the knowledge base and the configuration.
+
+    Raises:
+        RocsError: unknown missing tool, candidate or task; an empty candidate list; the
+            missing tool (or one of its instances) among the candidates; a candidate listed
+            twice; weights too large for clingo's integers.
+    """
+    config = config or SubstitutionConfig()
+    if kind_of(kb, missing, "missing tool") != CLASS:
+        raise RocsError(f"missing tool: {missing!r} is an instance (of class {kb.instances.get(missing)!r}); the missing tool must be a class")
+    names = list(available)
+    if not names:
+        raise RocsError("available: the candidate list is empty; name at least one available class or instance")
+    candidates = []
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise RocsError(f"available: {name!r} is listed twice")
+        seen.add(name)
+        kind = kind_of(kb, name, "available")
+        if name == missing:
+            raise RocsError(f"available: the missing tool {missing!r} is among the available objects")
+        if kind == INSTANCE and kb.instances.get(name) == missing:
+            raise RocsError(f"available: {name!r} is an instance of the missing tool {missing!r}, so the tool is not missing")
+        candidates.append((name, kind))
+    needs: tuple[str, ...] = ()
+    if task is not None:
+        if task not in config.tasks:
+            known = ", ".join(sorted(config.tasks)) or "none configured"
+            raise RocsError(f"task: unknown task {task!r}; configured tasks (substitution.tasks): {known}")
+        needs = tuple(config.tasks[task].needs)
+    request = Request(
+        missing=missing,
+        candidates=tuple(candidates),
+        task=task,
+        needs=needs,
+        weights={"physical": config.physical_weight, "functional": config.functional_weight, "task": config.task_weight},
+        adequacy=config.adequacy,
+    )
+    bound = 1000 * sum(request.weight_of(p) * (1000 + len(kb.qualities_of(p))) for p in kb.properties)
+    if bound > _CLINGO_INT_MAX:
+        raise RocsError(
+            "substitution weights (physical_weight, functional_weight, task_weight) are too large: "
+            f"scores could exceed clingo's 32-bit integers; keep their sum over the {len(kb.properties)} properties below about 2000"
+        )
+    return request
+
+
+def request_facts(request: Request) -> str:
+    """The query part of ``ersatz.lp``'s input as ASP facts."""
+    lines = [f"missing({term(request.missing)})."]
+    lines += [f"available({term(name)})." for name, _ in request.candidates]
+    if request.task is not None:
+        lines.append(f"task({term(request.task)}).")
+        lines += [f"needs({term(request.task)},{p})." for p in request.needs]
+    lines += [f"weight({kind},{w})." for kind, w in request.weights.items()]
+    lines.append(f"adequacy({request.adequacy_per_mille}).")
+    return "\n".join(lines) + "\n"
+
+
+def relevant_kb(kb: KnowledgeBase, request: Request) -> KnowledgeBase:
+    """The part of ``kb`` the question reads: all qualities, the classes and instances in it.
+
+    ``ersatz.lp`` only reads the memberships and holds of the missing tool and the
+    candidates, so leaving the rest out changes no answer and keeps a question on a large
+    KB as fast as on a small one.
+    """
+    classes = {request.missing} | {n for n, k in request.candidates if k == CLASS}
+    instances = {n for n, k in request.candidates if k == INSTANCE}
+    return KnowledgeBase(
+        instances={i: kb.instances[i] for i in sorted(instances)},
+        qualities=kb.qualities,
+        holds={i: kb.holds[i] for i in sorted(instances)},
+        memberships={c: kb.memberships[c] for c in sorted(classes)},
+        provenance=kb.provenance,
+    )
+
+
+def substitute(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None) -> Substitution:
+    """Rank the available objects as substitutes for the missing tool, with clingo.
+
+    Args:
+        kb: the knowledge base.
+        missing: the missing tool, a class.
+        available: names of available classes or observed instances.
+        task: a task of ``config.tasks``, or ``None``.
+        config: weights, adequacy and tasks; the defaults of :class:`SubstitutionConfig`
+            when ``None``.
+
+    Returns:
+        The chosen substitute (or none), ties, and the ranking with explanations.
+    """
+    request = make_request(kb, missing, available, task, config)
+    return solve(facts(relevant_kb(kb, request)), request, kb)
+
+
+def solve(kb_facts: str, request: Request, kb: KnowledgeBase) -> Substitution:
+    """Run ``ersatz.lp`` on KB facts (all of a KB or a part holding the question's objects)."""
+    solver = Solver(["0", "--opt-mode=optN"])
+    solver.add(ersatz_program(), "reasoning/ersatz.lp")
+    solver.add(kb_facts, "KB facts")
+    solver.add(request_facts(request), "substitution request")
+    solver.ground()
+    models, _ = solver.models()
+    if not models:
+        raise RocsError("reasoning/ersatz.lp has no answer set for this request (unsatisfiable); this is a bug in the program or its input facts")
+    first = models[0]
+    scores: dict[str, int] = {}
+    contributions: dict[str, dict[str, int]] = {}
+    shared: dict[str, list[SharedQuality]] = {}
+    self_score = 0
+    adequate = False
+    for atom in first:
+        args = atom.arguments
+        if atom.name == "score":
+            scores[symbol_name(args[0])] = args[1].number
+        elif atom.name == "contribution":
+            contributions.setdefault(symbol_name(args[0]), {})[symbol_name(args[1])] = args[2].number
+        elif atom.name == "shared":
+            label = symbol_name(args[1])
+            shared.setdefault(symbol_name(args[0]), []).append(SharedQuality(label, kb.qualities[label].property, args[2].number, args[3].number))
+        elif atom.name == "self_score":
+            self_score = args[0].number
+        elif atom.name == "adequate":
+            adequate = True
+    chosen = sorted({symbol_name(a.arguments[0]) for m in models for a in m if a.name == "choose"})
+    return assemble(request, kb, scores, contributions, shared, chosen, adequate, self_score)
+
+
+def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared, ties, adequate: bool, self_score: int) -> Substitution:
+    """Build the :class:`Substitution` from per-candidate results (clingo's or NumPy's)."""
+    kinds = dict(request.candidates)
+    order = sorted(scores, key=lambda name: (-scores[name], name))
+    ranking = tuple(
+        RankedCandidate(
+            candidate=name,
+            kind=kinds[name],
+            score=scores[name],
+            contributions={p: contributions.get(name, {}).get(p, 0) for p in kb.properties},
+            shared=tuple(sorted(shared.get(name, []), key=lambda s: (-s.contribution, s.quality))),
+        )
+        for name in order
+    )
+    ties = tuple(sorted(ties))
+    return Substitution(
+        missing=request.missing,
+        task=request.task,
+        substitute=ties[0] if adequate else None,
+        adequate=adequate,
+        ties=ties,
+        ranking=ranking,
+        self_score=self_score,
+        adequacy=request.adequacy,
+    )

@@ -1,0 +1,81 @@
+"""Commands on reasoning: substitute (ERSATZ-style) and query (planner programs)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from rocs.cli import app
+from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.errors import RocsError
+from rocs.knowledge import load_kb
+from rocs.store import Store
+
+
+def _names(text: str, option: str) -> list[str]:
+    names = [n.strip() for n in text.split(",")]
+    if any(not n for n in names):
+        raise RocsError(f"{option} {text!r}: empty name in the comma-separated list")
+    return names
+
+
+def _load(run_dir: Path):
+    with Store(run_dir) as store:
+        return load_kb(store)
+
+
+@app.command("substitute")
+def substitute_command(
+    run_dir: Path = typer.Argument(..., help="Run directory with a built knowledge base."),
+    missing: str = typer.Option(..., "--missing", "-m", help="The missing tool, a class."),
+    available: str = typer.Option(..., "--available", "-a", help="Comma-separated available classes or observed instances (plate,book,cup_3)."),
+    task: str = typer.Option(None, "--task", "-t", help="A task from the config's substitution.tasks (serve, push, ...)."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Rank the available objects as substitutes for a missing tool (clingo, ersatz.lp)."""
+    from reasoning.substitution import substitute
+
+    cfg = config(config_file)
+    result = substitute(_load(run_dir), missing, _names(available, "--available"), task=task, config=cfg.substitution)
+    emit(result.to_json(), as_json, _human(result))
+
+
+def _human(result) -> str:
+    best = result.ranking[0]
+    threshold = result.adequacy * result.self_score
+    head = f"missing: {result.missing}" + (f" (task: {result.task})" if result.task else "")
+    if result.adequate:
+        verdict = f"substitute: {result.substitute} (score {best.score}, {best.score / result.self_score:.0%} of the tool's self-similarity {result.self_score})"
+        if len(result.ties) > 1:
+            verdict += f"; tied with {', '.join(t for t in result.ties if t != result.substitute)}"
+    else:
+        verdict = f"no adequate substitute: the best, {best.candidate}, scores {best.score} < {threshold:g} ({result.adequacy:g} x self-similarity {result.self_score})"
+    lines = [head, verdict, "", f"{'rank':>4}  {'candidate':<20} {'score':>6}  carried by"]
+    for n, c in enumerate(result.ranking, 1):
+        top = ", ".join(f"{s.quality} {s.contribution}" for s in c.shared[:4])
+        lines.append(f"{n:>4}  {c.candidate:<20} {c.score:>6}  {top}")
+    return "\n".join(lines)
+
+
+@app.command("query")
+def query_command(
+    run_dir: Path = typer.Argument(..., help="Run directory with a built knowledge base."),
+    program: Path = typer.Argument(..., help="ASP query program (.lp); reasoning/queries/ has examples."),
+    available: str = typer.Option(None, "--available", "-a", help="Comma-separated classes or instances, added as available/1 facts."),
+    const: list[str] = typer.Option([], "--const", "-c", help="Override a #const, NAME=VALUE in clingo syntax (repeatable)."),
+    models: int = typer.Option(0, "--models", "-n", min=0, help="Stop after this many answer sets; 0 for all."),
+    as_json: bool = JsonOption,
+) -> None:
+    """Run a planner's query program with the KB facts and print its answer sets."""
+    from reasoning.query import parse_consts, run_query
+
+    kb = _load(run_dir)
+    names = _names(available, "--available") if available is not None else []
+    result = run_query(kb, program, available=names, consts=parse_consts(const), max_models=models)
+    lines = [f"{result.program}: {len(result.answer_sets)} answer set(s)" + ("" if result.exhausted else " (more exist)")]
+    for n, atoms in enumerate(result.answer_sets, 1):
+        lines.append(f"answer {n}: " + (" ".join(str(a) for a in atoms) or "(no shown atoms)"))
+    lines += [f"  clingo: {w}" for w in result.warnings]
+    emit(result.to_json(), as_json, "\n".join(lines))
