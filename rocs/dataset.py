@@ -12,6 +12,7 @@ was; errors name the file, the line and what was expected.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from collections import defaultdict
@@ -32,8 +33,8 @@ _FILE_STEM = {"heaviness": "weight"}
 _PROPERTY_OF_STEM = {_FILE_STEM.get(name, name): name for name in ALL}
 
 # <class>_<number>_<repetition>: the class is everything before the last two numbers.
-_OBSERVATION_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)_(?P<repetition>\d+)$")
-_INSTANCE_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)$")
+_OBSERVATION_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)_(?P<repetition>\d+)$", re.DOTALL)
+_INSTANCE_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)$", re.DOTALL)
 
 # The real containment.csv names three columns for four values per row.
 _CONTAINMENT_SHORT_HEADER = ("length", "width", "hollowness")
@@ -115,7 +116,17 @@ def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> P
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1) if any(cell.strip() for cell in row)]
+    rows = []
+    reader = csv.reader(io.StringIO(text, newline=""))
+    start = 1
+    try:
+        for row in reader:
+            # A quoted name may span lines: report the line its record starts on.
+            if any(cell.strip() for cell in row):
+                rows.append((start, row))
+            start = reader.line_num + 1
+    except csv.Error as exc:
+        raise RocsError(f"{path}:{start}: malformed CSV ({exc})") from None
     if not rows:
         raise RocsError(f"{path}: empty file, expected a header or rows of {INSTANCE_COLUMN},{','.join(prop.dimensions)}")
 

@@ -31,6 +31,8 @@ import sqlalchemy as sa
 from sqlalchemy.exc import DatabaseError, IntegrityError
 
 from rocs.errors import RocsError
+from rocs.store_postgres import create_engine as _server_engine
+from rocs.store_postgres import display_url, name_type, take_write_lock
 
 SCHEMA_VERSION = 1
 STORE_FILE = "store.sqlite"
@@ -45,17 +47,17 @@ metadata_obj = sa.MetaData()
 meta_table = sa.Table(
     "meta",
     metadata_obj,
-    sa.Column("key", sa.String(64), primary_key=True),
+    sa.Column("key", name_type(64), primary_key=True),
     sa.Column("value", sa.Text, nullable=False),
 )
 
 runs_table = sa.Table(
     "runs",
     metadata_obj,
-    sa.Column("id", sa.String(36), primary_key=True),
-    sa.Column("kind", sa.String(32), nullable=False),
-    sa.Column("started_at", sa.String(40), nullable=False),
-    sa.Column("config_hash", sa.String(32), nullable=False),
+    sa.Column("id", name_type(36), primary_key=True),
+    sa.Column("kind", name_type(32), nullable=False),
+    sa.Column("started_at", name_type(40), nullable=False),
+    sa.Column("config_hash", name_type(32), nullable=False),
     sa.Column("config", sa.Text, nullable=False),
     sa.Column("versions", sa.Text, nullable=False),
     sa.Column("seeds", sa.Text, nullable=False),
@@ -65,22 +67,22 @@ runs_table = sa.Table(
 instances_table = sa.Table(
     "instances",
     metadata_obj,
-    sa.Column("name", sa.String(255), primary_key=True),
-    sa.Column("class_name", sa.String(255), nullable=False, index=True),
+    sa.Column("name", name_type(255), primary_key=True),
+    sa.Column("class_name", name_type(255), nullable=False, index=True),
 )
 
 observations_table = sa.Table(
     "observations",
     metadata_obj,
     sa.Column("id", sa.Integer, primary_key=True, autoincrement=True),
-    sa.Column("instance", sa.String(255), sa.ForeignKey("instances.name"), nullable=False),
+    sa.Column("instance", name_type(255), sa.ForeignKey("instances.name"), nullable=False),
     sa.Column("repetition", sa.Integer, nullable=False),
-    sa.Column("experiment", sa.String(32), nullable=False),
-    sa.Column("backend", sa.String(32), nullable=False),
+    sa.Column("experiment", name_type(32), nullable=False),
+    sa.Column("backend", name_type(32), nullable=False),
     sa.Column("seed", sa.BigInteger, nullable=True),
-    sa.Column("status", sa.String(16), nullable=False),
+    sa.Column("status", name_type(16), nullable=False),
     sa.Column("reason", sa.Text, nullable=False, default=""),
-    sa.Column("run_id", sa.String(36), sa.ForeignKey("runs.id"), nullable=False),
+    sa.Column("run_id", name_type(36), sa.ForeignKey("runs.id"), nullable=False),
     sa.UniqueConstraint("instance", "repetition", "experiment", name="uq_observation"),
 )
 
@@ -88,36 +90,36 @@ measurements_table = sa.Table(
     "measurements",
     metadata_obj,
     sa.Column("observation_id", sa.Integer, sa.ForeignKey("observations.id"), primary_key=True),
-    sa.Column("property", sa.String(32), primary_key=True),
-    sa.Column("dimension", sa.String(32), primary_key=True),
+    sa.Column("property", name_type(32), primary_key=True),
+    sa.Column("dimension", name_type(32), primary_key=True),
     sa.Column("value", sa.Float, nullable=True),
-    sa.Column("status", sa.String(16), nullable=False),
+    sa.Column("status", name_type(16), nullable=False),
     sa.Column("reason", sa.Text, nullable=False, default=""),
 )
 
 qualities_table = sa.Table(
     "qualities",
     metadata_obj,
-    sa.Column("label", sa.String(64), primary_key=True),
-    sa.Column("property", sa.String(32), nullable=False),
+    sa.Column("label", name_type(64), primary_key=True),
+    sa.Column("property", name_type(32), nullable=False),
     sa.Column("idx", sa.Integer, nullable=False),
     sa.Column("centroid", sa.Text, nullable=False),
-    sa.Column("run_id", sa.String(36), sa.ForeignKey("runs.id"), nullable=False),
+    sa.Column("run_id", name_type(36), sa.ForeignKey("runs.id"), nullable=False),
 )
 
 holds_table = sa.Table(
     "holds",
     metadata_obj,
-    sa.Column("instance", sa.String(255), sa.ForeignKey("instances.name"), primary_key=True),
-    sa.Column("property", sa.String(32), primary_key=True),
-    sa.Column("quality", sa.String(64), sa.ForeignKey("qualities.label"), nullable=False),
+    sa.Column("instance", name_type(255), sa.ForeignKey("instances.name"), primary_key=True),
+    sa.Column("property", name_type(32), primary_key=True),
+    sa.Column("quality", name_type(64), sa.ForeignKey("qualities.label"), nullable=False),
 )
 
 memberships_table = sa.Table(
     "memberships",
     metadata_obj,
-    sa.Column("class_name", sa.String(255), primary_key=True),
-    sa.Column("quality", sa.String(64), sa.ForeignKey("qualities.label"), primary_key=True),
+    sa.Column("class_name", name_type(255), primary_key=True),
+    sa.Column("quality", name_type(64), sa.ForeignKey("qualities.label"), primary_key=True),
     sa.Column("proportion", sa.Float, nullable=False),
     sa.Column("count", sa.Integer, nullable=False),
     sa.Column("class_size", sa.Integer, nullable=False),
@@ -184,7 +186,7 @@ class Store:
     """
 
     def __init__(self, location: Path | str, *, create: bool = False):
-        self.location = str(location)
+        self.location = display_url(str(location))
         url = store_url(location)
         if url.startswith("sqlite:///"):
             path = Path(url.removeprefix("sqlite:///"))
@@ -194,8 +196,11 @@ class Store:
                 path.parent.mkdir(parents=True, exist_ok=True)
             self.engine = sa.create_engine(url, connect_args={"timeout": 60})
             sa.event.listen(self.engine, "connect", _sqlite_pragmas)
+            # pysqlite commits DDL implicitly; take transactions over so that creating the
+            # schema is as atomic as every other write (a kill mid-creation leaves nothing).
+            sa.event.listen(self.engine, "begin", lambda conn: conn.exec_driver_sql("BEGIN"))
         else:
-            self.engine = sa.create_engine(url, pool_pre_ping=True)
+            self.engine = _server_engine(url)
         self._check_or_create_schema(create)
 
     # -- schema ---------------------------------------------------------------------------
@@ -205,14 +210,21 @@ class Store:
             inspector = sa.inspect(self.engine)
             tables = set(inspector.get_table_names())
         except DatabaseError as exc:
+            if self.engine.dialect.name != "sqlite":
+                raise RocsError(f"{self.location}: cannot open the database ({str(exc.orig).strip()})") from None
             raise RocsError(f"{self.location}: not a RoCS store (the file is not a database: {exc.orig})") from None
         if not tables:
             if not create:
                 raise RocsError(f"{self.location}: empty database, not a RoCS store")
             with self.engine.begin() as conn:
-                metadata_obj.create_all(conn)
-                conn.execute(meta_table.insert(), [{"key": "schema_version", "value": str(SCHEMA_VERSION)}, {"key": "format", "value": "rocs-store"}])
-            return
+                # Several writers may find a shared database empty at once: the first to
+                # get the lock creates the schema, the others find it made.
+                take_write_lock(conn)
+                if not sa.inspect(conn).get_table_names():
+                    metadata_obj.create_all(conn)
+                    conn.execute(meta_table.insert(), [{"key": "schema_version", "value": str(SCHEMA_VERSION)}, {"key": "format", "value": "rocs-store"}])
+                    return
+            tables = set(sa.inspect(self.engine).get_table_names())
         if "meta" not in tables:
             raise RocsError(f"{self.location}: not a RoCS store (no meta table; tables: {', '.join(sorted(tables))})")
         with self.engine.connect() as conn:
@@ -235,8 +247,13 @@ class Store:
 
     @contextmanager
     def transaction(self) -> Iterator[sa.Connection]:
-        """One transaction: everything inside commits together or not at all."""
+        """One transaction: everything inside commits together or not at all.
+
+        On a shared server store the transaction holds the database's write lock, so
+        concurrent writers commit one after another, each seeing all that came before.
+        """
         with self.engine.begin() as conn:
+            take_write_lock(conn)
             yield conn
 
     def close(self) -> None:
@@ -255,8 +272,10 @@ class Store:
 
         The id is ``<sequence>-<kind>-<config hash>``: the same steps with the same
         configuration give the same ids in any store, so exports that cite it stay
-        byte-identical across identical runs.
+        byte-identical across identical runs. Under the write lock the count cannot
+        change before the insert, so concurrent writers never draw the same sequence.
         """
+        take_write_lock(conn)
         sequence = conn.execute(sa.select(sa.func.count()).select_from(runs_table)).scalar_one() + 1
         run_id = f"{sequence:04d}-{kind}-{config_hash[:8] or 'noconfig'}"
         conn.execute(
@@ -295,6 +314,8 @@ class Store:
         Returns:
             ``(inserted, skipped)``.
         """
+        # What is already stored must not change between reading it and inserting.
+        take_write_lock(conn)
         known_instances = dict(conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name)).all())
         existing = {
             (r.instance, r.repetition, r.experiment): r.id
@@ -414,6 +435,7 @@ class Store:
         ``holds`` rows: instance, property, quality;
         ``memberships`` rows: class_name, quality, proportion, count, class_size.
         """
+        take_write_lock(conn)
         conn.execute(memberships_table.delete())
         conn.execute(holds_table.delete())
         conn.execute(qualities_table.delete())
@@ -456,6 +478,7 @@ def _same_values(a: dict, b: dict) -> bool:
 
 
 def _sqlite_pragmas(dbapi_conn, _record) -> None:
+    dbapi_conn.isolation_level = None  # BEGIN is emitted by the "begin" listener
     cursor = dbapi_conn.cursor()
     # WAL lets readers (a report) run while a writer (an acquisition) commits.
     cursor.execute("PRAGMA journal_mode=WAL")
