@@ -3,10 +3,11 @@
 #   - libusb/libgl/libegl/libgomp: Open3D's wheel links against them (import fails without);
 #   - default-jre-headless: owlready2 runs the HermiT reasoner on Java;
 #   - swi-prolog-nox: the semweb/rdf_db test loads our Turtle as KnowRob would.
+#   - postgresql: the shared-store tests start a throwaway server (initdb, pg_ctl).
 # As root it installs what is missing; otherwise it prints the exact apt line and fails,
 # because a half-installed machine gives confusing errors much later.
 set -euo pipefail
-PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1 default-jre-headless swi-prolog-nox)
+PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1 default-jre-headless swi-prolog-nox postgresql)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
