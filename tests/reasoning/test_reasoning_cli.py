@@ -1,0 +1,61 @@
+"""The substitute and query commands, end to end on a real run directory."""
+
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from rocs.cli import app
+
+runner = CliRunner()
+
+
+def test_substitute_json_has_the_documented_shape(real_run):
+    result = runner.invoke(app, ["substitute", str(real_run), "--missing", "tray", "--available", "plate,book,ball", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert {"missing", "task", "substitute", "adequate", "ties", "ranking"} <= set(report)
+    assert (report["missing"], report["task"], report["substitute"], report["adequate"], report["ties"]) == ("tray", None, "book", True, ["book"])
+    assert [r["candidate"] for r in report["ranking"]] == ["book", "plate", "ball"]
+    top = report["ranking"][0]
+    assert set(top) == {"candidate", "score", "contributions", "shared"}
+    assert sum(top["contributions"].values()) == top["score"] == sum(s["contribution"] for s in top["shared"])
+
+
+def test_substitute_with_a_task_and_an_observed_instance(real_run):
+    result = runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", "plate,book_3,ball", "--task", "serve", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert report["task"] == "serve" and "book_3" in [r["candidate"] for r in report["ranking"]]
+
+
+def test_substitute_human_output_names_the_substitute(real_run):
+    result = runner.invoke(app, ["substitute", str(real_run), "-m", "cup", "-a", "to_go_cup,plate"])
+    assert result.exit_code == 0, result.output
+    assert "substitute: to_go_cup" in result.output
+
+
+def test_substitute_errors_exit_2_with_a_message(real_run):
+    unknown = runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", "plate,spoon"])
+    assert unknown.exit_code == 2 and "unknown object 'spoon'" in unknown.output
+    empty = runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", ""])
+    assert empty.exit_code == 2 and "empty name" in empty.output
+
+
+def test_query_runs_a_shipped_example(real_run):
+    from importlib import resources
+
+    program = str(resources.files("reasoning") / "queries" / "classes_above.lp")
+    result = runner.invoke(app, ["query", str(real_run), program, "--const", "q=hollowness_3", "-c", "threshold=450", "--json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.output)
+    assert report["count"] == 1
+    assert {tuple(a["args"]) for a in report["answer_sets"][0]} == {("bowl", 500), ("cup", 500), ("to_go_cup", 500)}
+
+
+def test_query_syntax_error_exits_2(real_run, tmp_path):
+    bad = tmp_path / "bad.lp"
+    bad.write_text("p(.\n")
+    result = runner.invoke(app, ["query", str(real_run), str(bad)])
+    assert result.exit_code == 2 and "bad.lp:1:" in result.output
