@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from conftest import DEFAULT_CONFIG
+from rocs.errors import RocsError
 from rocs.knowledge import load_kb
 from rocs.store import Store
 from rocs.synthetic import generate_rocs_dataset
@@ -63,9 +64,14 @@ def test_killed_import_leaves_no_partial_rows_and_resumes(tmp_path, big_source):
     # The store file appears when the import starts writing; kill inside the transaction.
     killed = _kill_when(proc, lambda: (run / "store.sqlite-wal").exists() and (run / "store.sqlite-wal").stat().st_size > 0)
     assert killed, "import finished before it could be interrupted; enlarge the dataset"
-    counts, _ = _snapshot(run)
-    assert counts["observations"] in (0, expected[0]["observations"])  # all or nothing
-    assert counts["measurements"] in (0, expected[0]["measurements"])
+    try:
+        counts, _ = _snapshot(run)
+    except RocsError as exc:
+        # Killed before the schema committed: the file holds no store at all.
+        assert "empty database" in str(exc)
+    else:
+        assert counts["observations"] in (0, expected[0]["observations"])  # all or nothing
+        assert counts["measurements"] in (0, expected[0]["measurements"])
     subprocess.run([*ROCS, "import-rocs", str(big_source), str(run), "--config", str(DEFAULT_CONFIG)], check=True, capture_output=True)
     counts, measurements = _snapshot(run)
     assert measurements == expected[1]
