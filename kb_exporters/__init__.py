@@ -2,10 +2,11 @@
 
 from kb_exporters.asp import AspExporter
 from kb_exporters.base import ExportOptions, Exporter, ExportSource
+from kb_exporters.owl import rdf_exporters
 from kb_exporters.rocs_csv import RocsCsvExporter
 from kb_exporters.rocs_json import RocsJsonExporter
 from kb_exporters.tuples import TuplesExporter
 
-EXPORTERS: dict[str, Exporter] = {e.name: e for e in (AspExporter(), TuplesExporter(), RocsJsonExporter(), RocsCsvExporter())}
+EXPORTERS: dict[str, Exporter] = {e.name: e for e in (AspExporter(), *rdf_exporters(), TuplesExporter(), RocsJsonExporter(), RocsCsvExporter())}
 
 __all__ = ["EXPORTERS", "ExportOptions", "ExportSource", "Exporter"]

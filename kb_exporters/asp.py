@@ -31,6 +31,7 @@ import re
 from pathlib import Path
 
 from kb_exporters.base import ExportOptions, ExportSource
+from rocs.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 from rocs.properties import ALL
 
@@ -47,14 +48,23 @@ def term(name: str) -> str:
     >>> term('Box "A". evil :- x.')
     '"Box \\\\"A\\\\". evil :- x."'
     """
-    if _CONSTANT.match(name) and name not in _RESERVED:
+    # fullmatch: with match, "$" also matches before a final newline, and "abc\n" would be
+    # pasted as the constant abc.
+    if _CONSTANT.fullmatch(name) and name not in _RESERVED:
         return name
     return string(name)
 
 
 def string(text: str) -> str:
     """A clingo string literal for any text (provenance values stay strings even when
-    they happen to look like constants)."""
+    they happen to look like constants).
+
+    Raises:
+        RocsError: for text holding a NUL character, which clingo's lexer ends a program
+            at and has no escape for.
+    """
+    if "\x00" in text:
+        raise RocsError(f"{text!r}: a name with a NUL character cannot be written as a clingo term")
     escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
     return f'"{escaped}"'
 

@@ -20,12 +20,14 @@ class ExportOptions:
         measurements: include measured values (formats that can carry them).
         classes_only: only classes and their memberships (overrides ``instances``).
         base_iri: base IRI of RDF exports.
+        fuzzy: RDF exports also carry each membership as a Fuzzy OWL 2 degree.
     """
 
     instances: bool = True
     measurements: bool = False
     classes_only: bool = False
     base_iri: str = "https://rocs.example.org/kb#"
+    fuzzy: bool = False
 
     @property
     def with_instances(self) -> bool:

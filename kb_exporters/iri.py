@@ -1,0 +1,128 @@
+"""IRIs for the data of an export: any name becomes a valid IRI, and comes back from it.
+
+A name is never pasted into an IRI. Every character that RFC 3987 does not allow
+unescaped in a path segment of an IRI (``iunreserved``: ASCII letters, digits, ``-._~``
+and the non-ASCII ``ucschar`` ranges) is percent-encoded as its UTF-8 bytes; ``%`` itself
+is always encoded, so the encoding is injective and :func:`unescape` inverts it exactly.
+Spaces, quotes, ``#``, ``/``, ``:-``, newlines and control characters are all encoded;
+letters such as ``é`` or ``杯`` stay readable.
+
+Every kind of thing has its own sub-namespace of the base IRI (``class/``,
+``instance/``, ...), so a class and an instance that share a name get different IRIs.
+Compound nodes (a membership is a class and a quality) join escaped names with ``/``,
+which escaping never leaves inside a name.
+"""
+
+from __future__ import annotations
+
+from urllib.parse import unquote
+
+from rdflib import Namespace, URIRef
+
+from rocs.errors import RocsError
+
+_UNRESERVED_ASCII = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~")
+
+
+def _is_ucschar(code: int) -> bool:
+    # RFC 3987 section 2.2, ucschar. The private-use planes 15 and 16 are iprivate, which
+    # is allowed only in a query, so they are encoded here.
+    if 0xA0 <= code <= 0xD7FF or 0xF900 <= code <= 0xFDCF or 0xFDF0 <= code <= 0xFFEF:
+        return True
+    return 0x10000 <= code <= 0xEFFFD and (code & 0xFFFF) <= 0xFFFD
+
+
+def escape(name: str) -> str:
+    """``name`` as an IRI path segment (percent-encoded where RFC 3987 requires).
+
+    >>> escape("metal_box")
+    'metal_box'
+    >>> escape('Box "A"#1 :- x')
+    'Box%20%22A%22%231%20%3A-%20x'
+    >>> escape("tasse_à_café")
+    'tasse_à_café'
+
+    Raises:
+        RocsError: for an empty name (it would denote the namespace itself) or one that is
+            not Unicode text (a lone surrogate has no UTF-8 form).
+    """
+    if not name:
+        raise RocsError("an empty name cannot be exported: it would denote the namespace itself")
+    out: list[str] = []
+    for char in name:
+        code = ord(char)
+        if char in _UNRESERVED_ASCII or _is_ucschar(code):
+            out.append(char)
+            continue
+        try:
+            raw = char.encode("utf-8")
+        except UnicodeEncodeError:
+            raise RocsError(f"name {name!r} is not valid Unicode text (lone surrogate U+{code:04X})") from None
+        out.extend(f"%{byte:02X}" for byte in raw)
+    return "".join(out)
+
+
+def unescape(segment: str) -> str:
+    """The name an :func:`escape` d segment stands for."""
+    return unquote(segment, encoding="utf-8", errors="strict")
+
+
+class DataNamespace:
+    """IRIs of one export's data under a base IRI ending in ``#`` or ``/``.
+
+    Attributes:
+        base: the base IRI.
+        ontology: the ontology's IRI, the base without its final ``#`` or ``/``.
+    """
+
+    KINDS = ("class", "instance", "property", "quality", "membership", "measurement", "centroid")
+
+    def __init__(self, base: str):
+        if not base.endswith(("#", "/")) or "://" not in base:
+            raise RocsError(f"base IRI {base!r} must be an absolute IRI ending in '#' or '/' so that names can be appended")
+        bad = [c for c in base if c in ' <>"{}|\\^`' or ord(c) < 0x21]
+        if bad:
+            raise RocsError(f"base IRI {base!r} contains characters an IRI cannot hold: {''.join(sorted(set(bad)))!r}")
+        self.base = base
+        self.ontology = URIRef(base[:-1])
+        self.namespaces = {kind: Namespace(f"{base}{kind}/") for kind in self.KINDS}
+
+    def prefixes(self) -> dict[str, Namespace]:
+        """Short Turtle/SPARQL prefixes of the sub-namespaces, e.g. ``inst:cup_1``."""
+        short = {"class": "cls", "instance": "inst", "property": "prop", "quality": "qual", "membership": "mem", "measurement": "meas", "centroid": "ctr"}
+        return {short[k]: ns for k, ns in self.namespaces.items()}
+
+    def _iri(self, kind: str, *names: str) -> URIRef:
+        return URIRef(self.namespaces[kind] + "/".join(escape(str(n)) for n in names))
+
+    def object_class(self, name: str) -> URIRef:
+        return self._iri("class", name)
+
+    def instance(self, name: str) -> URIRef:
+        return self._iri("instance", name)
+
+    def property(self, name: str) -> URIRef:
+        return self._iri("property", name)
+
+    def quality(self, label: str) -> URIRef:
+        return self._iri("quality", label)
+
+    def membership(self, class_name: str, label: str) -> URIRef:
+        return self._iri("membership", class_name, label)
+
+    def centroid(self, label: str, dimension: str) -> URIRef:
+        return self._iri("centroid", label, dimension)
+
+    def measurement(self, instance: str, repetition: int, experiment: str, prop: str, dimension: str) -> URIRef:
+        return self._iri("measurement", instance, str(repetition), experiment, prop, dimension)
+
+    def name_of(self, iri: str, kind: str) -> str:
+        """The name an IRI of ``kind`` was minted from (the inverse of the minting).
+
+        Raises:
+            RocsError: when ``iri`` is not in that sub-namespace.
+        """
+        ns = str(self.namespaces[kind])
+        if not iri.startswith(ns):
+            raise RocsError(f"{iri} is not a {kind} IRI of {self.base}")
+        return unescape(iri[len(ns) :])

@@ -1,0 +1,60 @@
+"""SPARQL queries over an RDF export: the examples the README shows, run by the tests.
+
+They use only the fixed vocabulary (:mod:`kb_exporters.vocabulary`) and ``rdfs:label``,
+never the data IRIs, so they work on an export with any base IRI. Change the value in
+``VALUES`` to ask about another quality or instance.
+"""
+
+from __future__ import annotations
+
+PREFIXES = """\
+PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>
+PREFIX rocs: <https://rocs.example.org/vocab#>
+"""
+
+# The classes whose instances mostly hold a quality: membership proportion >= 0.5.
+CLASSES_WITH_QUALITY = PREFIXES + """\
+SELECT ?class ?proportion WHERE {
+  VALUES ?qualityLabel { "containment_3" }
+  ?quality a rocs:Quality ;
+      rdfs:label ?qualityLabel .
+  ?membership a rocs:Membership ;
+      rocs:quality ?quality ;
+      rocs:concept ?concept ;
+      rocs:proportion ?proportion .
+  ?concept rdfs:label ?class .
+  FILTER (?proportion >= 0.5)
+}
+ORDER BY DESC(?proportion) ?class
+"""
+
+# The qualities one instance holds, with their properties.
+INSTANCE_QUALITIES = PREFIXES + """\
+SELECT ?property ?quality WHERE {
+  VALUES ?instanceLabel { "cup_1" }
+  ?instance rdfs:label ?instanceLabel ;
+      a ?class ;
+      rocs:hasQuality ?q .
+  ?class rdfs:subClassOf rocs:HouseholdObject .
+  ?q rdfs:label ?quality ;
+      rocs:ofProperty ?p .
+  ?p rdfs:label ?property .
+}
+ORDER BY ?property
+"""
+
+QUERIES = {"classes-with-quality": CLASSES_WITH_QUALITY, "instance-qualities": INSTANCE_QUALITIES}
+
+
+def with_value(query: str, variable: str, value: str) -> str:
+    """``query`` with the ``VALUES`` of ``?variable`` set to the string ``value``."""
+    marker = f"VALUES ?{variable} {{ "
+    start = query.index(marker) + len(marker)
+    end = query.index(" }", start)
+    return query[:start] + string_literal(value) + query[end:]
+
+
+def string_literal(text: str) -> str:
+    """A SPARQL string literal for any text: only ``"``, ``\\``, LF and CR must be escaped."""
+    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\r", "\\r")
+    return f'"{escaped}"'
