@@ -8,6 +8,7 @@ plain values ready for JSON.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,7 +21,8 @@ from rocs.knowledge import KnowledgeBase
 from reasoning.solving import Solver
 from reasoning.substitution import kind_of
 
-_CONST_NAME = "abcdefghijklmnopqrstuvwxyz"
+# A clingo constant: what may follow #const, and what -c NAME=VALUE accepts as NAME.
+_CONST_NAME = re.compile(r"_*[a-z][A-Za-z0-9_]*")
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,7 @@ def parse_consts(items) -> dict[str, str]:
         name = name.strip()
         if not sep or not name or not val.strip():
             raise RocsError(f"--const {item!r}: expected NAME=VALUE, such as target=cup")
-        if name[0] not in _CONST_NAME or not name.replace("_", "a").isalnum():
+        if not _CONST_NAME.fullmatch(name):
             raise RocsError(f"--const {item!r}: {name!r} is not a clingo constant name (lower-case letter first, then letters, digits, underscores)")
         out[name] = val.strip()
     return out

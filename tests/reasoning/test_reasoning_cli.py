@@ -59,3 +59,13 @@ def test_query_syntax_error_exits_2(real_run, tmp_path):
     bad.write_text("p(.\n")
     result = runner.invoke(app, ["query", str(real_run), str(bad)])
     assert result.exit_code == 2 and "bad.lp:1:" in result.output
+
+
+def test_substitute_declines_under_a_stricter_config(real_run, tmp_path):
+    strict = tmp_path / "strict.yaml"
+    strict.write_text("substitution:\n  adequacy: 0.99\n")
+    human = runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", "plate,ball", "--config", str(strict)])
+    assert human.exit_code == 0, human.output
+    assert "no adequate substitute: the best, plate, scores 6500" in human.output
+    report = json.loads(runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", "plate,ball", "-c", str(strict), "--json"]).output)
+    assert (report["substitute"], report["adequate"], report["best_score"]) == (None, False, 6500)
