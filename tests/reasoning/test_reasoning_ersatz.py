@@ -10,6 +10,8 @@ from reasoning.substitution import ersatz_program, substitute
 from rocs.config import SubstitutionConfig, TaskConfig
 from rocs.errors import RocsError
 
+from reasoning_kbs import kb_from_instances
+
 TRAY = {"size": 0, "flatness": 1, "support": 1, "containment": 0}
 ROUND = {"size": 1, "flatness": 1, "support": 1, "containment": 1}
 BALL = {"size": 1, "flatness": 0, "support": 0, "containment": 1}
@@ -17,9 +19,9 @@ SERVE = SubstitutionConfig(tasks={"serve": TaskConfig(needs=["support"])})
 
 
 @pytest.fixture
-def tray_kb(make_kb):
+def tray_kb():
     # tray self-similarity, weights 1/2/4: size 1000 + flatness 1000 + 2 x (support 1000 + containment 1000) = 6000
-    return make_kb({"tray": [TRAY, TRAY], "plate": [TRAY, ROUND], "board": [ROUND, TRAY], "ball": [BALL, BALL]})
+    return kb_from_instances({"tray": [TRAY, TRAY], "plate": [TRAY, ROUND], "board": [ROUND, TRAY], "ball": [BALL, BALL]})
 
 
 def test_plate_substitutes_tray_with_hand_computed_score_and_explanation(tray_kb):
@@ -43,12 +45,12 @@ def test_identical_candidates_are_reported_as_a_tie(tray_kb):
     assert [(c.candidate, c.score) for c in result.ranking] == [("board", 4500), ("plate", 4500), ("ball", 0)]
 
 
-def test_a_task_changes_the_answer(make_kb):
+def test_a_task_changes_the_answer():
     missing = {"size": 0, "flatness": 0, "support": 0, "containment": 0}
     # box shares size, flatness and containment; board shares size and support
     box = {"size": 0, "flatness": 0, "support": 1, "containment": 0}
     board = {"size": 0, "flatness": 1, "support": 0, "containment": 1}
-    kb = make_kb({"tool": [missing], "box": [box], "board": [board]})
+    kb = kb_from_instances({"tool": [missing], "box": [box], "board": [board]})
     plain = substitute(kb, "tool", ["box", "board"], config=SERVE)
     served = substitute(kb, "tool", ["box", "board"], task="serve", config=SERVE)
     assert [(c.candidate, c.score) for c in plain.ranking] == [("box", 4000), ("board", 3000)]
@@ -79,9 +81,9 @@ def test_observed_instances_have_full_membership_of_what_they_hold(tray_kb):
     ]
 
 
-def test_names_that_are_not_clingo_constants_round_trip(make_kb):
+def test_names_that_are_not_clingo_constants_round_trip():
     evil = 'Box "A". evil :- x.'
-    kb = make_kb({"Red Tray": [TRAY], evil: [TRAY], "ball": [BALL]})
+    kb = kb_from_instances({"Red Tray": [TRAY], evil: [TRAY], "ball": [BALL]})
     result = substitute(kb, "Red Tray", [evil, "ball", f"{evil}_1"])
     assert result.ties == (evil, f"{evil}_1")
     assert result.ranking[0].score == 6000

@@ -10,12 +10,14 @@ import pytest
 from reasoning.query import parse_consts, run_query
 from rocs.errors import RocsError
 
+from reasoning_kbs import kb_from_instances
+
 QUERIES = Path(str(resources.files("reasoning") / "queries"))
 
 
 @pytest.fixture
-def kb(make_kb):
-    return make_kb({
+def kb():
+    return kb_from_instances({
         "cup": [{"size": 1, "flatness": 0, "hollowness": 1, "support": 0}] * 2,
         "bowl": [{"size": 2, "flatness": 0, "hollowness": 1, "support": 0}, {"size": 2, "flatness": 0, "hollowness": 0, "support": 0}],
         "plate": [{"size": 2, "flatness": 1, "hollowness": 0, "support": 1}, {"size": 0, "flatness": 1, "hollowness": 0, "support": 1}],
@@ -58,8 +60,8 @@ def test_classes_above_a_membership_threshold(kb):
     assert _atoms(run_query(kb, QUERIES / "classes_above.lp", consts={"q": "hollowness_1"})) == [["above(cup,1000)"]]
 
 
-def test_answer_sets_as_json_with_typed_arguments(make_kb):
-    kb = make_kb({"Red Cup": [{"size": 0}], "plate": [{"size": 0}]})
+def test_answer_sets_as_json_with_typed_arguments():
+    kb = kb_from_instances({"Red Cup": [{"size": 0}], "plate": [{"size": 0}]})
     result = run_query(kb, "pick(X,M) :- membership(X,size_0,M). #show pick/2.", name="inline")
     report = result.to_json()
     assert report["count"] == 1 and report["exhausted"] and report["program"] == "inline"
