@@ -171,10 +171,9 @@ def kind_of(kb: KnowledgeBase, name: str, what: str) -> str:
         return CLASS
     if is_instance:
         return INSTANCE
-    raise RocsError(
-        f"{what}: unknown object {name!r}; expected a class ({', '.join(kb.classes)}) "
-        f"or the name of an observed instance (such as {', '.join(sorted(kb.holds)[:3])})"
-    )
+    examples = sorted(kb.holds)[:3]
+    instances = f"the name of an observed instance (such as {', '.join(examples)})" if examples else "an observed instance (this KB has none)"
+    raise RocsError(f"{what}: unknown object {name!r}; expected a class ({', '.join(kb.classes)}) or {instances}")
 
 
 def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None) -> Request:
