@@ -54,7 +54,13 @@ def with_value(query: str, variable: str, value: str) -> str:
     return query[:start] + string_literal(value) + query[end:]
 
 
+_ECHAR = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\r": "\\r", "\t": "\\t", "\b": "\\b", "\f": "\\f"}
+
+
 def string_literal(text: str) -> str:
-    """A SPARQL string literal for any text: only ``"``, ``\\``, LF and CR must be escaped."""
-    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\r", "\\r")
-    return f'"{escaped}"'
+    """A SPARQL string literal for any text.
+
+    The grammar requires escaping only ``"``, ``\\``, LF and CR, but rdflib's parser also
+    loses a raw tab, so every character SPARQL has an escape for (ECHAR) is escaped.
+    """
+    return '"' + "".join(_ECHAR.get(c, c) for c in text) + '"'
