@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.cluster import KMeans
+from threadpoolctl import threadpool_limits
 
 
 class SubCategorizer:
@@ -66,7 +67,10 @@ class SubCategorizer:
         self._fit_scaler(X)
         Z = self._scaled(X)
         k = min(self.k, len(np.unique(Z, axis=0)))
-        km = KMeans(n_clusters=k, n_init=self.n_init, random_state=self.seed, algorithm="lloyd").fit(Z)
+        # One thread: k-means here is many tiny runs, and OpenMP threads competing with
+        # other work on a 2-core machine made them 10-70x slower (benchmarks/bench_knowledge.py).
+        with threadpool_limits(limits=1):
+            km = KMeans(n_clusters=k, n_init=self.n_init, random_state=self.seed, algorithm="lloyd").fit(Z)
         centers = km.cluster_centers_
         order = sorted(range(k), key=lambda c: (float(centers[c].mean()), tuple(centers[c])))
         rank = np.empty(k, dtype=int)
