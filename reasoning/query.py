@@ -124,6 +124,8 @@ def run_query(
         solver.add(program, name)
         label = name
     solver.add(facts(kb), "KB facts")
+    if isinstance(available, str):
+        raise RocsError(f"available: expected a list of names, got the string {available!r}")
     names = list(available)
     for obj in names:
         kind_of(kb, obj, "available")

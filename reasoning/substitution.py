@@ -187,6 +187,9 @@ def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = 
     config = config or SubstitutionConfig()
     if kind_of(kb, missing, "missing tool") != CLASS:
         raise RocsError(f"missing tool: {missing!r} is an instance (of class {kb.instances.get(missing)!r}); the missing tool must be a class")
+    if isinstance(available, str):
+        # list("plate") would be five one-letter candidates
+        raise RocsError(f"available: expected a list of names, got the string {available!r}")
     names = list(available)
     if not names:
         raise RocsError("available: the candidate list is empty; name at least one available class or instance")

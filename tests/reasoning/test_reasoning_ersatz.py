@@ -101,6 +101,7 @@ def test_names_that_are_not_clingo_constants_round_trip():
         ("tray", ["plate", "plate"], None, "'plate' is listed twice"),
         ("plate_1", ["ball"], None, "the missing tool must be a class"),
         ("tray", ["plate"], "fly", "unknown task 'fly'"),
+        ("tray", "plate", None, "expected a list of names, got the string 'plate'"),
     ],
 )
 def test_bad_questions_get_clear_errors(tray_kb, missing, available, task, message):
