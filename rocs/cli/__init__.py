@@ -48,6 +48,7 @@ def _main(version: bool = typer.Option(False, "--version", callback=_version, is
 from rocs.cli import kb as _kb  # noqa: E402,F401
 from rocs.cli import evaluate as _evaluate  # noqa: E402,F401
 from rocs.cli import reason as _reason  # noqa: E402,F401
+from rocs.cli import catalog as _catalog  # noqa: E402,F401
 
 
 def main() -> None:

@@ -13,6 +13,7 @@ from rocs.dataset import read_rocs_dir
 from rocs.store import Store
 from rocs.store_postgres import WRITE_LOCK_KEY
 from rocs.synthetic import generate_values, write_rocs_layout
+from scale_postgres import pg_url, postgres_server  # noqa: F401 (fixtures)
 
 # Class names with underscores, as the real ones have (metal_box_3 is class metal_box).
 CLASSES = [f"gen_class_{c}" for c in "abcdefgh"]

@@ -86,11 +86,21 @@ class PostgresServer:
             return conn.execute(sql, params).fetchall()
 
 
+# One server for the whole session, whichever test module asks first. Modules import the
+# fixtures from here (a conftest.py would shadow the `from rocs_testing import` of other tests).
+_shared: dict[str, object] = {"server": None, "users": 0}
+
+
 @pytest.fixture(scope="session")
 def postgres_server():
-    server = PostgresServer().start()
-    yield server
-    server.stop()
+    if _shared["server"] is None:
+        _shared["server"] = PostgresServer().start()
+    _shared["users"] += 1
+    yield _shared["server"]
+    _shared["users"] -= 1
+    if _shared["users"] == 0:
+        _shared["server"].stop()
+        _shared["server"] = None
 
 
 @pytest.fixture
