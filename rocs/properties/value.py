@@ -1,0 +1,59 @@
+"""The value of one physical property from one observation, with its status."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rocs.errors import RocsError
+from rocs.properties.definitions import PHYSICAL
+from rocs.store import FAILED, OK, SANITIZED
+
+STATUSES = (OK, SANITIZED, FAILED)
+
+
+@dataclass(frozen=True)
+class PropertyValue:
+    """One property's value vector, or why there is none.
+
+    Attributes:
+        property: the property's name (a key of :data:`rocs.properties.PHYSICAL`).
+        value: components in the property's dimension order, or ``None`` when failed.
+        status: ``"ok"``, ``"sanitized"`` (set by one of the paper's sanitizing rules) or
+            ``"failed"``.
+        reason: why it was sanitized or failed; empty when ok.
+    """
+
+    property: str
+    value: tuple[float, ...] | None
+    status: str
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        prop = PHYSICAL.get(self.property)
+        if prop is None:
+            raise RocsError(f"unknown physical property {self.property!r}; expected one of {sorted(PHYSICAL)}")
+        if self.status not in STATUSES:
+            raise RocsError(f"{self.property}: status must be one of {STATUSES}, got {self.status!r}")
+        if (self.value is None) != (self.status == FAILED):
+            raise RocsError(f"{self.property}: a failed value has no value and only a failed one lacks it (status {self.status!r}, value {self.value!r})")
+        if self.value is not None and len(self.value) != len(prop.dimensions):
+            raise RocsError(f"{self.property}: expected {len(prop.dimensions)} components {prop.dimensions}, got {len(self.value)}")
+
+    @classmethod
+    def ok(cls, prop: str, *value: float) -> "PropertyValue":
+        return cls(prop, tuple(float(v) for v in value), OK)
+
+    @classmethod
+    def sanitized(cls, prop: str, reason: str, *value: float) -> "PropertyValue":
+        return cls(prop, tuple(float(v) for v in value), SANITIZED, reason)
+
+    @classmethod
+    def failed(cls, prop: str, reason: str) -> "PropertyValue":
+        return cls(prop, None, FAILED, reason)
+
+    def records(self) -> dict[tuple[str, str], tuple[float | None, str, str]]:
+        """``{(property, dimension): (value, status, reason)}`` for an ObservationRecord."""
+        dims = PHYSICAL[self.property].dimensions
+        if self.value is None:
+            return {(self.property, d): (None, self.status, self.reason) for d in dims}
+        return {(self.property, d): (v, self.status, self.reason) for d, v in zip(dims, self.value)}
