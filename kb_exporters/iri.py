@@ -5,7 +5,10 @@ unescaped in a path segment of an IRI (``iunreserved``: ASCII letters, digits, `
 and the non-ASCII ``ucschar`` ranges) is percent-encoded as its UTF-8 bytes; ``%`` itself
 is always encoded, so the encoding is injective and :func:`unescape` inverts it exactly.
 Spaces, quotes, ``#``, ``/``, ``:-``, newlines and control characters are all encoded;
-letters such as ``é`` or ``杯`` stay readable.
+letters such as ``é`` or ``杯`` stay readable. Non-ASCII separators and format characters
+(no-break space, U+2028, zero-width and bidi controls) are encoded too although RFC 3987
+admits some of them: RFC 3987 forbids bidi controls in IRIs, and parsers such as rdflib's
+N-Triples reader end an IRI at any Unicode space.
 
 Every kind of thing has its own sub-namespace of the base IRI (``class/``,
 ``instance/``, ...), so a class and an instance that share a name get different IRIs.
@@ -15,6 +18,7 @@ which escaping never leaves inside a name.
 
 from __future__ import annotations
 
+import unicodedata
 from urllib.parse import unquote
 
 from rdflib import Namespace, URIRef
@@ -51,7 +55,7 @@ def escape(name: str) -> str:
     out: list[str] = []
     for char in name:
         code = ord(char)
-        if char in _UNRESERVED_ASCII or _is_ucschar(code):
+        if char in _UNRESERVED_ASCII or (_is_ucschar(code) and unicodedata.category(char)[0] not in "CZ"):
             out.append(char)
             continue
         try:

@@ -233,7 +233,9 @@ def serialize(g: Graph, fmt: str) -> bytes:
             )
     if fmt == "nt":
         # N-Triples order is free; sorted lines are canonical whatever the graph's order.
-        lines = g.serialize(format="nt", encoding="utf-8").decode("utf-8").splitlines()
+        # split on LF only: str.splitlines would also cut at a form feed or U+2028 that
+        # N-Triples leaves raw inside a literal.
+        lines = g.serialize(format="nt", encoding="utf-8").decode("utf-8").split("\n")
         return ("\n".join(sorted(line for line in lines if line)) + "\n").encode("utf-8")
     if fmt == "jsonld":
         context = {prefix: str(namespace) for prefix, namespace in g.namespaces()}
