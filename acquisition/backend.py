@@ -185,14 +185,23 @@ class Backend(Protocol):
 
     The experiment controllers in :mod:`acquisition.experiments` use only these methods,
     so a backend is anything that can place an object, see it, press it, tilt it and
-    weigh it.
+    weigh it. Actuator calls block until the motion is done; on the twin they advance
+    simulated time.
+
+    Attributes:
+        name: the backend's name, recorded with every observation.
+        markers: the set-up's fiducial markers by role: ``"reference"`` (m_r, 14 cm, on
+            the table), ``"cavity"`` (m_h, 3 cm, in the cavity or on top), ``"ramp"``
+            (under the object on the ramp).
     """
 
     name: str
+    markers: dict[str, MarkerSpec]
 
     def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
-        """Put ``instance`` in the pose ``experiment`` needs (on the table, on the ramp, on
-        the scale), with the small placement error of repetition ``repetition``; a live
+        """Put ``instance`` in the pose ``experiment`` needs (on the table with the cavity
+        marker in it, under the arm in its ready pose, on the level ramp over its marker,
+        on the scale), with the small placement error of repetition ``repetition``; a live
         robot asks a person and waits."""
         ...
 
@@ -201,7 +210,7 @@ class Backend(Protocol):
         ...
 
     def joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
-        """Current arm joint names, positions and efforts."""
+        """Current arm joint names, positions (rad) and external efforts (N m), shapes (j,)."""
         ...
 
     def tool_height(self) -> float:
@@ -209,19 +218,28 @@ class Backend(Protocol):
         ...
 
     def move_tool(self, z: float, duration: float) -> None:
-        """Move the end effector (kept level) to height ``z`` over ``duration`` seconds."""
+        """Move the end effector (kept level, above the press station) to height ``z``
+        over ``duration`` seconds."""
         ...
 
-    def set_ramp(self, angle: float) -> None:
-        """Drive the ramp joint to ``angle`` radians."""
+    def set_ramp(self, angle: float, duration: float) -> None:
+        """Turn the ramp joint to ``angle`` radians at a constant rate over ``duration`` seconds."""
+        ...
+
+    def ramp_angle(self) -> float:
+        """The ramp joint's measured angle, radians (0 = level)."""
         ...
 
     def read_scale(self) -> float:
         """One scale reading, kilograms, at the scale's resolution."""
         ...
 
+    def wait(self, duration: float) -> None:
+        """Let ``duration`` seconds pass with every actuator holding."""
+        ...
+
     def time(self) -> float:
-        """Seconds since the backend started (simulated time on the twin)."""
+        """Seconds since the current experiment's placement (simulated time on the twin)."""
         ...
 
     def close(self) -> None:

@@ -60,6 +60,15 @@ class ExtractionConfig(_Strict):
     hollowness_min_depth: float = Field(0.01, ge=0, description="h - b below this (metres) sanitizes hollowness to 0")
     effort_limit: float = Field(8.0, gt=0, description="press stops when any joint effort exceeds this, newton-metres")
     seed: int = Field(0, description="seed of RANSAC sampling")
+    # Implementation parameters of rocs.features (not in the paper).
+    roi_radius: float = Field(0.65, gt=0, description="object ROI: radius around the reference marker, metres")
+    roi_height: float = Field(0.6, gt=0, description="object ROI: top above the table, metres")
+    cluster_distance: float = Field(0.01, gt=0, description="object points closer than this are one piece, metres")
+    edge_correction: bool = Field(True, description="add half a pixel at each silhouette edge of the bounding box")
+    normal_radius: float = Field(0.01, gt=0, description="neighbourhood radius of surface normals for flatness, metres")
+    normal_angle: float = Field(0.26, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians")
+    contact_sigma: float = Field(6.0, gt=0, description="contact: effort deviation in noise levels that counts as contact")
+    contact_window: int = Field(20, ge=3, description="contact: trailing samples of the adaptive effort baseline")
 
 
 class ExportConfig(_Strict):
@@ -106,12 +115,69 @@ class ProfileConfig(_Strict):
     repetitions: int = Field(10, ge=1)
 
 
+class DepthNoiseConfig(_Strict):
+    """Axial depth noise and quantisation of a structured-light RGB-D sensor.
+
+    sigma(z) = a + b * (z - z0)^2 metres (Nguyen, Izadi and Lovell 2012, "Modeling Kinect
+    sensor noise for improved 3D reconstruction and tracking", 3DIMPVT, eq. 2: a = 0.0012,
+    b = 0.0019, z0 = 0.4 for the Kinect; the Xtion Pro uses the same PrimeSense design).
+    Depth is then quantised in disparity: 1/``subpixel`` pixel steps of f * baseline / z.
+    """
+
+    a: float = Field(0.0012, ge=0, description="noise floor, metres")
+    b: float = Field(0.0019, ge=0, description="quadratic growth, metres per square metre")
+    z0: float = Field(0.4, ge=0, description="distance of the noise minimum, metres")
+    baseline: float = Field(0.075, gt=0, description="projector-camera baseline, metres")
+    subpixel: int = Field(8, ge=1, description="disparity steps per pixel")
+    min_range: float = Field(0.5, ge=0, description="nearer returns are dropped, metres")
+    max_range: float = Field(3.5, gt=0, description="farther returns are dropped, metres")
+    rgb_sigma: float = Field(1.5, ge=0, description="colour noise, grey levels")
+
+
+class TwinConfig(_Strict):
+    """The PyBullet twin of the RoCS set-up (acquisition/twin)."""
+
+    timestep: float = Field(1.0 / 240.0, gt=0, le=0.02, description="physics step, seconds")
+    solver_iterations: int = Field(50, ge=1)
+    width: int = Field(640, ge=16, description="side and top image width, pixels")
+    height: int = Field(480, ge=12, description="side and top image height, pixels")
+    fov_vertical: float = Field(45.0, gt=0, lt=180, description="Xtion Pro vertical field of view, degrees (58 x 45)")
+    ramp_width: int = Field(128, ge=16, description="ramp camera image width, pixels")
+    ramp_height: int = Field(96, ge=12, description="ramp camera image height, pixels")
+    depth_noise: DepthNoiseConfig = DepthNoiseConfig()
+    placement_sigma: float = Field(0.003, ge=0, description="error of putting an object back, metres (per axis)")
+    placement_yaw_sigma: float = Field(0.03, ge=0, description="yaw error of putting an object back, radians")
+    effort_noise: float = Field(0.08, ge=0, description="joint effort sensor noise, newton-metres")
+    pad_stiffness: float = Field(2500.0, gt=0, description="stiffness of the rubber pad under the end-effector plate, N/m")
+    contact_damping_time: float = Field(0.004, gt=0, description="contact damping / stiffness of compliant contacts, seconds")
+
+
+class ExperimentConfig(_Strict):
+    """Control parameters of the four experiments (paper section 4.1)."""
+
+    effort_limit: float = Field(8.0, gt=0, description="press stops when any joint effort exceeds this, newton-metres")
+    control_period: float = Field(1.0 / 80.0, gt=0, description="arm control and joint-state period, seconds")
+    approach_speed: float = Field(0.10, gt=0, description="descent speed down to the hint, m/s")
+    press_speed: float = Field(0.02, gt=0, description="descent speed while pressing, m/s")
+    free_motion: float = Field(0.6, gt=0, description="seconds of free motion above the object before contact, for the effort baseline")
+    press_max: float = Field(0.08, gt=0, description="the press gives up after this travel below the hint, metres")
+    ramp_rate: float = Field(0.05, gt=0, description="ramp tilt rate, rad/s")
+    ramp_frame_period: float = Field(0.2, gt=0, description="ramp camera period, seconds (0.01 rad at 0.05 rad/s)")
+    ramp_max_angle: float = Field(1.2, gt=0, le=1.5708, description="the ramp gives up at this angle, radians")
+    ramp_frames_after: int = Field(3, ge=0, description="frames kept after the marker is first seen")
+    settle_time: float = Field(0.4, ge=0, description="time an object settles before a measurement, seconds")
+    scale_readings: int = Field(6, ge=1)
+    scale_period: float = Field(0.05, gt=0, description="seconds between scale readings")
+
+
 class AcquisitionConfig(_Strict):
     """Parameters of acquisition on the twin."""
 
     catalog: Path = Path("config/catalog/household.yaml")
     seed: int = 0
     workers: int = Field(1, ge=1)
+    twin: TwinConfig = TwinConfig()
+    experiments: ExperimentConfig = ExperimentConfig()
     profiles: dict[str, ProfileConfig] = Field(
         default_factory=lambda: {
             "full": ProfileConfig(instances=None, repetitions=10),
@@ -135,6 +201,19 @@ class EvaluationConfig(_Strict):
         return value
 
 
+class StoreConfig(_Strict):
+    """Where commands that write put the store when no run directory or ``--store`` is given."""
+
+    url: str | None = Field(None, description="SQLAlchemy URL of a shared store, e.g. postgresql://user@host:5432/rocs")
+
+    @field_validator("url")
+    @classmethod
+    def _is_url(cls, value: str | None) -> str | None:
+        if value is not None and "://" not in value:
+            raise ValueError("must be a database URL such as postgresql://user@host:5432/rocs or sqlite:///path/store.sqlite")
+        return value
+
+
 class RocsConfig(_Strict):
     """The whole of ``config/rocs.yaml``."""
 
@@ -144,6 +223,9 @@ class RocsConfig(_Strict):
     substitution: SubstitutionConfig = SubstitutionConfig()
     acquisition: AcquisitionConfig = AcquisitionConfig()
     evaluation: EvaluationConfig = EvaluationConfig()
+    # Where results go is not what shapes them: the store is left out of the digest and of
+    # the config a run records (which would otherwise copy a password into every store).
+    store: StoreConfig = Field(StoreConfig(), exclude=True)
 
     def digest(self) -> str:
         """A stable hash of the configuration, recorded with every run."""

@@ -125,6 +125,18 @@ memberships_table = sa.Table(
     sa.Column("class_size", sa.Integer, nullable=False),
 )
 
+# What a simulating backend knows the extractors should find (the twin's true extents,
+# mass, cavity depth, deformation, motion onset, oracle flatness), per instance and
+# repetition. Created on first use, so stores made before it need no migration.
+ground_truth_table = sa.Table(
+    "ground_truth",
+    metadata_obj,
+    sa.Column("instance", name_type(255), primary_key=True),
+    sa.Column("repetition", sa.Integer, primary_key=True),
+    sa.Column("quantity", sa.String(64), primary_key=True),
+    sa.Column("value", sa.Float, nullable=False),
+)
+
 
 @dataclass(frozen=True)
 class ObservationRecord:
@@ -321,8 +333,10 @@ class Store:
             (r.instance, r.repetition, r.experiment): r.id
             for r in conn.execute(sa.select(observations_table.c.id, observations_table.c.instance, observations_table.c.repetition, observations_table.c.experiment))
         }
-        inserted = skipped = 0
         new_instances: list[dict] = []
+        to_check: list[ObservationRecord] = []  # already stored: must carry the same values
+        pending: dict[tuple[str, int, str], ObservationRecord] = {}
+        repeated = 0  # given twice in this batch, with the same values
         for rec in records:
             cls = known_instances.get(rec.instance)
             if cls is None:
@@ -332,48 +346,55 @@ class Store:
                 raise RocsError(f"instance {rec.instance!r} is stored as class {cls!r}, not {rec.class_name!r}")
             key = (rec.instance, rec.repetition, rec.experiment)
             if key in existing:
-                stored = self._values_of(conn, existing[key])
-                if not _same_values(stored, rec.values):
-                    raise RocsError(
-                        f"observation {rec.instance} repetition {rec.repetition} ({rec.experiment}) is already stored "
-                        "with different values; refusing to overwrite it"
-                    )
-                skipped += 1
-                continue
-            if new_instances:
-                conn.execute(instances_table.insert(), new_instances)
-                new_instances = []
-            obs_id = conn.execute(
-                observations_table.insert().values(
-                    instance=rec.instance,
-                    repetition=rec.repetition,
-                    experiment=rec.experiment,
-                    backend=rec.backend,
-                    seed=rec.seed,
-                    status=rec.status,
-                    reason=rec.reason,
-                    run_id=run_id,
-                )
-            ).inserted_primary_key[0]
-            existing[key] = obs_id
-            if rec.values:
-                conn.execute(
-                    measurements_table.insert(),
-                    [
-                        {"observation_id": obs_id, "property": prop, "dimension": dim, "value": value, "status": status, "reason": reason}
-                        for (prop, dim), (value, status, reason) in rec.values.items()
-                    ],
-                )
-            inserted += 1
+                to_check.append(rec)
+            elif key in pending:
+                if not _same_values(pending[key].values, rec.values):
+                    raise _changed(rec)
+                repeated += 1
+            else:
+                pending[key] = rec
+        stored = self._values_of_many(conn, [existing[(r.instance, r.repetition, r.experiment)] for r in to_check])
+        for rec in to_check:
+            if not _same_values(stored.get(existing[(rec.instance, rec.repetition, rec.experiment)], {}), rec.values):
+                raise _changed(rec)
+        skipped = len(to_check) + repeated
+        # One statement per table, not one per row: a server store is a network round
+        # trip away, and an acquisition at scale writes 10^5 observations.
         if new_instances:
             conn.execute(instances_table.insert(), new_instances)
-        return inserted, skipped
+        if pending:
+            o = observations_table.c
+            rows = [
+                {"instance": r.instance, "repetition": r.repetition, "experiment": r.experiment, "backend": r.backend,
+                 "seed": r.seed, "status": r.status, "reason": r.reason, "run_id": run_id}
+                for r in pending.values()
+            ]
+            ids = conn.execute(observations_table.insert().returning(o.id, sort_by_parameter_order=True), rows).scalars().all()
+            values = [
+                {"observation_id": obs_id, "property": prop, "dimension": dim, "value": value, "status": status, "reason": reason}
+                for obs_id, rec in zip(ids, pending.values())
+                for (prop, dim), (value, status, reason) in rec.values.items()
+            ]
+            if values:
+                conn.execute(measurements_table.insert(), values)
+        return len(pending), skipped
 
     @staticmethod
     def _values_of(conn: sa.Connection, obs_id: int) -> dict[tuple[str, str], tuple[float | None, str, str]]:
         m = measurements_table.c
         rows = conn.execute(sa.select(m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id == obs_id))
         return {(r.property, r.dimension): (r.value, r.status, r.reason) for r in rows}
+
+    @staticmethod
+    def _values_of_many(conn: sa.Connection, obs_ids: list[int]) -> dict[int, dict[tuple[str, str], tuple[float | None, str, str]]]:
+        m = measurements_table.c
+        out: dict[int, dict] = {obs_id: {} for obs_id in obs_ids}
+        for i in range(0, len(obs_ids), 1000):
+            chunk = obs_ids[i : i + 1000]
+            rows = conn.execute(sa.select(m.observation_id, m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id.in_(chunk)))
+            for r in rows:
+                out[r.observation_id][(r.property, r.dimension)] = (r.value, r.status, r.reason)
+        return out
 
     def has_observation(self, instance: str, repetition: int, experiment: str) -> bool:
         o = observations_table.c
@@ -461,6 +482,45 @@ class Store:
         m = memberships_table.c
         with self.engine.connect() as conn:
             return [dict(r._mapping) for r in conn.execute(sa.select(memberships_table).order_by(m.class_name, m.quality))]
+
+    # -- ground truth (simulating backends) --------------------------------------------
+
+    def add_ground_truth(self, rows: Iterable[dict], *, conn: sa.Connection) -> int:
+        """Insert ``{instance, repetition, quantity, value}`` rows inside the caller's
+        transaction; a row already stored with the same value is skipped, one with another
+        value is an error. Returns the number inserted."""
+        ground_truth_table.create(conn, checkfirst=True)
+        g = ground_truth_table.c
+        inserted = 0
+        for row in rows:
+            stored = conn.execute(
+                sa.select(g.value).where(g.instance == row["instance"], g.repetition == row["repetition"], g.quantity == row["quantity"])
+            ).scalar_one_or_none()
+            if stored is None:
+                conn.execute(ground_truth_table.insert().values(**{k: row[k] for k in ("instance", "repetition", "quantity", "value")}))
+                inserted += 1
+            elif stored != row["value"]:
+                raise RocsError(
+                    f"ground truth {row['quantity']} of {row['instance']} repetition {row['repetition']} is stored as {stored}, not {row['value']}"
+                )
+        return inserted
+
+    def ground_truth(self) -> list[dict]:
+        """Every ground-truth row (instance, repetition, quantity, value), sorted; empty
+        when no simulating backend wrote any."""
+        g = ground_truth_table.c
+        with self.engine.connect() as conn:
+            if not sa.inspect(conn).has_table("ground_truth"):
+                return []
+            rows = conn.execute(sa.select(ground_truth_table).order_by(g.instance, g.repetition, g.quantity))
+            return [dict(r._mapping) for r in rows]
+
+
+def _changed(rec: ObservationRecord) -> RocsError:
+    return RocsError(
+        f"observation {rec.instance} repetition {rec.repetition} ({rec.experiment}) is already stored "
+        "with different values; refusing to overwrite it"
+    )
 
 
 def _same_values(a: dict, b: dict) -> bool:

@@ -1,0 +1,171 @@
+"""The four RoCS experiments as control loops over a :class:`~acquisition.backend.Backend`.
+
+Backend-agnostic: the same controllers drive the twin and a real robot, and return
+:class:`~acquisition.backend.Observation` values holding raw sensor data only. The
+parameters are :class:`rocs.config.ExperimentConfig` (YAML, ``acquisition.experiments``).
+
+The ramp controller needs to know when to stop tilting; like an operator it watches the
+ramp camera for the marker under the object (OpenCV ArUco). That is a stop condition of
+the control loop, not a measurement: the roughness extractor finds the onset again from
+the recorded frames.
+"""
+
+from __future__ import annotations
+
+import time as _time
+import zlib
+
+import cv2
+import numpy as np
+
+from acquisition.backend import Backend, JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from rocs.config import ExperimentConfig
+from rocs.errors import RocsError
+
+EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")
+_DETECTORS: dict[str, cv2.aruco.ArucoDetector] = {}
+
+
+def seed_for(base_seed: int, instance: str, repetition: int, experiment: str) -> int:
+    """The seed of one (instance, repetition, experiment): stable across runs, processes
+    and machines (CRC-32 of the name, not Python's salted ``hash``)."""
+    if experiment not in EXPERIMENTS:
+        raise RocsError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
+    seq = np.random.SeedSequence([base_seed, zlib.crc32(instance.encode()), repetition, EXPERIMENTS.index(experiment)])
+    return int(seq.generate_state(1, dtype=np.uint64)[0] >> 1)
+
+
+def _observation(backend: Backend, instance: str, class_name: str, repetition: int, experiment: str, seed: int, data, reason: str, wall: float) -> Observation:
+    return Observation(
+        instance=instance,
+        class_name=class_name,
+        repetition=repetition,
+        experiment=experiment,
+        backend=backend.name,
+        seed=seed,
+        data=data if not reason else None,
+        status="failed" if reason else "ok",
+        reason=reason,
+        meta={"sim_time": round(backend.time(), 6), "wall_seconds": wall},
+    )
+
+
+def visual(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+    """Side and top captures with the reference marker on the table and the cavity marker
+    in (or on) the object."""
+    t0 = _time.perf_counter()
+    backend.place(instance, repetition, seed, "visual")
+    backend.wait(params.settle_time)
+    side = backend.capture("side")
+    top = backend.capture("top")
+    data = VisualData(side, top, backend.markers["reference"], backend.markers["cavity"])
+    return _observation(backend, instance, class_name, repetition, "visual", seed, data, "", _time.perf_counter() - t0)
+
+
+def rigidity(
+    backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, height_hint: float | None = None
+) -> Observation:
+    """Press the planar end effector down onto the object until any joint effort exceeds
+    ``params.effort_limit``, recording the joint states and the tool height.
+
+    Args:
+        height_hint: the object's height from the visual experiment, metres. With it the
+            arm approaches quickly to just above the object and presses from there after
+            ``params.free_motion`` seconds of free motion; without it the whole descent
+            from the ready pose is at the press speed.
+    """
+    t0 = _time.perf_counter()
+    backend.place(instance, repetition, seed, "rigidity")
+    backend.wait(params.settle_time)
+    z = backend.tool_height()
+    free = params.press_speed * params.free_motion + 0.005
+    z_cmd = z
+    if height_hint is not None and height_hint + free < z:
+        z_cmd = height_hint + free
+        backend.move_tool(z_cmd, (z - z_cmd) / params.approach_speed)
+        backend.wait(0.3)  # the arm's approach transient dies down before the baseline
+    floor = max(0.0, height_hint - params.press_max) if height_hint is not None else 0.0
+    dt = params.control_period
+    t_start = backend.time()
+    names, t, q, effort, tool_z = (), [], [], [], []
+    reason = "the effort limit was never reached (nothing under the plate?)"
+    while True:
+        names, pos, eff = backend.joint_state()
+        t.append(backend.time() - t_start)
+        q.append(pos)
+        effort.append(eff)
+        tool_z.append(backend.tool_height())
+        if np.any(np.abs(eff) > params.effort_limit):
+            reason = ""
+            break
+        if z_cmd <= floor:
+            break
+        z_cmd = max(floor, z_cmd - params.press_speed * dt)
+        backend.move_tool(z_cmd, dt)
+    trace = JointTrace(tuple(names), np.asarray(t), np.asarray(q), np.asarray(effort), np.asarray(tool_z))
+    data = RigidityData(trace, params.effort_limit)
+    return _observation(backend, instance, class_name, repetition, "rigidity", seed, data, reason, _time.perf_counter() - t0)
+
+
+def _marker_seen(frame, marker) -> bool:
+    detector = _DETECTORS.get(marker.dictionary)
+    if detector is None:
+        dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, marker.dictionary))
+        detector = _DETECTORS[marker.dictionary] = cv2.aruco.ArucoDetector(dictionary, cv2.aruco.DetectorParameters())
+    _, ids, _ = detector.detectMarkers(cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY))
+    return ids is not None and int(marker.marker_id) in ids.ravel().tolist()
+
+
+def roughness(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+    """Tilt the ramp from 0 rad at ``params.ramp_rate`` until the marker under the object
+    is seen (plus a few frames), capturing the ramp camera every ``ramp_frame_period``."""
+    t0 = _time.perf_counter()
+    backend.place(instance, repetition, seed, "roughness")
+    backend.wait(params.settle_time)
+    marker = backend.markers["ramp"]
+    angles = [backend.ramp_angle()]
+    frames = [backend.capture("ramp")]
+    seen = 0 if _marker_seen(frames[0], marker) else None
+    k = 0
+    reason = ""
+    while seen is None or len(frames) - 1 - seen < params.ramp_frames_after:
+        k += 1
+        target = params.ramp_rate * params.ramp_frame_period * k
+        if target > params.ramp_max_angle:
+            reason = f"the ramp marker was never seen up to {params.ramp_max_angle:.3f} rad"
+            break
+        backend.set_ramp(target, params.ramp_frame_period)
+        angles.append(backend.ramp_angle())
+        frames.append(backend.capture("ramp"))
+        if seen is None and _marker_seen(frames[-1], marker):
+            seen = len(frames) - 1
+    data = RoughnessData(np.asarray(angles), frames, marker, params.ramp_rate)
+    return _observation(backend, instance, class_name, repetition, "roughness", seed, data, reason, _time.perf_counter() - t0)
+
+
+def weight(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+    """Put the object on the scale, let it settle and take ``scale_readings`` readings."""
+    t0 = _time.perf_counter()
+    backend.place(instance, repetition, seed, "weight")
+    backend.wait(params.settle_time)
+    readings = []
+    for _ in range(params.scale_readings):
+        readings.append(backend.read_scale())
+        backend.wait(params.scale_period)
+    data = WeightData(np.asarray(readings), 0.001)
+    return _observation(backend, instance, class_name, repetition, "weight", seed, data, "", _time.perf_counter() - t0)
+
+
+def run(
+    backend: Backend, experiment: str, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, *, height_hint: float | None = None
+) -> Observation:
+    """Run one experiment by name."""
+    if experiment == "visual":
+        return visual(backend, instance, class_name, repetition, seed, params)
+    if experiment == "rigidity":
+        return rigidity(backend, instance, class_name, repetition, seed, params, height_hint)
+    if experiment == "roughness":
+        return roughness(backend, instance, class_name, repetition, seed, params)
+    if experiment == "weight":
+        return weight(backend, instance, class_name, repetition, seed, params)
+    raise RocsError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")

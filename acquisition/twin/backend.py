@@ -1,0 +1,409 @@
+"""The PyBullet twin as a :class:`acquisition.backend.Backend`.
+
+Physics runs headless (``DIRECT``) at a fixed step; images come from TinyRenderer and are
+degraded by :mod:`acquisition.twin.sensors`. The twin also keeps the ground truth of what
+it simulated (true extents, mass, cavity depth, deformation, motion onset, oracle
+flatness) apart from the observations, so that the extractors can be checked against it.
+
+Determinism: :meth:`TwinBackend.load` rebuilds the whole world for every instance and
+saves its state; every experiment starts by restoring that state, and every random draw
+comes from the generator of the experiment's seed. An (instance, repetition, experiment)
+therefore gives the same numbers whatever ran before it and in whichever process.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numpy as np
+
+from acquisition.backend import RGBDFrame
+from acquisition.twin import scene as rig_mod
+from acquisition.twin.catalog import Catalog
+from acquisition.twin.scene import Scene
+from acquisition.twin.sensors import degrade_depth, degrade_rgb, quantise_mass
+from acquisition.twin.shapes import ObjectModel, build_object, com_offset
+from rocs.config import TwinConfig
+from rocs.errors import RocsError
+
+GRAVITY = 9.81
+SCALE_RESOLUTION = 0.001  # kg: a kitchen scale showing whole grams
+ONSET_DISPLACEMENT = 0.002  # m an object must move on the ramp to count as moving
+ONSET_MODES = {"slide": 0.0, "roll": 1.0, "tip": 2.0}
+TIP_ROTATION = 0.05  # rad of rotation relative to the ramp that marks tipping
+SLIP_DISPLACEMENT = 0.0005  # m on the ramp after which friction is kinetic
+MARKER_LIFT = 0.002  # m
+IK_STEPS = 3  # physics steps between inverse-kinematics solutions of a tool motion
+
+
+def _quat_yaw(yaw: float) -> list[float]:
+    return [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
+
+
+class TwinBackend:
+    """The embedded RoCS set-up.
+
+    Args:
+        catalog: the objects.
+        cfg: twin parameters.
+    """
+
+    name = "twin"
+    markers = {"reference": rig_mod.REFERENCE_MARKER, "cavity": rig_mod.CAVITY_MARKER, "ramp": rig_mod.RAMP_MARKER}
+
+    def __init__(self, catalog: Catalog, cfg: TwinConfig):
+        self.catalog = catalog
+        self.cfg = cfg
+        self.scene = Scene(cfg)
+        self.p = self.scene.p
+        self.rig = None
+        self.obj: ObjectModel | None = None
+        self.instance: str | None = None
+        self._state = None
+        self._rng = np.random.default_rng(0)
+        self._t = 0.0
+        self._experiment = ""
+        self._truth: dict[str, float] = {}
+        self._ramp_ref = None
+        self._hold_constraint = None
+        self._slipping = False
+        self.physics_seconds = 0.0  # wall time spent in stepSimulation, for benchmarks
+        self.render_seconds = 0.0  # wall time spent rendering
+
+    # -- set-up ---------------------------------------------------------------------------
+
+    def load(self, instance: str) -> None:
+        """Build the world with ``instance`` in it (does nothing if it is already loaded)."""
+        if instance == self.instance:
+            return
+        self._hold_constraint = None  # resetSimulation removes it
+        cls_name, cls, spec = self.catalog.instance(instance)
+        self.rig = self.scene.reset()
+        self.obj = build_object(self.p, cls, spec, pad_stiffness=self.cfg.pad_stiffness, damping_time=self.cfg.contact_damping_time)
+        p = self.p
+        # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
+        p.setJointMotorControl2(self.rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
+        self._state = p.saveState()
+        self.instance = instance
+
+    def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
+        """Put ``instance`` at the station of ``experiment`` with a seeded placement error."""
+        self.load(instance)
+        p, rig, obj = self.p, self.rig, self.obj
+        if self._hold_constraint is not None:
+            p.removeConstraint(self._hold_constraint)
+            self._hold_constraint = None
+        p.restoreState(self._state)
+        # Saved states hold poses and velocities, not dynamics parameters: undo the slip.
+        p.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
+        self._rng = np.random.default_rng(seed)
+        self._t = 0.0
+        self._experiment = experiment
+        self._truth = {}
+        self._ramp_ref = None
+        dx, dy = self._rng.normal(0.0, self.cfg.placement_sigma, 2)
+        yaw = float(self._rng.normal(0.0, self.cfg.placement_yaw_sigma))
+        p.setJointMotorControl2(rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
+        p.resetJointState(rig.ramp, 0, 0.0, 0.0)
+        self._park_cavity_marker()
+        if experiment == "visual":
+            base = np.array([dx, dy, 0.0])
+        elif experiment == "rigidity":
+            base = np.array([rig_mod.PRESS_XY[0] + dx, rig_mod.PRESS_XY[1] + dy, 0.0])
+        elif experiment == "roughness":
+            hx, hy, hz = rig_mod.RAMP_HINGE
+            base = np.array([hx + dx, hy + rig_mod.RAMP_OBJECT_AT + dy, hz])
+        elif experiment == "weight":
+            base = np.array([rig_mod.SCALE_XY[0] + dx, rig_mod.SCALE_XY[1] + dy, rig_mod.SCALE_TOP])
+        else:
+            raise RocsError(f"unknown experiment {experiment!r}; expected visual, rigidity, roughness or weight")
+        self._put_object(base, yaw)
+        self._home_arm()
+        if experiment == "rigidity":
+            # Under the press, Bullet's soft cap contact kicks light objects sideways, which
+            # the table's friction (loaded by the press force) prevents on a real rig; the
+            # object is held where it stands instead. Vertical compliance is the cap's.
+            pos, orn = p.getBasePositionAndOrientation(obj.body)
+            self._hold_constraint = p.createConstraint(obj.body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, childFrameOrientation=orn)
+        if experiment == "visual":
+            l, w, h = obj.extent
+            self._truth.update({"length": l, "width": w, "height": h, "yaw": yaw, "cavity_depth": obj.cavity_depth, "mass": obj.spec.mass})
+            # The marker is a card 2 mm above the floor (clear of the settling contact margin).
+            marker_at = base + np.array([0, 0, obj.marker_height + MARKER_LIFT])
+            p.resetBasePositionAndOrientation(rig.cavity_marker, marker_at.tolist(), _quat_yaw(yaw))
+
+    def _put_object(self, footprint: np.ndarray, yaw: float) -> None:
+        p = self.p
+        q = _quat_yaw(yaw)
+        R = np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
+        com = footprint + R @ com_offset(self.obj) + np.array([0.0, 0.0, 0.0003])
+        p.resetBasePositionAndOrientation(self.obj.body, com.tolist(), q)
+        p.resetBaseVelocity(self.obj.body, [0, 0, 0], [0, 0, 0])
+
+    def _park_cavity_marker(self) -> None:
+        self.p.resetBasePositionAndOrientation(self.rig.cavity_marker, [0, 0, -3], [0, 0, 0, 1])
+
+    def _home_arm(self) -> None:
+        """Put the arm in its ready pose: plate level, its face ``READY_HEIGHT`` above the
+        press station, motors holding there."""
+        xy = rig_mod.PRESS_XY
+        q = self._ik(np.array([xy[0], xy[1], rig_mod.READY_HEIGHT]), reset_iterations=30)
+        p, rig = self.p, self.rig
+        for j, qj in zip(rig.arm_joints, q):
+            p.resetJointState(rig.arm, j, qj, 0.0)
+        self._hold(q)
+        self._q_target = q
+        self._z_target = rig_mod.READY_HEIGHT
+
+    def _ik(self, face: np.ndarray, reset_iterations: int = 0) -> np.ndarray:
+        """Joint angles that put the plate's face centre at ``face`` with the plate level.
+
+        With ``reset_iterations``, the arm is moved there kinematically and the solution
+        refined from each new pose (used only to set up, never during a measurement)."""
+        p, rig = self.p, self.rig
+        target = face + np.array([0.0, 0.0, rig_mod.PLATE_THICKNESS])
+        down = p.getQuaternionFromEuler([math.pi, 0.0, 0.0])
+        rest = [0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]  # elbow up, wrist over the station
+        lower = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
+        upper = [2.96, 2.09, 2.96, 2.09, 2.96, 2.09, 3.05]
+        ranges = [u - l for l, u in zip(lower, upper)]
+        precise = dict(maxNumIterations=200, residualThreshold=1e-8)
+        if reset_iterations:
+            # The null-space solve picks an elbow-up pose; plain solves then make it exact
+            # (the null-space solver trades accuracy for the rest pose).
+            kwargs = dict(lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest, maxNumIterations=100)
+            q = np.array(p.calculateInverseKinematics(rig.arm, rig.plate_link, target.tolist(), down, **kwargs))
+            for _ in range(reset_iterations):
+                for j, qj in zip(rig.arm_joints, q):
+                    p.resetJointState(rig.arm, j, qj, 0.0)
+                q = np.array(p.calculateInverseKinematics(rig.arm, rig.plate_link, target.tolist(), down, **precise))
+            return q
+        return np.array(p.calculateInverseKinematics(rig.arm, rig.plate_link, target.tolist(), down, **precise))
+
+    def _hold(self, q: np.ndarray) -> None:
+        p, rig = self.p, self.rig
+        n = len(rig.arm_joints)
+        p.setJointMotorControlArray(
+            rig.arm, rig.arm_joints, p.POSITION_CONTROL, targetPositions=q.tolist(), forces=[300.0] * n, positionGains=[0.3] * n, velocityGains=[1.0] * n
+        )
+
+    # -- time -----------------------------------------------------------------------------
+
+    def _step(self) -> None:
+        t0 = _time.perf_counter()
+        self.p.stepSimulation()
+        self.physics_seconds += _time.perf_counter() - t0
+        self._t += self.cfg.timestep
+        if self._experiment == "roughness":
+            self._track_onset()
+        elif self._experiment == "rigidity":
+            self._track_press()
+
+    def _steps(self, duration: float) -> int:
+        return max(1, int(round(duration / self.cfg.timestep)))
+
+    def wait(self, duration: float) -> None:
+        """Let ``duration`` seconds pass with every actuator holding (0 does nothing)."""
+        if duration <= 0:
+            return
+        for _ in range(self._steps(duration)):
+            self._step()
+
+    def time(self) -> float:
+        return self._t
+
+    # -- sensors --------------------------------------------------------------------------
+
+    def capture(self, camera: str) -> RGBDFrame:
+        """One RGB-D frame from ``"side"``, ``"top"`` or ``"ramp"``, with sensor noise."""
+        if camera == "side":
+            cam = self.rig.side
+        elif camera == "top":
+            cam = self.rig.top
+        elif camera == "ramp":
+            cam = self.scene.ramp_camera()
+        else:
+            raise RocsError(f"the twin has no camera {camera!r}; it has side, top and ramp")
+        oracle = camera == "top" and self._experiment == "visual"
+        t0 = _time.perf_counter()
+        rgb, depth, seg = self.scene.render(cam, segmentation=oracle)
+        self.render_seconds += _time.perf_counter() - t0
+        if oracle:
+            self._truth["oracle_flatness"] = oracle_flatness(depth, seg == self.obj.body, cam)
+        noise = self.cfg.depth_noise
+        return RGBDFrame(cam, degrade_rgb(rgb, noise, self._rng), degrade_depth(depth, cam.fx, noise, self._rng), self._t)
+
+    def joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        """Arm joint names, positions (rad) and external efforts (N m).
+
+        The effort of each joint is the motor torque PyBullet applied in the last step
+        minus the torque the arm's own model needs at its current state (gravity,
+        Coriolis, no acceleration), plus sensor noise: the external-torque estimate an
+        LBR iiwa's driver reports."""
+        p, rig = self.p, self.rig
+        states = p.getJointStates(rig.arm, rig.arm_joints)
+        q = [s[0] for s in states]
+        qd = [s[1] for s in states]
+        applied = np.array([s[3] for s in states])
+        model = np.array(p.calculateInverseDynamics(rig.arm, q, qd, [0.0] * len(q)))
+        effort = applied - model + self._rng.normal(0.0, self.cfg.effort_noise, len(q))
+        names = tuple(p.getJointInfo(rig.arm, j)[1].decode() for j in rig.arm_joints)
+        return names, np.array(q), effort
+
+    def tool_height(self) -> float:
+        """Height of the plate's face by forward kinematics of the measured joints, metres
+        (the rubber pad's compression is invisible to it, as on a real arm)."""
+        p, rig = self.p, self.rig
+        pos, orn = p.getLinkState(rig.arm, rig.plate_link, computeForwardKinematics=True)[4:6]
+        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return float((np.asarray(pos) + R[:, 2] * rig_mod.PLATE_THICKNESS)[2])
+
+    def read_scale(self) -> float:
+        """One scale reading from the contact forces on the platform, kg, to 1 g."""
+        p = self.p
+        force = sum(c[9] for c in p.getContactPoints(self.rig.scale, self.obj.body))
+        reading = quantise_mass(force / GRAVITY, SCALE_RESOLUTION)
+        if self._experiment == "weight":
+            self._truth["mass"] = self.obj.spec.mass
+        return reading
+
+    def ramp_angle(self) -> float:
+        """The ramp joint's angle, radians."""
+        return float(self.p.getJointState(self.rig.ramp, 0)[0])
+
+    # -- actuators ------------------------------------------------------------------------
+
+    def move_tool(self, z: float, duration: float) -> None:
+        """Move the plate face, level, to height ``z`` above the press station over
+        ``duration`` seconds along a straight vertical line (inverse kinematics every
+        ``IK_STEPS`` physics steps, joint targets interpolated between, PyBullet's
+        position control)."""
+        n = self._steps(duration)
+        z0 = self._z_target
+        done = 0
+        while done < n:
+            chunk = min(IK_STEPS, n - done)
+            zk = z0 + (z - z0) * (done + chunk) / n
+            q = self._ik(np.array([rig_mod.PRESS_XY[0], rig_mod.PRESS_XY[1], zk]))
+            q0 = self._q_target
+            for k in range(chunk):
+                self._hold(q0 + (q - q0) * (k + 1) / chunk)
+                self._step()
+            self._q_target = q
+            done += chunk
+        self._z_target = z
+
+    def set_ramp(self, angle: float, duration: float) -> None:
+        """Turn the ramp joint to ``angle`` radians at a constant rate over ``duration`` s."""
+        p = self.p
+        n = self._steps(duration)
+        rate = (angle - self.ramp_angle()) / (n * self.cfg.timestep)
+        p.setJointMotorControl2(self.rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=rate, force=500)
+        for _ in range(n):
+            self._step()
+        p.setJointMotorControl2(self.rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0.0, force=500)
+
+    # -- ground truth ---------------------------------------------------------------------
+
+    def ground_truth(self) -> dict[str, float]:
+        """What the last experiment's extractor should find, by quantity name.
+
+        visual: length, width, height (m, object frame; length along the side camera's
+        view when yaw = 0), yaw (rad, about z, relative to that pose), cavity_depth (m),
+        mass (kg), oracle_flatness; rigidity: deformation (m, the object's own, at the
+        stop), pad_compression (m), press_force (N), contact_tool_z (m, plate height at
+        first contact); roughness: onset_angle (rad, ramp angle when the object first
+        moved 2 mm or turned relative to the ramp), onset_mode (0 slide, 1 roll, 2 tip);
+        weight: mass (kg).
+        """
+        return dict(self._truth)
+
+    def _track_press(self) -> None:
+        p = self.p
+        contacts = p.getContactPoints(self.rig.arm, self.obj.body, self.rig.plate_link, self.obj.cap_link)
+        force = sum(c[9] for c in contacts)
+        if force > 0 and "contact_tool_z" not in self._truth:
+            self._truth["contact_tool_z"] = self.tool_height()
+        self._truth["press_force"] = force
+        self._truth["deformation"] = force / self.obj.spec.stiffness
+        self._truth["pad_compression"] = force / self.cfg.pad_stiffness
+
+    def _track_onset(self) -> None:
+        if "onset_angle" in self._truth:
+            return
+        p = self.p
+        pos, orn = p.getBasePositionAndOrientation(self.obj.body)
+        lpos, lorn = p.getLinkState(self.rig.ramp, 0, computeForwardKinematics=True)[4:6]
+        inv_pos, inv_orn = p.invertTransform(lpos, lorn)
+        rel_pos, rel_orn = p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        up = np.array(p.getMatrixFromQuaternion(rel_orn)).reshape(3, 3)[:, 2]
+        if self._ramp_ref is None:
+            self._ramp_ref = np.asarray(rel_pos)
+            self._slipping = False
+            return
+        moved = float(np.linalg.norm(np.asarray(rel_pos) - self._ramp_ref))
+        tilt = math.acos(min(1.0, abs(float(up[2]))))  # of the object's axis from the ramp normal
+        if not self._slipping and moved > SLIP_DISPLACEMENT and self.obj.shape != "ball":
+            # Static friction is broken: from now on the object slides on kinetic friction.
+            spec = self.obj.spec
+            p.changeDynamics(self.obj.body, -1, lateralFriction=spec.friction * spec.kinetic_ratio)
+            self._slipping = True
+        if moved > ONSET_DISPLACEMENT or tilt > TIP_ROTATION:
+            if self.obj.shape == "ball":
+                mode = "roll"
+            else:
+                mode = "tip" if tilt > TIP_ROTATION else "slide"
+            self._truth["onset_angle"] = self.ramp_angle()
+            self._truth["onset_mode"] = ONSET_MODES[mode]
+
+    def close(self) -> None:
+        self.scene.close()
+
+
+def oracle_flatness(depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02, max_tilt_deg: float = 10.0, agreement: float = 0.95) -> float:
+    """Flatness from a noise-free labelled top view.
+
+    The object's points are the labelled pixels; the top region is the points within
+    ``band`` metres below the highest one. When at least ``agreement`` of the top region's
+    normals are within ``max_tilt_deg`` of vertical, the flatness is the top region's share
+    of the object's points, else 0 (the paper's rule for a non-planar top).
+
+    Args:
+        depth: noise-free depth, shape (h, w), metres along the optical axis.
+        mask: object pixels, shape (h, w), bool.
+        cam: the top camera (``CameraModel``).
+    """
+    if mask.sum() < 10:
+        return 0.0
+    rows, cols = np.nonzero(mask)
+    r0, r1 = max(rows.min() - 1, 0), min(rows.max() + 2, mask.shape[0])
+    c0, c1 = max(cols.min() - 1, 0), min(cols.max() + 2, mask.shape[1])
+    depth, mask = depth[r0:r1, c0:c1], mask[r0:r1, c0:c1]
+    h, w = depth.shape
+    v, u = np.mgrid[r0:r1, c0:c1]
+    x = (u - cam.cx) / cam.fx * depth
+    y = (v - cam.cy) / cam.fy * depth
+    T = cam.world_from_camera
+    pts = np.stack([x, y, depth], axis=-1) @ T[:3, :3].T + T[:3, 3]
+    inner = mask.copy()
+    inner[1:-1, 1:-1] &= mask[:-2, 1:-1] & mask[2:, 1:-1] & mask[1:-1, :-2] & mask[1:-1, 2:]
+    inner[[0, -1], :] = False
+    inner[:, [0, -1]] = False
+    if mask.sum() < 10 or inner.sum() < 5:
+        return 0.0
+    du = np.zeros_like(pts)
+    dv = np.zeros_like(pts)
+    du[:, 1:-1] = pts[:, 2:] - pts[:, :-2]
+    dv[1:-1] = pts[2:] - pts[:-2]
+    n = np.cross(du, dv)
+    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    z = pts[..., 2]
+    top = z[mask].max()
+    region = inner & (z >= top - band)
+    if region.sum() == 0:
+        return 0.0
+    level = np.abs(n[region][:, 2]) >= math.cos(math.radians(max_tilt_deg))
+    if level.mean() < agreement:
+        return 0.0
+    return float(region.sum() / mask.sum())

@@ -1,0 +1,195 @@
+"""Identify the twin's catalog from the real RoCS measurements, class by class.
+
+Run ``python -m acquisition.twin.calibrate`` to rewrite ``config/catalog/household.yaml``
+from ``data/rocs-dataset``. Instance ``<class>_<n>`` of the twin is a twin of the real
+instance of that name: its parameters come from that instance's median over its ten
+repetitions, through the physics of each experiment, never by copying a property value:
+
+* size: the real normalised (length, width, height) times a class scale, the largest
+  dimension of such objects in a household, spread over the class's range in the order
+  of the instances' masses (of one material, heavier is bigger). Round objects are round:
+  a ball's three dimensions are its diameter and a cup's rim is as long as it is wide
+  (the real lengths of round objects are short because the side camera sees only their
+  front half; the twin's camera will see the same).
+* mass: the real weight (kg).
+* hollowness: a vessel's inner floor is put where the real cavity marker was,
+  floor = h (1 - ho); a tray's at 6 mm below its rim (its real hollowness was sanitised
+  to 0, i.e. the floor lies less than 1 cm below the rim); closed objects were measured
+  closed and are closed.
+* roughness: the static friction coefficient is tan(a) for the real onset angle
+  a = ro * pi / 2; a ball's rolling resistance is r tan(a) instead.
+* rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
+  reaches the effort limit, less the compression of the plate's rubber pad under that
+  force, gives the object's stiffness F / def (at least 0.5 mm of the object's own).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import statistics
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from rocs.config import AcquisitionConfig
+from rocs.dataset import parse_observation_name
+
+# Largest dimension of each class, metres (low, high), from common household objects.
+SCALE = {
+    "ball": (0.065, 0.22),
+    "book": (0.18, 0.30),
+    "bowl": (0.12, 0.22),
+    "cup": (0.10, 0.13),
+    "metal_box": (0.10, 0.25),
+    "paper_box": (0.10, 0.30),
+    "plastic_box": (0.10, 0.25),
+    "plate": (0.18, 0.28),
+    "sponge": (0.08, 0.14),
+    "to_go_cup": (0.09, 0.16),
+    "tray": (0.30, 0.45),
+}
+SHAPE = {
+    "ball": "ball", "book": "box", "metal_box": "box", "paper_box": "box", "plastic_box": "box", "sponge": "box",
+    "bowl": "round_vessel", "cup": "round_vessel", "plate": "round_vessel", "to_go_cup": "round_vessel", "tray": "rect_vessel",
+}
+COLOR = {
+    "ball": (0.85, 0.25, 0.2), "book": (0.2, 0.35, 0.7), "bowl": (0.95, 0.95, 0.9), "cup": (0.9, 0.85, 0.3),
+    "metal_box": (0.7, 0.72, 0.75), "paper_box": (0.75, 0.6, 0.4), "plastic_box": (0.3, 0.7, 0.4), "plate": (0.96, 0.96, 0.96),
+    "sponge": (0.95, 0.8, 0.1), "to_go_cup": (0.9, 0.9, 0.85), "tray": (0.35, 0.25, 0.2),
+}
+WALL = {"bowl": 0.004, "cup": 0.005, "plate": 0.004, "to_go_cup": 0.002, "tray": 0.004}
+BOTTOM_RATIO = {"bowl": 0.55, "cup": 0.9, "plate": 0.6, "to_go_cup": 0.78}
+HANDLE_REACH = 0.028  # m a cup's handle stands out of its rim
+MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on its floor
+TRAY_RIM = 0.006  # m from a tray's floor to its rim
+
+
+def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
+    """``{instance: {property: per-dimension medians}}`` of the physical files."""
+    out: dict[str, dict[str, list[float]]] = defaultdict(dict)
+    for stem in ("size", "hollowness", "rigidity", "roughness", "weight"):
+        rows: dict[str, list[list[float]]] = defaultdict(list)
+        with open(dataset / f"{stem}.csv", newline="") as fh:
+            reader = csv.reader(fh)
+            next(reader)
+            for row in reader:
+                cls, number, _ = parse_observation_name(row[0])
+                rows[f"{cls}_{number}"].append([float(v) for v in row[1:]])
+        for inst, values in rows.items():
+            out[inst][stem] = [statistics.median(col) for col in zip(*values)]
+    return out
+
+
+def press_force_limit(height: float, effort_limit: float) -> float:
+    """The vertical plate force at which the twin's first arm joint reaches the effort
+    limit, pressing an object of ``height`` metres (from the arm's Jacobian, N)."""
+    from acquisition.twin.scene import PRESS_XY, Scene
+
+    global _SCENE
+    if _SCENE is None:
+        _SCENE = Scene(AcquisitionConfig().twin)
+        _SCENE.reset()
+    scene = _SCENE
+    from acquisition.twin.backend import TwinBackend
+
+    # Reuse the backend's level-plate inverse kinematics on the bare rig.
+    helper = TwinBackend.__new__(TwinBackend)
+    helper.p, helper.rig = scene.p, scene.rig
+    q = helper._ik(np.array([PRESS_XY[0], PRESS_XY[1], height]), reset_iterations=30)
+    p, rig = scene.p, scene.rig
+    jac_t, _ = p.calculateJacobian(rig.arm, rig.plate_link, [0, 0, 0], q.tolist(), [0.0] * len(q), [0.0] * len(q))
+    jz = np.abs(np.asarray(jac_t)[2])
+    return float(effort_limit / jz.max())
+
+
+_SCENE = None
+
+
+def calibrate(dataset: Path) -> dict:
+    """The catalog as a YAML-ready dict."""
+    cfg = AcquisitionConfig()
+    k_pad = cfg.twin.pad_stiffness
+    limit = cfg.experiments.effort_limit
+    med = _medians(dataset)
+    by_class: dict[str, list[str]] = defaultdict(list)
+    for inst in med:
+        by_class[inst.rsplit("_", 1)[0]].append(inst)
+    classes = {}
+    for cls in sorted(by_class):
+        members = sorted(by_class[cls], key=lambda n: int(n.rsplit("_", 1)[1]))
+        lo, hi = SCALE[cls]
+        by_mass = sorted(members, key=lambda n: (med[n]["weight"][0], n))
+        instances = []
+        for inst in members:
+            m = med[inst]
+            rank = by_mass.index(inst) / max(1, len(members) - 1)
+            S = lo + (hi - lo) * rank
+            ln, wn, hn = m["size"]
+            top = max(ln, wn, hn)
+            ln, wn, hn = ln / top, wn / top, hn / top
+            shape = SHAPE[cls]
+            entry: dict = {"name": inst}
+            if shape == "ball":
+                size = (S, S, S)
+            elif cls == "cup":
+                h = hn * S
+                width = max(wn * S, MIN_RIM + HANDLE_REACH)
+                size = (width - HANDLE_REACH, width, h)
+            elif cls == "to_go_cup":
+                d = max(max(wn, ln) * S, MIN_RIM)
+                size = (d, d, hn * S)
+            elif cls in ("bowl", "plate"):
+                size = (S, S, max(hn * S, 0.015))
+            elif cls == "tray":
+                size = (max(ln, 0.5) * S, wn * S, max(hn * S, 0.02))
+            else:
+                size = (ln * S, wn * S, max(hn * S, 0.01))
+            l, w, h = size
+            entry["size"] = [round(v, 4) for v in size]
+            entry["mass"] = round(m["weight"][0], 4)
+            angle = m["roughness"][0] * math.pi / 2
+            if shape == "ball":
+                entry["friction"] = 0.9
+                entry["rolling_friction"] = round(h / 2 * math.tan(angle), 5)
+            else:
+                entry["friction"] = round(min(1.5, max(0.05, math.tan(angle))), 4)
+            force = press_force_limit(h, limit)
+            own = max(m["rigidity"][0] * h - force / k_pad, 0.0005)
+            entry["stiffness"] = round(force / own, 1)
+            if shape in ("round_vessel", "rect_vessel"):
+                entry["wall"] = WALL[cls]
+                if cls == "tray":
+                    floor = h - TRAY_RIM
+                else:
+                    floor = h * (1.0 - m["hollowness"][0])
+                entry["floor"] = round(min(max(floor, 0.003), h - 0.004), 4)
+            if shape == "round_vessel":
+                entry["bottom_ratio"] = BOTTOM_RATIO[cls]
+                entry["handle"] = cls == "cup"
+            instances.append(entry)
+        classes[cls] = {"shape": SHAPE[cls], "color": list(COLOR[cls]), "instances": instances}
+    return {
+        "description": "Twin of the 110 RoCS objects, identified from data/rocs-dataset by acquisition/twin/calibrate.py "
+        f"(pad stiffness {k_pad} N/m, effort limit {limit} N m).",
+        "classes": classes,
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dataset", type=Path, default=Path("data/rocs-dataset"))
+    parser.add_argument("--out", type=Path, default=Path("config/catalog/household.yaml"))
+    args = parser.parse_args(argv)
+    catalog = calibrate(args.dataset)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    header = "# Generated by `python -m acquisition.twin.calibrate`; edit the calibration, not this file.\n"
+    args.out.write_text(header + yaml.safe_dump(catalog, sort_keys=False, default_flow_style=None, width=120))
+    print(f"wrote {args.out}: {sum(len(c['instances']) for c in catalog['classes'].values())} instances")
+
+
+if __name__ == "__main__":
+    main()

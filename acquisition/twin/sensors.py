@@ -1,0 +1,82 @@
+"""Sensor models of the twin: what a structured-light RGB-D camera does to a perfect image.
+
+NumPy only; :mod:`acquisition.twin.scene` renders the perfect image, this module degrades it
+the way the Asus Xtion Pro (a PrimeSense design like the Kinect v1) does:
+
+* axial noise growing with distance, sigma(z) = a + b (z - z0)^2 (Nguyen, Izadi and Lovell
+  2012, eq. 2, measured on the Kinect for surfaces at 10-60 degrees to the optical axis);
+* quantisation in disparity, since the sensor measures disparity d = f * B / z in 1/8 pixel
+  steps and depth resolution therefore falls off with z^2 (Khoshelham and Elberink 2012);
+* no return outside the working range.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rocs.config import DepthNoiseConfig
+
+
+def depth_sigma(z: np.ndarray, noise: DepthNoiseConfig) -> np.ndarray:
+    """Axial standard deviation of a depth reading.
+
+    Args:
+        z: true depth along the optical axis, metres, any shape.
+        noise: the noise model.
+
+    Returns:
+        Standard deviation in metres, same shape as ``z``.
+    """
+    return noise.a + noise.b * (z - noise.z0) ** 2
+
+
+def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
+    """Apply axial noise, disparity quantisation and the working range to a true depth image.
+
+    Args:
+        depth: true depth along the optical axis, shape (h, w), metres; 0 = no surface.
+        fx: focal length, pixels (disparity is measured along the image rows).
+        noise: the noise model.
+        rng: the capture's random generator.
+
+    Returns:
+        Sensed depth, shape (h, w), float32 metres, 0 where the sensor returns nothing.
+    """
+    z = depth.astype(np.float64)
+    valid = (z >= noise.min_range) & (z <= noise.max_range)
+    noisy = z + rng.standard_normal(z.shape) * depth_sigma(z, noise)
+    fb = fx * noise.baseline
+    disparity = fb / np.where(valid & (noisy > 0), noisy, 1.0)
+    disparity = np.round(disparity * noise.subpixel) / noise.subpixel
+    out = np.where(valid & (disparity > 0), fb / np.maximum(disparity, 1e-9), 0.0)
+    return out.astype(np.float32)
+
+
+def degrade_rgb(rgb: np.ndarray, noise: DepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
+    """Add Gaussian colour noise.
+
+    Args:
+        rgb: shape (h, w, 3), uint8.
+        noise: ``rgb_sigma`` is the standard deviation in grey levels.
+        rng: the capture's random generator.
+
+    Returns:
+        Shape (h, w, 3), uint8.
+    """
+    if noise.rgb_sigma <= 0:
+        return rgb.copy()
+    noisy = rgb.astype(np.float32) + rng.standard_normal(rgb.shape, dtype=np.float32) * noise.rgb_sigma
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
+def quantise_mass(kilograms: float, resolution: float) -> float:
+    """A scale reading at its resolution (a kitchen scale shows whole grams).
+
+    Args:
+        kilograms: the load, kg.
+        resolution: display step, kg.
+
+    Returns:
+        The displayed value, kg.
+    """
+    return float(np.round(kilograms / resolution) * resolution)

@@ -1,0 +1,209 @@
+"""Household objects as PyBullet multi-bodies, built from catalog entries.
+
+Every object is two rigid parts: the *body* (what rests on the table, the ramp and the
+scale, and what the cameras see) and a thin *cap* on its top (box top, vessel rim, ball
+crown; a tray's floor, which is what a plate narrower than the tray meets) that only the
+press plate touches. The cap is one box, so its contact with the plate is one manifold of
+four points, each a compliant spring-damper (Bullet's contact stiffness, an implicit
+penalty spring) of a quarter of the stiffness: the plate sinks into the object by F / k
+for a press force F, so deformation follows from the force.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from acquisition.twin.catalog import ClassSpec, InstanceSpec
+
+# Collision groups: the world (table, ramp, scale) meets object bodies; the plate meets caps only.
+GROUP_WORLD, GROUP_BODY, GROUP_PLATE, GROUP_CAP = 1, 2, 4, 8
+WALL_SEGMENTS = 12  # PyBullet takes at most 16 visual shapes per link: floor + 12 walls + 3 handle bars
+CAP_HALF_THICKNESS = 0.03  # m: thicker than any press goes deep, so the contact normal stays vertical
+CAP_CONTACT_POINTS = 4  # a box-on-box manifold: the stiffness is shared by its points
+CAP_PROUD = 0.0005  # m the cap stands above the body, so that the plate meets it first
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    """A built object.
+
+    Attributes:
+        body: PyBullet body id.
+        cap_link: link index of the cap.
+        spec: the catalog entry.
+        shape: the class's shape.
+        top: height of the object's top above its footprint, metres.
+        press_height: height of the cap's face, where the plate meets the object, metres.
+        marker_height: where the cavity marker lies: the inner floor of a vessel, the top of
+            a closed object, metres above the footprint.
+        cavity_depth: top minus inner floor for vessels, 0 for closed objects, metres.
+        extent: true (length, width, height) in the object frame, metres.
+    """
+
+    body: int
+    cap_link: int
+    spec: InstanceSpec
+    shape: str
+    top: float
+    press_height: float
+    marker_height: float
+    cavity_depth: float
+    extent: tuple[float, float, float]
+
+
+def _quat_zy(yaw: float, tilt: float) -> tuple[float, float, float, float]:
+    """Quaternion of a rotation about y by ``tilt`` followed by one about z by ``yaw``."""
+    cz, sz = math.cos(yaw / 2), math.sin(yaw / 2)
+    cy, sy = math.cos(tilt / 2), math.sin(tilt / 2)
+    # q = qz * qy, (x, y, z, w)
+    return (-sz * sy, cz * sy, sz * cy, cz * cy)
+
+
+def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[float, float, float]]:
+    """Body parts, cap parts and the body's centre of mass, in the object frame."""
+    l, w, h = s.size
+    body: list[dict] = []
+    cap: list[dict] = []
+    ident = (0.0, 0.0, 0.0, 1.0)
+    z_cap = h - CAP_HALF_THICKNESS + CAP_PROUD
+    if shape == "box":
+        body.append({"type": "box", "half": (l / 2, w / 2, h / 2), "pos": (0, 0, h / 2), "orn": ident})
+        cap.append({"type": "box", "half": (l / 2 * 0.98, w / 2 * 0.98, CAP_HALF_THICKNESS), "pos": (0, 0, z_cap), "orn": ident})
+        com = (0.0, 0.0, h / 2)
+    elif shape == "ball":
+        r = h / 2
+        body.append({"type": "sphere", "radius": r, "pos": (0, 0, r), "orn": ident})
+        cap.append({"type": "box", "half": (0.8 * r, 0.8 * r, CAP_HALF_THICKNESS), "pos": (0, 0, z_cap), "orn": ident})
+        com = (0.0, 0.0, r)
+    elif shape == "round_vessel":
+        rt = l / 2
+        rb = s.bottom_ratio * rt
+        t = s.wall
+        tilt = math.atan2(rt - rb, h)
+        r_mid = (rt + rb) / 2 - t / 2
+        seg = 2 * math.pi * r_mid / WALL_SEGMENTS * 1.08
+        half_len = (h - 0.002) / (2 * math.cos(tilt))
+        r_floor = rb + (rt - rb) * s.floor / h - t / 2
+        body.append({"type": "cylinder", "radius": r_floor, "length": s.floor, "pos": (0, 0, s.floor / 2), "orn": ident})
+        for i in range(WALL_SEGMENTS):
+            a = 2 * math.pi * i / WALL_SEGMENTS
+            body.append(
+                {
+                    "type": "box",
+                    "half": (t / 2, seg / 2, half_len),
+                    # Walls start 2 mm up: the vessel stands on its floor, not on wall edges.
+                    "pos": (r_mid * math.cos(a), r_mid * math.sin(a), h / 2 + 0.001),
+                    "orn": _quat_zy(a, tilt),
+                }
+            )
+        # A plate wider than the rim rests on the rim as on a lid: one slab stands for it.
+        cap.append({"type": "box", "half": (rt * 0.7, rt * 0.7, CAP_HALF_THICKNESS), "pos": (0, 0, z_cap), "orn": ident})
+        reach = w - l  # how far the handle stands out of the rim
+        if s.handle and reach > 0.006:
+            bar = 0.004  # half thickness of the handle's bars
+            y0 = rt - t
+            y_out = rt + reach - bar
+            for zc in (0.78 * h, 0.28 * h):
+                body.append({"type": "box", "half": (bar, (y_out - y0) / 2 + bar, bar), "pos": (0, (y0 + y_out) / 2, zc), "orn": ident})
+            body.append({"type": "box", "half": (bar, bar, 0.25 * h + bar), "pos": (0, y_out, 0.53 * h), "orn": ident})
+        com = (0.0, 0.0, 0.35 * h)
+    elif shape == "rect_vessel":
+        t = s.wall
+        body.append({"type": "box", "half": (l / 2, w / 2, s.floor / 2), "pos": (0, 0, s.floor / 2), "orn": ident})
+        for sx in (-1, 1):
+            body.append({"type": "box", "half": (t / 2, w / 2, h / 2), "pos": (sx * (l / 2 - t / 2), 0, h / 2), "orn": ident})
+        for sy in (-1, 1):
+            body.append({"type": "box", "half": (l / 2 - t, t / 2, h / 2), "pos": (0, sy * (w / 2 - t / 2), h / 2), "orn": ident})
+        # The tray's rim lies outside the plate: the plate goes in and presses the floor.
+        z_floor = s.floor - CAP_HALF_THICKNESS + CAP_PROUD
+        cap.append({"type": "box", "half": (l / 2 - t, w / 2 - t, CAP_HALF_THICKNESS), "pos": (0, 0, z_floor), "orn": ident})
+        com = (0.0, 0.0, 0.3 * s.floor + 0.2 * h)
+    else:  # the catalog validator admits no other shape
+        raise ValueError(shape)
+    return body, cap, com
+
+
+def _shape_arrays(p, parts: list[dict], com: tuple[float, float, float], visual: bool, rgba=None):
+    types, half, radii, lengths, pos, orn = [], [], [], [], [], []
+    for part in parts:
+        kind = {"box": p.GEOM_BOX, "sphere": p.GEOM_SPHERE, "cylinder": p.GEOM_CYLINDER}[part["type"]]
+        types.append(kind)
+        half.append(list(part.get("half", (0.0, 0.0, 0.0))))
+        radii.append(part.get("radius", 0.0))
+        lengths.append(part.get("length", 0.0))
+        pos.append([part["pos"][i] - com[i] for i in range(3)])
+        orn.append(list(part["orn"]))
+    if visual:
+        return p.createVisualShapeArray(
+            shapeTypes=types, halfExtents=half, radii=radii, lengths=lengths,
+            rgbaColors=[list(rgba)] * len(types), visualFramePositions=pos, visualFrameOrientations=orn,
+        )
+    return p.createCollisionShapeArray(
+        shapeTypes=types, halfExtents=half, radii=radii, lengths=lengths,
+        collisionFramePositions=pos, collisionFrameOrientations=orn,
+    )
+
+
+def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float, damping_time: float) -> ObjectModel:
+    """Create the object in the client ``p`` (a ``BulletClient``), parked out of the way.
+
+    Args:
+        p: the PyBullet client.
+        cls: the object's class (shape, colour).
+        spec: the instance.
+        pad_stiffness: stiffness of the press plate's rubber pad, N/m; it acts in series
+            with the object's own stiffness at the cap contact.
+        damping_time: contact damping divided by contact stiffness, seconds.
+    """
+    body_parts, cap_parts, com = _parts(cls.shape, spec)
+    col = _shape_arrays(p, body_parts, com, visual=False)
+    vis = _shape_arrays(p, body_parts, com, visual=True, rgba=(*cls.color, 1.0))
+    cap_col = _shape_arrays(p, cap_parts, (0.0, 0.0, 0.0), visual=False)
+    cap_mass = min(0.001, 0.05 * spec.mass)
+    body = p.createMultiBody(
+        baseMass=spec.mass - cap_mass,
+        baseCollisionShapeIndex=col,
+        baseVisualShapeIndex=vis,
+        basePosition=[0, 0, -5],
+        linkMasses=[cap_mass],
+        linkCollisionShapeIndices=[cap_col],
+        # A link without a visual shape is drawn with its collision shape; the cap is
+        # invisible (a point inside the body) because it stands for a compliant top.
+        linkVisualShapeIndices=[p.createVisualShape(p.GEOM_SPHERE, radius=1e-4, visualFramePosition=[0, 0, -spec.size[2] / 2])],
+        linkPositions=[[-com[0], -com[1], -com[2]]],
+        linkOrientations=[[0, 0, 0, 1]],
+        linkInertialFramePositions=[[0, 0, spec.size[2] - CAP_HALF_THICKNESS]],
+        linkInertialFrameOrientations=[[0, 0, 0, 1]],
+        linkParentIndices=[0],
+        linkJointTypes=[p.JOINT_FIXED],
+        linkJointAxis=[[0, 0, 1]],
+    )
+    p.setCollisionFilterGroupMask(body, -1, GROUP_BODY, GROUP_WORLD)
+    p.setCollisionFilterGroupMask(body, 0, GROUP_CAP, GROUP_PLATE)
+    p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=spec.rolling_friction, spinningFriction=0.0, restitution=0.0)
+    k = 1.0 / (1.0 / spec.stiffness + 1.0 / pad_stiffness) / CAP_CONTACT_POINTS
+    p.changeDynamics(body, 0, lateralFriction=0.5, contactStiffness=k, contactDamping=k * damping_time)
+    l, w, h = spec.size
+    if cls.shape in ("round_vessel", "rect_vessel"):
+        marker_height, cavity = spec.floor, h - spec.floor
+    else:
+        marker_height, cavity = h + CAP_PROUD, 0.0
+    return ObjectModel(
+        body=body,
+        cap_link=0,
+        spec=spec,
+        shape=cls.shape,
+        top=h,
+        press_height=(spec.floor if cls.shape == "rect_vessel" else h) + CAP_PROUD,
+        marker_height=marker_height,
+        cavity_depth=cavity,
+        extent=(l, w, h),
+    )
+
+
+def com_offset(model: ObjectModel) -> np.ndarray:
+    """Position of the body frame (its centre of mass) in the object frame, metres, (3,)."""
+    return np.asarray(_parts(model.shape, model.spec)[2])
