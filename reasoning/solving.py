@@ -8,6 +8,7 @@ logger's messages so that the error a user sees names the place in their program
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +28,7 @@ class Solver:
 
     arguments: list[str] = field(default_factory=list)
     messages: list[tuple[clingo.MessageCode, str]] = field(default_factory=list)
+    exhausted: bool = False
 
     def __post_init__(self) -> None:
         try:
@@ -64,31 +66,33 @@ class Solver:
         except RuntimeError as exc:
             raise RocsError(f"grounding failed:\n{self._explain(exc)}") from None
 
-    def models(self) -> tuple[list[list[clingo.Symbol]], bool]:
-        """Solve and return the shown atoms of each answer set, and whether the search space
-        was exhausted.
-
-        With an optimization statement only models proven optimal are returned (clingo also
-        reports the improving ones on its way there), each once.
+    def optimal_models(self) -> Iterator[clingo.Model]:
+        """Yield each answer set; with an optimization statement only those proven optimal
+        (clingo also reports the improving ones on its way there). A model is only valid
+        until the next one is requested. Sets :attr:`exhausted` when done.
         """
-        found: list[list[clingo.Symbol]] = []
-        seen: set[tuple[clingo.Symbol, ...]] = set()
         try:
             with self.control.solve(yield_=True) as handle:
                 for model in handle:
                     if model.cost and not model.optimality_proven:
                         continue
-                    atoms = sorted(model.symbols(shown=True))
-                    key = tuple(atoms)
-                    if key not in seen:
-                        seen.add(key)
-                        found.append(atoms)
+                    yield model
                 result = handle.get()
         except RuntimeError as exc:
             raise RocsError(f"solving failed:\n{self._explain(exc)}") from None
-        if result.unsatisfiable:
-            return [], True
-        return found, bool(result.exhausted)
+        self.exhausted = bool(result.exhausted) or bool(result.unsatisfiable)
+
+    def models(self) -> tuple[list[list[clingo.Symbol]], bool]:
+        """Solve and return the shown atoms of each answer set, sorted, each answer set once,
+        and whether the search space was exhausted."""
+        found: list[list[clingo.Symbol]] = []
+        seen: set[tuple[clingo.Symbol, ...]] = set()
+        for model in self.optimal_models():
+            atoms = sorted(model.symbols(shown=True))
+            if tuple(atoms) not in seen:
+                seen.add(tuple(atoms))
+                found.append(atoms)
+        return found, self.exhausted
 
     def warnings(self) -> list[str]:
         """clingo's informational messages (an atom that occurs in no rule head is usually

@@ -21,6 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 
+import clingo
+
 from kb_exporters.asp import facts, per_mille, symbol_name, term
 from rocs.config import SubstitutionConfig
 from rocs.errors import RocsError
@@ -283,29 +285,49 @@ def solve(kb_facts: str, request: Request, kb: KnowledgeBase) -> Substitution:
     solver.add(kb_facts, "KB facts")
     solver.add(request_facts(request), "substitution request")
     solver.ground()
-    models, _ = solver.models()
-    if not models:
-        raise RocsError("reasoning/ersatz.lp has no answer set for this request (unsatisfiable); this is a bug in the program or its input facts")
-    first = models[0]
     scores: dict[str, int] = {}
     contributions: dict[str, dict[str, int]] = {}
     shared: dict[str, list[SharedQuality]] = {}
     self_score = 0
     adequate = False
-    for atom in first:
-        args = atom.arguments
-        if atom.name == "score":
-            scores[symbol_name(args[0])] = args[1].number
-        elif atom.name == "contribution":
-            contributions.setdefault(symbol_name(args[0]), {})[symbol_name(args[1])] = args[2].number
-        elif atom.name == "shared":
-            label = symbol_name(args[1])
-            shared.setdefault(symbol_name(args[0]), []).append(SharedQuality(label, kb.qualities[label].property, args[2].number, args[3].number))
-        elif atom.name == "self_score":
-            self_score = args[0].number
-        elif atom.name == "adequate":
-            adequate = True
-    chosen = sorted({symbol_name(a.arguments[0]) for m in models for a in m if a.name == "choose"})
+    chosen: set[str] = set()
+    best: list[tuple[str, clingo.Symbol]] = []
+    # Converting a symbol is a round trip through clingo's C API, and the same candidate,
+    # property and quality symbols recur in thousands of atoms.
+    names: dict[clingo.Symbol, str] = {}
+
+    def name_of(symbol: clingo.Symbol) -> str:
+        if symbol not in names:
+            names[symbol] = symbol_name(symbol)
+        return names[symbol]
+
+    for n, model in enumerate(solver.optimal_models()):
+        if n:
+            # Every optimal answer set has the same scores; only the choice differs, and it
+            # can only be a candidate with the best score, so ask for those alone instead of
+            # reading the whole answer set again.
+            chosen.update(name for name, sym in best if model.contains(clingo.Function("choose", [sym])))
+            continue
+        for atom in model.symbols(shown=True):
+            args = atom.arguments
+            if atom.name == "score":
+                scores[name_of(args[0])] = args[1].number
+                best.append((name_of(args[0]), args[0]))
+            elif atom.name == "contribution":
+                contributions.setdefault(name_of(args[0]), {})[name_of(args[1])] = args[2].number
+            elif atom.name == "shared":
+                label = name_of(args[1])
+                shared.setdefault(name_of(args[0]), []).append(SharedQuality(label, kb.qualities[label].property, args[2].number, args[3].number))
+            elif atom.name == "self_score":
+                self_score = args[0].number
+            elif atom.name == "adequate":
+                adequate = True
+            elif atom.name == "choose":
+                chosen.add(name_of(args[0]))
+        top = max(scores.values(), default=None)
+        best = [(name, sym) for name, sym in best if scores[name] == top]
+    if not scores:
+        raise RocsError("reasoning/ersatz.lp has no answer set for this request (unsatisfiable); this is a bug in the program or its input facts")
     return assemble(request, kb, scores, contributions, shared, chosen, adequate, self_score)
 
 
