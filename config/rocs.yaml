@@ -52,3 +52,9 @@ evaluation:
   seed: 0
   semantics_k: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11]
   substitution_choices: 5
+
+store:
+  # Commands take a run directory (its store.sqlite) or --store URL; with neither they use
+  # this URL, e.g. postgresql://rocs@db-host:5432/rocs for one store several robots share.
+  # Leave the password out: libpq reads PGPASSWORD or ~/.pgpass.
+  url: null

@@ -9,6 +9,7 @@ import typer
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.store_option import StoreOption, store_location
 from rocs.dataset import import_rocs
 from rocs.errors import RocsError
 from rocs.knowledge import build_kb
@@ -18,7 +19,8 @@ from rocs.store import Store
 @app.command("import-rocs")
 def import_rocs_command(
     src: Path = typer.Argument(..., help="Directory in the RoCS dataset layout (one CSV per property)."),
-    run_dir: Path = typer.Argument(..., help="Run directory; its store.sqlite is created when absent."),
+    run_dir: Path = typer.Argument(None, help="Run directory; its store.sqlite is created when absent."),
+    store_url: str = StoreOption,
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
@@ -28,10 +30,10 @@ def import_rocs_command(
     data adds nothing.
     """
     cfg = config(config_file)
-    with Store(run_dir, create=True) as store:
+    with Store(store_location(run_dir, store_url, cfg), create=True) as store:
         report = import_rocs(src, store, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
     lines = [
-        f"imported {src} into {run_dir}",
+        f"imported {src} into {store.location}",
         f"  {report['classes']} classes, {report['instances']} instances, {report['observations']} observations "
         f"(instance x repetition), {report['experiment_observations']} experiment records: "
         f"{report['inserted']} new, {report['already_stored']} already stored",
@@ -42,14 +44,15 @@ def import_rocs_command(
 
 @app.command("build-kb")
 def build_kb_command(
-    run_dir: Path = typer.Argument(..., help="Run directory with measurements."),
+    run_dir: Path = typer.Argument(None, help="Run directory with measurements."),
+    store_url: str = StoreOption,
     k: int = typer.Option(None, "--k", min=1, help="Number of qualities for every property (overrides the config's per-property k)."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
     """Generate the knowledge base: qualities by k-means, holds, class memberships."""
     cfg = config(config_file)
-    with Store(run_dir) as store:
+    with Store(store_location(run_dir, store_url, cfg)) as store:
         kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
         counts = store.counts()
     report = {
@@ -60,14 +63,15 @@ def build_kb_command(
         "holds": counts["holds"],
         "memberships": counts["memberships"],
     }
-    emit(report, as_json, f"built a knowledge base in {run_dir}: {report['classes']} classes, {report['instances']} instances, "
+    emit(report, as_json, f"built a knowledge base in {store.location}: {report['classes']} classes, {report['instances']} instances, "
          f"{len(kb.qualities)} qualities over {len(kb.properties)} properties, {report['memberships']} memberships")
 
 
 @app.command("export")
 def export_command(
     fmt: str = typer.Argument(..., metavar="FORMAT", help="One of: " + ", ".join(sorted(EXPORTERS)) + "."),
-    run_dir: Path = typer.Argument(..., help="Run directory with a built knowledge base."),
+    run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
+    store_url: str = StoreOption,
     out: Path = typer.Option(..., "--out", "-o", help="Output file (or directory for rocs-csv and rocs-json)."),
     instances: bool = typer.Option(True, "--instances/--no-instances", help="Include instances and their holds facts."),
     measurements: bool = typer.Option(False, "--measurements", help="Include measured values (ASP and RDF formats)."),
@@ -82,24 +86,25 @@ def export_command(
         raise RocsError(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
     cfg = config(config_file)
     options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri)
-    with Store(run_dir) as store:
+    with Store(store_location(run_dir, store_url, cfg)) as store:
         report = exporter.export(ExportSource(store), out, options)
     emit({"format": fmt, **report}, as_json, f"wrote {fmt} to {out}")
 
 
 @app.command("info")
 def info_command(
-    run_dir: Path = typer.Argument(..., help="Run directory."),
+    run_dir: Path = typer.Argument(None, help="Run directory."),
+    store_url: str = StoreOption,
     as_json: bool = JsonOption,
 ) -> None:
     """Show what a run directory's store holds and the runs that made it."""
-    with Store(run_dir) as store:
+    with Store(store_location(run_dir, store_url, None)) as store:
         report = {
             "schema_version": store.schema_version,
             "counts": store.counts(),
             "runs": [{"id": r.id, "kind": r.kind, "started_at": r.started_at, "config_hash": r.config_hash, "seeds": r.seeds} for r in store.runs()],
         }
-    lines = [f"{run_dir}: schema {report['schema_version']}"]
+    lines = [f"{store.location}: schema {report['schema_version']}"]
     lines += [f"  {name}: {n}" for name, n in report["counts"].items()]
     lines += [f"  run {r['started_at']} {r['kind']} {r['id']}" for r in report["runs"]]
     emit(report, as_json, "\n".join(lines))
