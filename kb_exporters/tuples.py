@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
 from kb_exporters.base import ExportOptions, ExportSource
+from rocs.dataset import write_csv
 from rocs.errors import RocsError
 
 
@@ -25,10 +25,7 @@ class TuplesExporter:
         out.parent.mkdir(parents=True, exist_ok=True)
         suffix = out.suffix.lower()
         if suffix == ".csv":
-            with out.open("w", newline="", encoding="utf-8") as handle:
-                writer = csv.writer(handle, lineterminator="\n")
-                writer.writerow(["class", "quality", "membership"])
-                writer.writerows([c, q, repr(m)] for c, q, m in rows)
+            write_csv(out, ["class", "quality", "membership"], ([c, q, repr(m)] for c, q, m in rows))
         elif suffix == ".json":
             payload = {"provenance": source.kb.provenance, "tuples": [{"class": c, "quality": q, "membership": m} for c, q, m in rows]}
             out.write_text(json.dumps(payload, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")

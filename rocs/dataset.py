@@ -113,7 +113,8 @@ def _is_number(text: str) -> bool:
 
 def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> PropertyFile:
     try:
-        text = path.read_text(encoding="utf-8-sig")
+        # Bytes, not read_text: universal newlines would turn a quoted CR into LF.
+        text = path.read_bytes().decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     rows = []
@@ -275,6 +276,24 @@ def import_rocs(src: Path, store: Store, *, config_json: dict, config_hash: str)
     return report
 
 
+def write_csv(path: Path, header: list[str], rows) -> None:
+    """Write a CSV with LF line ends in which any field holding a CR or LF is quoted.
+
+    ``csv.writer`` quotes only fields containing characters of its line terminator, so
+    with ``"\n"`` a name holding a bare CR would be written unquoted and read back as two
+    lines; a ``"\r\n"`` terminator makes it quote both, and each record's terminator is
+    then turned back into the LF the published files use.
+    """
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\r\n")
+    with Path(path).open("w", newline="", encoding="utf-8") as handle:
+        for row in [header, *rows]:
+            buffer.seek(0)
+            buffer.truncate()
+            writer.writerow(row)
+            handle.write(buffer.getvalue()[:-2] + "\n")
+
+
 def _fmt(value: float) -> str:
     # repr is the shortest text that reads back as the same float.
     return repr(float(value))
@@ -317,10 +336,7 @@ def write_rocs_dir(store: Store, out: Path) -> dict[str, int]:
         if not lines:
             continue
         path = out / file_name(prop.name)
-        with path.open("w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle, lineterminator="\n")
-            writer.writerow([INSTANCE_COLUMN, *prop.dimensions])
-            writer.writerows(lines)
+        write_csv(path, [INSTANCE_COLUMN, *prop.dimensions], lines)
         written[path.name] = len(lines)
     if failed:
         written["failed"] = failed

@@ -8,12 +8,11 @@ at sizes the real dataset does not reach (10^5 instances).
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 
-from rocs.dataset import INSTANCE_COLUMN, file_name
+from rocs.dataset import INSTANCE_COLUMN, file_name, write_csv
 from rocs.properties import PHYSICAL
 
 
@@ -49,11 +48,8 @@ def write_rocs_layout(out: Path, values: dict[str, dict[tuple[str, int], list[fl
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     for prop, rows in values.items():
-        with (out / file_name(prop)).open("w", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle, lineterminator="\n")
-            writer.writerow([INSTANCE_COLUMN, *PHYSICAL[prop].dimensions])
-            for (instance, repetition), vector in rows.items():
-                writer.writerow([f"{instance}_{repetition}", *map(repr, vector)])
+        lines = [[f"{instance}_{repetition}", *map(repr, vector)] for (instance, repetition), vector in rows.items()]
+        write_csv(out / file_name(prop), [INSTANCE_COLUMN, *PHYSICAL[prop].dimensions], lines)
     return out
 
 

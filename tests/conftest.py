@@ -11,9 +11,7 @@ from rocs.dataset import import_rocs
 from rocs.knowledge import build_kb
 from rocs.store import Store
 
-ROOT = Path(__file__).resolve().parents[1]
-REAL_DATASET = ROOT / "data" / "rocs-dataset"
-DEFAULT_CONFIG = ROOT / "config" / "rocs.yaml"
+from rocs_testing import DEFAULT_CONFIG, REAL_DATASET
 
 
 @pytest.fixture(scope="session")

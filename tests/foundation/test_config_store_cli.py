@@ -9,7 +9,7 @@ import pytest
 import sqlalchemy as sa
 from typer.testing import CliRunner
 
-from conftest import DEFAULT_CONFIG, REAL_DATASET
+from rocs_testing import DEFAULT_CONFIG, REAL_DATASET
 from rocs.cli import app
 from rocs.config import load_config
 from rocs.errors import RocsError

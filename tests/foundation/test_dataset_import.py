@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from conftest import REAL_DATASET
+from rocs_testing import REAL_DATASET
 from rocs.config import KnowledgeConfig
 from rocs.dataset import import_rocs, read_rocs_dir, write_rocs_dir
 from rocs.errors import RocsError

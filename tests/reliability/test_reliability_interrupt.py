@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import DEFAULT_CONFIG
+from rocs_testing import DEFAULT_CONFIG
 from rocs.errors import RocsError
 from rocs.knowledge import load_kb
 from rocs.store import Store
