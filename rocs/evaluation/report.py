@@ -1,0 +1,458 @@
+"""The evaluation report of one run: the paper's section 4, section by section.
+
+:func:`write_report` computes every experiment the run's data allows, writes each table as
+CSV and Markdown, each figure as PNG, and one self-contained ``report.html`` (figures
+embedded) plus ``report.md`` and ``summary.json``. A section that needs what the run lacks
+(repetitions, a knowledge base, the reasoning layer, ground truth) says what is missing
+instead of failing; only bad input (no store, no measurements at all) is an error.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as _dt
+import importlib.util
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import jinja2
+import numpy as np
+
+from rocs.config import RocsConfig
+from rocs.errors import RocsError
+from rocs.evaluation import comparison as compare
+from rocs.evaluation import conceptual, correlation, coverage, figures, semantics, stability, substitution
+from rocs.evaluation.paper_tables import CITATION, DOI_URL, TABLE2, TABLE3, PrintedTable
+from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
+from rocs.evaluation.table import Table, TextTable
+from rocs.knowledge import KnowledgeBase, instance_values, load_kb
+from rocs.knowledge.generation import PropertyTable
+from rocs.store import Store
+
+# The paper's own tolerance statement for Table 3 is ours: issue 7 asks for 0.08.
+CORRELATION_TOLERANCE = 0.08
+OK = "ok"
+UNAVAILABLE = "unavailable"
+
+
+@dataclass
+class Figure:
+    """A PNG beside the report (``file`` relative to the report's directory) and its caption."""
+
+    file: str
+    caption: str
+
+
+@dataclass
+class Section:
+    key: str
+    title: str
+    status: str = OK
+    reason: str = ""
+    notes: list[str] = field(default_factory=list)
+    comparisons: list[compare.Comparison] = field(default_factory=list)
+    tables: list[Table | TextTable] = field(default_factory=list)
+    figures: list[Figure] = field(default_factory=list)
+    summary: dict = field(default_factory=dict)
+
+
+@dataclass
+class _Context:
+    store: Store
+    config: RocsConfig
+    out_dir: Path
+    samples: PhysicalSamples
+    classes: dict[str, str]
+    tables: dict[str, PropertyTable]
+    kb: KnowledgeBase | None
+    kb_missing: str
+    colors: dict[str, tuple]
+
+    def figure(self, name: str) -> Path:
+        return self.out_dir / "figures" / f"{name}.png"
+
+    def require_kb(self) -> KnowledgeBase:
+        if self.kb is None:
+            raise RocsError(self.kb_missing)
+        return self.kb
+
+
+INTRO = {
+    "stability": "Paper section 4.2.1 and Table 2. For every instance and physical property, the sample variance "
+    "(n - 1) of its repetitions; per class, the mean over its instances; class_mean is the mean of a row, prop_mean "
+    "the mean over the classes.",
+    "coverage": "Paper section 4.2.2, Fig. 6. The spread of the per-instance means (over repetitions) within each class.",
+    "correlation": "Paper section 4.2.3 and Table 3. Pearson's r between the physical properties over the per-instance "
+    "means; the paper prints the lower triangle.",
+    "semantics": "Paper section 4.3, Fig. 7. k-means with k = 2..11 over each property set, one row per k, each concept a "
+    "pie of the classes of its instances. The clustering is the knowledge generator's sub-categorizer (same restarts "
+    "and scaling as the knowledge base), seeded from the evaluation configuration.",
+    "conceptual": "Paper section 4.4, Fig. 8 (a, b). The run's knowledge base: the proportion of each class's instances "
+    "holding each quality.",
+    "substitution": "Paper section 4.4, Fig. 8 (d). One scenario per class as the missing tool, with randomly drawn "
+    "available classes (seeded), answered by the ERSATZ-style reasoning layer without a task. The paper compares with "
+    "21 human experts; their answers are not public, so only the reasoner's side is shown.",
+    "accuracy": "Extracted values against the twin's ground truth, per class and property (issue 4). Only a run "
+    "acquired on the twin has ground truth.",
+}
+
+TITLES = {
+    "stability": "Extraction stability (Table 2)",
+    "coverage": "Property coverage",
+    "correlation": "Property correlation (Table 3)",
+    "semantics": "Property semantics (the pyramid)",
+    "conceptual": "Conceptual knowledge",
+    "substitution": "Tool substitution",
+    "accuracy": "Accuracy against ground truth",
+}
+
+
+def _stability(ctx: _Context) -> Section:
+    section = Section("stability", TITLES["stability"])
+    table = stability.stability_table(ctx.samples)
+    section.tables.append(table)
+    cmp = compare.at_printed_precision(table, TABLE2)
+    if cmp.compared.any():
+        section.comparisons.append(cmp)
+        section.summary["paper"] = cmp.summary()
+        agreeing = [r for r in cmp.rows_agreeing() if r != stability.MEAN_ROW]
+        shared = [r for r in TABLE2.rows if r in table.rows and r != stability.MEAN_ROW]
+        section.notes.append(f"{len(agreeing)} of the {len(shared)} classes the run shares with Table 2 equal it in every printed digit"
+                             + (f"; differing: {', '.join(sorted(set(shared) - set(agreeing)))}." if len(agreeing) < len(shared) else "."))
+    else:
+        section.notes.append("The run has none of the paper's classes; there is nothing to set beside Table 2.")
+    instances, V = stability.instance_variances(ctx.samples)
+    of_class = np.array([ctx.samples.classes[i] for i in instances])
+    zero = [c for j, c in enumerate(COLUMNS) if np.nanmax(np.nan_to_num(V[:, j], nan=0.0)) == 0.0]
+    panels = {c: {k: V[of_class == k, j][~np.isnan(V[of_class == k, j])] for k in ctx.samples.class_names} for j, c in enumerate(COLUMNS) if c not in zero}
+    if panels:
+        path = figures.class_boxplots(panels, ctx.colors, ctx.figure("stability_boxplots"), log=True, ylabel=f"variance + {figures.LOG_EPSILON:g}",
+                                      title="Variance of each instance's repetitions, per class (log scale)")
+        caption = f"Per-instance variances as box plots, log scale, {figures.LOG_EPSILON:g} added so that zeros can be drawn."
+        if zero:
+            caption += f" Left out because every variance is exactly 0: {', '.join(zero)}."
+        section.figures.append(Figure(_rel(ctx, path), caption))
+    section.summary["repetitions"] = ctx.samples.repetitions()
+    return section
+
+
+def _coverage(ctx: _Context) -> Section:
+    section = Section("coverage", TITLES["coverage"])
+    section.tables.append(coverage.coverage_table(ctx.samples))
+    panels = {f"{c} (kg)" if c == "heaviness" else c: v for c, v in coverage.coverage_values(ctx.samples).items()}
+    path = figures.class_boxplots(panels, ctx.colors, ctx.figure("coverage_boxplots"), log=False, ylabel="per-instance mean", title="Per-instance means per class")
+    section.figures.append(Figure(_rel(ctx, path), "One box per class over its instances' means; heaviness in kilograms, the other properties in [0, 1]."))
+    return section
+
+
+def _correlation(ctx: _Context) -> Section:
+    section = Section("correlation", TITLES["correlation"])
+    table = correlation.correlation_table(ctx.samples)
+    section.tables.append(table)
+    cmp = compare.within(table, TABLE3, CORRELATION_TOLERANCE)
+    section.comparisons.append(cmp)
+    section.summary["paper"] = cmp.summary()
+    computed, printed = cmp.computed_values(), TABLE3.values
+    both = cmp.compared & (printed != 0) & (computed != 0)
+    same_sign = int((np.sign(computed[both]) == np.sign(printed[both])).sum())
+    section.summary["signs_agreeing"] = {"agree": same_sign, "of": int(both.sum())}
+    worst = max(cmp.summary()["disagreements"] + [
+        {"row": TABLE3.rows[i], "column": TABLE3.columns[j], "difference": float(cmp.difference[i, j])}
+        for i, j in zip(*np.nonzero(cmp.compared))
+    ], key=lambda d: abs(d["difference"]), default=None)
+    text = f"{int((cmp.agree & cmp.compared).sum())} of {int(cmp.compared.sum())} printed pairs within {CORRELATION_TOLERANCE:g}; signs agree in {same_sign} of {int(both.sum())} pairs with a non-zero value on both sides."
+    if worst:
+        text += f" Largest difference: {worst['row']} x {worst['column']}, {worst['difference']:+.4f}."
+    section.notes.append(text)
+    if np.isnan(table.values).any():
+        section.notes.append("Empty cells: a property that is constant over the instances has no correlation.")
+    path = figures.correlation_heatmaps(table, TABLE3, ctx.figure("correlation_heatmaps"))
+    section.figures.append(Figure(_rel(ctx, path), "Pearson's r: this run, the paper's Table 3 as printed, and their difference (red negative, blue positive)."))
+    return section
+
+
+def _semantics(ctx: _Context) -> Section:
+    section = Section("semantics", TITLES["semantics"])
+    ev = ctx.config.evaluation
+    pyramids = semantics.pyramids(ctx.samples, ctx.tables, ctx.classes, list(ev.semantics_k), ctx.config.knowledge, ev.seed)
+    if not pyramids:
+        raise RocsError("no property set has values for two or more instances")
+    class_names = sorted(set(ctx.classes.values()))
+    for name, p in pyramids.items():
+        path = figures.pyramid_figure(p, class_names, ctx.colors, ctx.figure(f"semantics_{name}"))
+        members = "size, flatness, hollowness, heaviness, rigidity, roughness" if name == "physical" else name
+        section.figures.append(Figure(_rel(ctx, path), f"{name} ({members}): {len(p.instances)} instances."))
+    if "blockage" in pyramids and "movability" in pyramids:
+        section.notes.append("Blockage is the negated movability: k-means partitions are invariant under negation, so its pyramid "
+                             "is movability's with the concepts in reverse order.")
+    section.tables.append(semantics.semantics_table(pyramids, class_names))
+    section.summary = {"property_sets": list(pyramids), "k": list(ev.semantics_k), "seed": ev.seed}
+    return section
+
+
+def _conceptual(ctx: _Context) -> Section:
+    section = Section("conceptual", TITLES["conceptual"])
+    kb = ctx.require_kb()
+    for kind in ("physical", "functional"):
+        table = conceptual.membership_table(kb, kind)
+        if table is None:
+            section.notes.append(f"The knowledge base has no {kind} qualities.")
+            continue
+        section.tables.append(table)
+        path = figures.membership_heatmap(table, ctx.figure(f"conceptual_{kind}"), f"Knowledge about {kind} properties")
+        section.figures.append(Figure(_rel(ctx, path), f"Membership of each {kind} quality per class; lines separate properties."))
+    built = kb.provenance
+    if built:
+        section.notes.append(f"Knowledge base of build {built.get('run_id', '?')[:8]} ({built.get('started_at', '?')}), k-means seed {built.get('seeds', {}).get('kmeans', '?')}.")
+    return section
+
+
+def _substitution(ctx: _Context) -> Section:
+    section = Section("substitution", TITLES["substitution"])
+    kb = ctx.require_kb()
+    ev = ctx.config.evaluation
+    scenarios = substitution.scenarios(kb.classes, ev.substitution_choices, ev.seed)
+    outcomes = substitution.run(kb, scenarios, ctx.config.substitution)
+    scores = substitution.score_table(outcomes, kb.classes)
+    selections = substitution.selection_table(outcomes)
+    section.tables += [selections, scores]
+    path = figures.substitution_heatmap([o.scenario.missing for o in outcomes], kb.classes, scores.values, [list(o.selected) for o in outcomes], ctx.figure("substitution_heatmap"))
+    section.figures.append(Figure(_rel(ctx, path), "Each row one scenario: colour = a candidate's score over the scenario's best; grey = not available; dot = selected."))
+    declined = [o.scenario.missing for o in outcomes if not o.adequate]
+    ties = [o.scenario.missing for o in outcomes if len(o.selected) > 1]
+    section.notes.append(f"{len(outcomes)} scenarios, {ev.substitution_choices} available classes each (seed {ev.seed}); "
+                         f"declined (no adequate substitute): {', '.join(declined) or 'none'}; ties: {', '.join(ties) or 'none'}.")
+    section.summary = {
+        "seed": ev.seed,
+        "scenarios": [{"missing": o.scenario.missing, "available": list(o.scenario.available), "selected": list(o.selected), "adequate": o.adequate,
+                       "scores": o.scores, "self_score": o.self_score} for o in outcomes],
+    }
+    return section
+
+
+def _accuracy(ctx: _Context) -> Section:
+    section = Section("accuracy", TITLES["accuracy"])
+    truth = ctx.store.ground_truth()
+    if not truth:
+        backends = sorted({o["backend"] for o in ctx.store.observations()})
+        raise RocsError(f"this run has no ground truth (its observations come from: {', '.join(backends) or 'nothing'}); "
+                        "only a run acquired on the twin records what the extractors should find")
+    if importlib.util.find_spec("rocs.evaluation.accuracy") is None:
+        raise RocsError(f"the run has {len(truth)} ground-truth values, but the accuracy evaluation (rocs.evaluation.accuracy) is not installed")
+    raise RocsError("the accuracy evaluation is installed but not yet wired into this report; run `rocs evaluate accuracy RUN_DIR --out DIR`")
+
+
+BUILDERS: dict[str, Callable[[_Context], Section]] = {
+    "stability": _stability,
+    "coverage": _coverage,
+    "correlation": _correlation,
+    "semantics": _semantics,
+    "conceptual": _conceptual,
+    "substitution": _substitution,
+    "accuracy": _accuracy,
+}
+
+
+def _rel(ctx: _Context, path: Path) -> str:
+    return path.relative_to(ctx.out_dir).as_posix()
+
+
+def build_sections(store: Store, config: RocsConfig, out_dir: Path) -> tuple[list[Section], dict]:
+    """Compute every section (figures are written into ``out_dir/figures``).
+
+    Raises:
+        RocsError: when the store holds no physical measurement at all.
+    """
+    samples = physical_samples(store)
+    if not samples.classes:
+        raise RocsError(f"{store.location}: no physical measurements to evaluate (import or acquire data first)")
+    classes, tables = instance_values(store, config.knowledge.aggregation)
+    classes = {**samples.classes, **classes}
+    try:
+        kb, kb_missing = load_kb(store), ""
+    except RocsError as exc:
+        kb, kb_missing = None, str(exc)
+    ctx = _Context(store, config, out_dir, samples, classes, tables, kb, kb_missing, figures.class_colors(sorted(set(classes.values()))))
+    sections = []
+    for key, build in BUILDERS.items():
+        try:
+            sections.append(build(ctx))
+        except RocsError as exc:
+            sections.append(Section(key, TITLES[key], status=UNAVAILABLE, reason=str(exc)))
+    facts = {
+        "store": store.location,
+        "counts": store.counts(),
+        "classes": len(set(classes.values())),
+        "instances": len(samples.classes),
+        "repetitions": samples.repetitions(),
+        "runs": [{"id": r.id, "kind": r.kind, "started_at": r.started_at, "config_hash": r.config_hash} for r in store.runs()],
+        "knowledge_base": kb.provenance.get("run_id") if kb else None,
+    }
+    return sections, facts
+
+
+def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, config: RocsConfig | None = None) -> dict:
+    """Write the evaluation report of a run.
+
+    Args:
+        store_or_run_dir: an open store, or a run directory / store URL.
+        out_dir: where ``report.html``, ``report.md``, ``summary.json``, the tables' CSV and
+            Markdown copies and ``figures/`` go (created when absent).
+        config: the configuration (seeds, k range, substitution weights); defaults when None.
+
+    Returns:
+        The summary (also written as ``summary.json``): the files written, each section's
+        status and key numbers.
+    """
+    config = config or RocsConfig()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if isinstance(store_or_run_dir, Store):
+        sections, facts = build_sections(store_or_run_dir, config, out_dir)
+    else:
+        with Store(store_or_run_dir) as store:
+            sections, facts = build_sections(store, config, out_dir)
+    written: list[Path] = []
+    for section in sections:
+        for table in section.tables:
+            written += table.write(out_dir)
+        for cmp in section.comparisons:
+            for table in _comparison_tables(cmp):
+                written += table.write(out_dir)
+    generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    html_path = out_dir / "report.html"
+    html_path.write_text(render_html(sections, facts, config, out_dir, generated), encoding="utf-8")
+    md_path = out_dir / "report.md"
+    md_path.write_text(render_markdown(sections, facts, generated), encoding="utf-8")
+    figures_written = [out_dir / f.file for s in sections for f in s.figures]
+    summary = {
+        "out_dir": str(out_dir),
+        "html": str(html_path),
+        "markdown": str(md_path),
+        "tables": sorted(str(p) for p in written),
+        "figures": [str(p) for p in figures_written],
+        "run": facts,
+        "sections": {s.key: {"status": s.status, "reason": s.reason, "notes": s.notes, **s.summary} for s in sections},
+    }
+    summary_path = out_dir / "summary.json"
+    summary["summary"] = str(summary_path)
+    summary_path.write_text(json.dumps(summary, indent=2, sort_keys=True, default=str), encoding="utf-8")
+    return summary
+
+
+# -- rendering --------------------------------------------------------------------------
+
+
+def _comparison_tables(cmp: compare.Comparison) -> list[Table]:
+    name = cmp.computed.name
+    paper = Table(f"{name}_paper", f"The paper's {'Table 2' if cmp.paper.name == 'table2' else 'Table 3'} as printed ({CITATION})", cmp.computed.index,
+                  cmp.paper.rows, cmp.paper.columns, cmp.paper.values, digits=cmp.paper.decimals)
+    diff = Table(f"{name}_difference", f"This run minus the paper ({cmp.rule}); empty where the paper prints nothing", cmp.computed.index,
+                 cmp.paper.rows, cmp.paper.columns, cmp.difference, digits=cmp.paper.decimals)
+    return [paper, diff]
+
+
+def _fmt(value: float, digits: int, sign: bool = False) -> str:
+    if math.isnan(value):
+        return ""
+    if round(value, digits) == 0:
+        value = 0.0  # no "-0.00000": a sign on a zero says nothing
+    return f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
+
+
+def comparison_cells(cmp: compare.Comparison) -> list[dict]:
+    """Rows of cells for the side-by-side HTML table: computed, printed, difference, verdict."""
+    values = cmp.computed_values()
+    digits = cmp.paper.decimals
+    rows = []
+    for i, label in enumerate(cmp.paper.rows):
+        cells = []
+        for j in range(len(cmp.paper.columns)):
+            printed = cmp.paper.printed[i][j]
+            v = values[i, j]
+            if not cmp.compared[i, j]:
+                cells.append({"state": "none", "computed": "", "paper": printed or "", "diff": "", "title": ""})
+                continue
+            cells.append({
+                "state": "agree" if cmp.agree[i, j] else "differ",
+                "computed": _fmt(v, digits),
+                "paper": printed,
+                # A difference that rounds to nothing at the table's precision reads as "=".
+                "diff": "=" if round(float(cmp.difference[i, j]), digits) == 0 else _fmt(float(cmp.difference[i, j]), digits, sign=True),
+                "title": f"computed {v!r}, paper {printed}, difference {cmp.difference[i, j]:+.6g}",
+            })
+        rows.append({"label": label, "cells": cells})
+    return rows
+
+
+def _table_rows(table: Table | TextTable) -> tuple[list[str], list[list[str]]]:
+    if isinstance(table, TextTable):
+        return list(table.columns), [list(r) for r in table.rows]
+    return [table.index, *table.columns], [[label, *(table.format(v, c) for v, c in zip(row, table.columns))] for label, row in zip(table.rows, table.values)]
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FunctionLoader(lambda name: resources.files("rocs.evaluation").joinpath("templates", name).read_text(encoding="utf-8")),
+        autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    return env
+
+
+def render_html(sections: list[Section], facts: dict, config: RocsConfig, out_dir: Path, generated: str) -> str:
+    """The report as one HTML page; figures are embedded as base64 PNG so it travels alone."""
+    views = []
+    for s in sections:
+        tables = []
+        for t in s.tables:
+            header, body = _table_rows(t)
+            # Long or wide tables fold away: the figures above them say the same at a glance.
+            tables.append({"name": t.name, "title": t.title, "header": header, "body": body, "text": isinstance(t, TextTable),
+                           "collapsed": len(body) > 25 or len(header) > 14})
+        views.append({
+            "key": s.key, "title": s.title, "intro": INTRO[s.key], "status": s.status, "reason": s.reason, "notes": s.notes,
+            "comparisons": [{
+                "name": c.computed.name,
+                "paper_name": "Table 2" if c.paper.name == "table2" else "Table 3",
+                "caption": c.paper.caption, "rule": c.rule, "columns": list(c.paper.columns), "index": c.computed.index,
+                "rows": comparison_cells(c), "agree": int((c.agree & c.compared).sum()), "compared": int(c.compared.sum()),
+            } for c in s.comparisons],
+            "tables": tables,
+            "figures": [{"file": f.file, "caption": f.caption, "data": base64.b64encode((out_dir / f.file).read_bytes()).decode("ascii")} for f in s.figures],
+        })
+    return _environment().get_template("report.html.j2").render(
+        sections=views, facts=facts, citation=CITATION, doi=DOI_URL, generated=generated,
+        evaluation=config.evaluation.model_dump(), knowledge=config.knowledge.model_dump(),
+    )
+
+
+def render_markdown(sections: list[Section], facts: dict, generated: str) -> str:
+    lines = ["# RoCS evaluation report", "", f"Store `{facts['store']}`: {facts['classes']} classes, {facts['instances']} instances, "
+             f"up to {facts['repetitions']} repetitions. Generated {generated}.", "", f"Paper: {CITATION}.", ""]
+    for s in sections:
+        lines += [f"## {s.title}", "", INTRO[s.key], ""]
+        if s.status != OK:
+            lines += [f"**Not available:** {s.reason}", ""]
+            continue
+        lines += [f"- {n}" for n in s.notes] + ([""] if s.notes else [])
+        for c in s.comparisons:
+            for table in (c.computed, *_comparison_tables(c)):
+                lines += [table.to_markdown()]
+            lines += [f"Disagreeing cells ({c.rule}): " + (", ".join(f"{r} / {col}" for r, col, _, _ in c.disagreements()) or "none"), ""]
+        shown = {c.computed.name for c in s.comparisons}
+        for t in s.tables:
+            if t.name not in shown:
+                lines += [t.to_markdown()]
+        for f in s.figures:
+            lines += [f"![{f.caption}]({f.file})", ""]
+    return "\n".join(lines)
+
+
+__all__ = ["CORRELATION_TOLERANCE", "Section", "build_sections", "render_html", "render_markdown", "write_report", "PrintedTable"]
