@@ -184,6 +184,9 @@ def acquire(
     preview: bool = False,
     on_result: Callable[[RepetitionResult, int, int], None] | None = None,
     limit: int | None = None,
+    executor: str = "local",
+    address: str | None = None,
+    store: str | None = None,
 ) -> dict:
     """Acquire a selection into ``run_dir``'s store, resuming what is there.
 
@@ -201,6 +204,11 @@ def acquire(
             the number stored so far in this run and the number planned.
         limit: stop after this many (instance, repetition)s (for tests and benchmarks of
             an interrupted run).
+        executor: ``"local"`` (this machine: one process, or a pool of ``workers``) or
+            ``"ray"`` (``workers`` Ray actors, see :mod:`rocs.ray_executor`).
+        address: the Ray cluster (``"auto"`` or ``HOST:PORT``); None starts a local one.
+        store: a store URL (a shared PostgreSQL store) instead of ``run_dir``'s
+            store.sqlite; ``run_dir`` still holds raw data and previews.
 
     Returns:
         A report: run id, planned/stored counts, observations inserted and skipped,
@@ -210,13 +218,15 @@ def acquire(
 
     if workers < 1:
         raise RocsError(f"--workers must be at least 1, got {workers}")
+    if executor not in ("local", "ray"):
+        raise RocsError(f"--executor {executor!r}: expected local or ray")
     if repetitions < 1:
         raise RocsError(f"--repetitions must be at least 1, got {repetitions}")
     catalog = load_catalog(cfg.acquisition.catalog)
     selection = catalog.select(classes, instances)
     run_dir = Path(run_dir)
     t0 = time.perf_counter()
-    with Store(run_dir, create=True) as store:
+    with Store(store if store is not None else run_dir, create=True) as store:
         units = plan(store.observation_keys(), selection, repetitions)
         total = sum(len(r) for _, _, r in units)
         with store.transaction() as conn:
@@ -226,11 +236,16 @@ def acquire(
                 config=cfg.model_dump(mode="json"),
                 config_hash=cfg.digest(),
                 seeds={"acquisition": cfg.acquisition.seed, "extraction": cfg.extraction.seed},
-                details={"backend": backend, "classes": classes, "instances": instances, "repetitions": repetitions, "workers": workers, "planned": total},
+                details={"backend": backend, "classes": classes, "instances": instances, "repetitions": repetitions, "workers": workers, "executor": executor, "planned": total},
             )
         if limit is not None:
             units = _truncate(units, limit)
-        if workers == 1 or len(units) <= 1:
+        if executor == "ray":
+            from rocs.ray_executor import ray_stream
+
+            be = None
+            stream = ray_stream(cfg, backend, units, workers=workers, address=address, run_dir=run_dir, keep_raw=keep_raw, preview=preview)
+        elif workers == 1 or len(units) <= 1:
             be = make_backend(backend, cfg)
             stream = _iter_units(be, cfg, units, run_dir, keep_raw, preview)
         else:

@@ -1,0 +1,131 @@
+"""The Ray executor of acquisition: (instance, repetition) jobs on a Ray cluster.
+
+:func:`rocs.pipeline.acquire` plans the (instance, repetition)s still to run and writes
+every result itself, one transaction each, as the store's only writer. This module only
+runs the jobs elsewhere: ``workers`` Ray actors, each holding its own backend (one PyBullet
+client, built once, reused for every job it gets), run
+:func:`rocs.pipeline.run_repetition` and hand the results back as they complete.
+
+A job's numbers depend only on its seeds (:func:`acquisition.experiments.seed_for`), never
+on which actor ran it or after which other job, so the store ends with the same values as
+a local run; only the order of completion differs.
+
+Every node of a cluster needs the same RoCS installed (``pip install 'rocs[ray]'``) and
+the catalog at the configured path. Raw data and previews (``keep_raw``, ``preview``) are
+written by the node that ran the job, so give a run directory on a shared filesystem.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections import deque
+from collections.abc import Iterator
+from pathlib import Path
+
+from rocs.config import RocsConfig
+from rocs.errors import RocsError
+
+# Jobs queued on each actor beyond the running one: the next job is already there when
+# one finishes, so an actor does not idle for a driver round trip between jobs.
+PREFETCH = 1
+
+
+def _ray():
+    if importlib.util.find_spec("ray") is None:
+        raise RocsError("the Ray executor needs Ray: pip install 'rocs[ray]' (or pip install ray)")
+    import ray
+
+    return ray
+
+
+class _Worker:
+    """One backend on one Ray worker process; runs (instance, repetition) jobs."""
+
+    def __init__(self, cfg_json: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
+        from rocs.pipeline import make_backend
+
+        self.cfg = RocsConfig.model_validate_json(cfg_json)
+        self.backend = make_backend(backend_name, self.cfg)
+        self.run_dir = Path(run_dir)
+        self.keep_raw, self.preview = keep_raw, preview
+
+    def run(self, instance: str, cls: str, repetition: int):
+        from rocs.pipeline import run_repetition
+
+        return run_repetition(self.backend, self.cfg, instance, cls, repetition, run_dir=self.run_dir, keep_raw=self.keep_raw, preview=self.preview)
+
+    def close(self) -> None:
+        self.backend.close()
+
+
+def connect(address: str | None, workers: int):
+    """Join the cluster at ``address`` (``"auto"``, ``HOST:PORT``), or start a local one
+    with ``workers`` CPUs when None; returns ``(ray, started_here)``."""
+    ray = _ray()
+    if ray.is_initialized():
+        return ray, False
+    try:
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING", log_to_driver=True)
+        else:
+            ray.init(address=address, include_dashboard=False, logging_level="WARNING", log_to_driver=True)
+    except (ConnectionError, RuntimeError, ValueError) as exc:
+        raise RocsError(f"cannot reach the Ray cluster at {address!r}: {exc}") from None
+    return ray, True
+
+
+def ray_stream(
+    cfg: RocsConfig,
+    backend_name: str,
+    units: list[tuple[str, str, list[int]]],
+    *,
+    workers: int,
+    address: str | None = None,
+    run_dir: Path,
+    keep_raw: bool = False,
+    preview: bool = False,
+) -> Iterator:
+    """Run the planned units' (instance, repetition) jobs on ``workers`` Ray actors and
+    yield each :class:`~rocs.pipeline.RepetitionResult` as it completes.
+
+    Raises:
+        RocsError: when Ray is missing, the cluster cannot be reached, has fewer CPUs
+            than ``workers`` asks for, or a job fails (with the remote traceback).
+    """
+    jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
+    if not jobs:
+        return
+    ray, started_here = connect(address, workers)
+    actors = []
+    try:
+        cpus = int(ray.cluster_resources().get("CPU", 0))
+        if workers > cpus:
+            raise RocsError(f"--workers {workers}: the Ray cluster has {cpus} CPUs; ask for at most {cpus}")
+        actor_cls = ray.remote(num_cpus=1)(_Worker)
+        n = min(workers, len(jobs))
+        actors = [actor_cls.remote(cfg.model_dump_json(), backend_name, str(run_dir), keep_raw, preview) for _ in range(n)]
+        in_flight: dict = {}
+
+        def submit(actor) -> None:
+            instance, cls, rep = jobs.popleft()
+            in_flight[actor.run.remote(instance, cls, rep)] = (actor, instance, rep)
+
+        for actor in actors:
+            for _ in range(1 + PREFETCH):
+                if jobs:
+                    submit(actor)
+        while in_flight:
+            done, _ = ray.wait(list(in_flight), num_returns=1)
+            actor, instance, rep = in_flight.pop(done[0])
+            try:
+                result = ray.get(done[0])
+            except ray.exceptions.RayError as exc:
+                raise RocsError(f"the Ray job {instance} repetition {rep} failed:\n{exc}") from None
+            if jobs:
+                submit(actor)
+            yield result
+    finally:
+        for actor in actors:
+            ray.kill(actor)
+        if started_here:
+            ray.shutdown()
