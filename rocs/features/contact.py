@@ -2,14 +2,14 @@
 
 Paper (section 2, rigidity): the planar end effector moves down until any joint effort
 exceeds the limit (t1); the first contact t0 is found by adaptive threshold checking of
-the efforts. Here the threshold adapts to the free-motion efforts just before each sample:
-a trailing window gives every joint a robust baseline (median) and noise level (scaled
-median absolute deviation), and contact is the first sample from which some joint stays
-more than ``k`` noise levels off its baseline. Free-motion efforts drift slowly as the arm's
-configuration changes, which the trailing window follows; contact raises them fast, which
-it does not. The onset is then moved back to the first sample of the rise (the first outside a
-narrow noise band), because the threshold is crossed a little after the force starts to
-build.
+the efforts. The threshold adapts to the trace itself: the first samples, in free motion
+above the object, give every joint a robust baseline (median) and noise level (scaled
+median absolute deviation of successive differences, which a slow drift does not inflate),
+and contact is the first sample from which some joint stays more than ``k`` noise levels
+off its baseline. A fixed threshold would be too low for a noisy arm and too high for a
+quiet one; a trailing window would follow a soft object's slow rise and never fire.
+The threshold is crossed a little after the force starts to build, so the onset is then
+located by a hinge fit of the rise (see :func:`_kink`).
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ _PERSIST = 3
 # The noise level never drops below this share of the effort limit, so an exactly constant
 # simulated effort does not make the threshold zero.
 _NOISE_FLOOR = 1e-3
-# Back-tracking stops at the last sample within this many noise levels of the baseline.
-_BAND = 2.0
 
 
 @dataclass(frozen=True)
@@ -39,7 +37,7 @@ class PressEvent:
         i0, i1: sample indices of first contact and of the stop.
         t0, t1: their times, seconds.
         z0, z1: the tool's contact-face height at those times, metres.
-        threshold: the noise levels ``k`` used at the onset, per joint, newton-metres.
+        threshold: ``k`` noise levels per joint, newton-metres.
     """
 
     i0: int
@@ -78,8 +76,8 @@ def press_event(trace: JointTrace, effort_limit: float, *, k: float, window: int
         trace: the press, starting in free motion above the object.
         effort_limit: the press stops when any |effort| exceeds this, newton-metres.
         k: threshold in noise levels above the baseline.
-        window: trailing samples of the adaptive baseline; the trace must start with at
-            least this many free-motion samples.
+        window: free-motion samples at the trace's start that the baseline and noise
+            level are learned from.
 
     Returns:
         The press event.
@@ -93,22 +91,44 @@ def press_event(trace: JointTrace, effort_limit: float, *, k: float, window: int
     if i1 < window:
         raise MeasurementError(f"press: the effort limit was exceeded at sample {i1}, before {window} free-motion samples to learn the baseline from")
     floor = _NOISE_FLOOR * effort_limit
-    # past[m] holds samples m .. m + window - 1, the trailing window of sample m + window.
-    past = np.lib.stride_tricks.sliding_window_view(effort[: i1], window, axis=0).transpose(0, 2, 1)
-    bases = np.median(past, axis=1)
-    scales = np.maximum(1.4826 * np.median(np.abs(past - bases[:, None, :]), axis=1), floor)
-    current = effort[window : i1 + 1]
-    deviation = np.max(np.abs(current - bases) / scales, axis=1)
+    free = effort[:window]
+    base = np.median(free, axis=0)
+    steps = np.diff(free, axis=0)
+    scale = np.maximum(1.4826 * np.median(np.abs(steps - np.median(steps, axis=0)), axis=0) / np.sqrt(2.0), floor)
+    deviation = np.max(np.abs(effort[: i1 + 1] - base) / scale, axis=1)
     above = deviation > k
-    onset = len(above) - 1
-    for m in range(len(above)):
-        if above[m : m + _PERSIST].all():
-            onset = m
+    onset = i1
+    for i in range(window, i1 + 1):
+        if above[i : min(i + _PERSIST, i1 + 1)].all():
+            onset = i
             break
-    base, scale = bases[onset], scales[onset]
-    # Measured against the baseline frozen at the onset, walk back to the first sample of
-    # the rise: the first one outside the noise band.
-    i0 = onset + window
-    while i0 > 0 and np.max(np.abs(effort[i0 - 1] - base) / scale) > _BAND:
-        i0 -= 1
-    return PressEvent(i0, i1, float(t[i0]), float(t[i1]), float(z[i0]), float(z[i1]), k * scale)
+    i0, t0 = _kink(t, effort, base, scale, deviation, onset, i1, window, k)
+    return PressEvent(i0, i1, t0, float(t[i1]), float(np.interp(t0, t, z)), float(z[i1]), k * scale)
+
+
+def _kink(t, effort, base, scale, deviation, onset, i1, window, k) -> tuple[int, float]:
+    """Locate the start of the rise by a hinge fit on the joint that fired.
+
+    Around the detection, the joint's effort is modelled as a line (free motion, which may
+    drift) that bends at the contact time ``tau`` into a steeper line (the object pushing
+    back): ``e = a + b t + c max(0, t - tau)``. Least squares over every sample time as
+    ``tau`` gives the bend to within a sample, where walking back to a noise band stops
+    early on a slow rise. The fit ends where the rise reaches ``3 k`` noise levels, before a
+    stiffening object bends the rise further.
+    """
+    j = int(np.argmax(np.abs(effort[onset] - base) / scale))
+    lo = max(0, onset - 2 * window)
+    past = np.nonzero(deviation[onset:i1 + 1] > 3 * k)[0]
+    hi = onset + int(past[0]) if len(past) else i1
+    hi = max(hi, min(onset + _PERSIST, i1))
+    ts, es = t[lo : hi + 1], effort[lo : hi + 1, j]
+    best_tau, best_residual = float(t[onset]), np.inf
+    for m in range(lo + 1, min(onset, hi - 1) + 1):
+        tau = t[m]
+        design = np.column_stack([np.ones_like(ts), ts - tau, np.clip(ts - tau, 0.0, None)])
+        coef, *_ = np.linalg.lstsq(design, es, rcond=None)
+        residual = float(np.sum((design @ coef - es) ** 2))
+        if residual < best_residual:
+            best_tau, best_residual = float(tau), residual
+    i0 = int(np.searchsorted(t, best_tau))
+    return i0, best_tau
