@@ -9,7 +9,7 @@ Two settings, as the reasoning issue asks:
 
 Each question is answered ``--repeats`` times; the median per question is reported, and the
 median over questions. Both paths include validation and result assembly, so the ratio is
-what a caller of ``substitute`` pays. ``clingo_full_facts`` answers the same question with
+what a caller of ``substitute`` pays. Wall-clock and CPU time are both printed. ``clingo_full_facts`` answers the same question with
 every fact of the KB given to clingo instead of the part the question reads.
 
 Usage: ``.venv/bin/python benchmarks/bench_substitution.py [--repeats N] [--seed S]``
@@ -38,13 +38,16 @@ from rocs.synthetic import generate_rocs_dataset
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _median_seconds(fn, repeats: int) -> float:
-    times = []
+def _median_seconds(fn, repeats: int) -> tuple[float, float]:
+    """Median wall-clock and CPU seconds of ``fn``. clingo runs single-threaded in this
+    process, so CPU time stays meaningful when other jobs share the machine."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def _kb(src: Path, work: Path, knowledge: KnowledgeConfig):
@@ -75,13 +78,14 @@ def _bench(label: str, kb, questions, config, repeats: int, full_facts: bool) ->
             request = make_request(kb, missing, available, None, config)
             text = facts(kb)
             full_t.append(_median_seconds(lambda: solve(text, request, kb), max(1, repeats // 5)))
-    c, n = statistics.median(clingo_t), statistics.median(numpy_t)
     print(f"{label}_questions: {len(questions)} questions")
-    print(f"{label}_clingo: {c * 1e3:.2f} ms")
-    print(f"{label}_numpy: {n * 1e3:.2f} ms")
-    print(f"{label}_clingo_over_numpy: {c / n:.1f} x")
-    if full_t:
-        print(f"{label}_clingo_full_facts: {statistics.median(full_t) * 1e3:.1f} ms")
+    for clock, k in (("wall", 0), ("cpu", 1)):
+        c, n = statistics.median(t[k] for t in clingo_t), statistics.median(t[k] for t in numpy_t)
+        print(f"{label}_clingo_{clock}: {c * 1e3:.2f} ms")
+        print(f"{label}_numpy_{clock}: {n * 1e3:.2f} ms")
+        print(f"{label}_clingo_over_numpy_{clock}: {c / n:.1f} x")
+        if full_t:
+            print(f"{label}_clingo_full_facts_{clock}: {statistics.median(t[k] for t in full_t) * 1e3:.1f} ms")
 
 
 def main() -> None:

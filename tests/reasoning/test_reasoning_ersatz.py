@@ -159,3 +159,11 @@ def test_rule_group_adequacy_declines_below_the_fraction():
     (accepted,) = _models(high)
     assert "declined" in declined and "adequate" not in declined and not any(a.startswith("substitute") for a in declined)
     assert "adequate" in accepted and "substitute(x)" in accepted and "declined" not in accepted
+
+
+def test_the_questions_part_of_the_kb_answers_as_the_whole_kb_does(tray_kb):
+    from kb_exporters.asp import facts
+    from reasoning.substitution import make_request, solve
+
+    request = make_request(tray_kb, "tray", ["plate", "board_1", "ball"], None, SubstitutionConfig())
+    assert solve(facts(tray_kb), request, tray_kb).to_json() == substitute(tray_kb, "tray", ["plate", "board_1", "ball"]).to_json()
