@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from kb_exporters.asp import facts
 from reasoning import baseline
 from reasoning.solving import Solver
-from reasoning.substitution import ersatz_program, substitute
+from reasoning.substitution import ersatz_program, make_request, solve, substitute
 from rocs.config import SubstitutionConfig, TaskConfig
 from rocs.errors import RocsError
 
@@ -162,8 +163,5 @@ def test_rule_group_adequacy_declines_below_the_fraction():
 
 
 def test_the_questions_part_of_the_kb_answers_as_the_whole_kb_does(tray_kb):
-    from kb_exporters.asp import facts
-    from reasoning.substitution import make_request, solve
-
     request = make_request(tray_kb, "tray", ["plate", "board_1", "ball"], None, SubstitutionConfig())
     assert solve(facts(tray_kb), request, tray_kb).to_json() == substitute(tray_kb, "tray", ["plate", "board_1", "ball"]).to_json()
