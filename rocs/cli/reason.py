@@ -6,6 +6,8 @@ from pathlib import Path
 
 import typer
 
+from reasoning.query import parse_consts, run_query
+from reasoning.substitution import substitute
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.errors import RocsError
@@ -35,8 +37,6 @@ def substitute_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Rank the available objects as substitutes for a missing tool (clingo, ersatz.lp)."""
-    from reasoning.substitution import substitute
-
     cfg = config(config_file)
     result = substitute(_load(run_dir), missing, _names(available, "--available"), task=task, config=cfg.substitution)
     emit(result.to_json(), as_json, _human(result))
@@ -69,8 +69,6 @@ def query_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Run a planner's query program with the KB facts and print its answer sets."""
-    from reasoning.query import parse_consts, run_query
-
     kb = _load(run_dir)
     names = _names(available, "--available") if available is not None else []
     result = run_query(kb, program, available=names, consts=parse_consts(const), max_models=models)
