@@ -10,6 +10,7 @@ from reasoning.query import parse_consts, run_query
 from reasoning.substitution import substitute
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.store_option import StoreOption, store_location
 from rocs.errors import RocsError
 from rocs.knowledge import load_kb
 from rocs.store import Store
@@ -22,23 +23,24 @@ def _names(text: str, option: str) -> list[str]:
     return names
 
 
-def _load(run_dir: Path):
-    with Store(run_dir) as store:
+def _load(location: Path | str):
+    with Store(location) as store:
         return load_kb(store)
 
 
 @app.command("substitute")
 def substitute_command(
-    run_dir: Path = typer.Argument(..., help="Run directory with a built knowledge base."),
+    run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
     missing: str = typer.Option(..., "--missing", "-m", help="The missing tool, a class."),
     available: str = typer.Option(..., "--available", "-a", help="Comma-separated available classes or observed instances (plate,book,cup_3)."),
     task: str = typer.Option(None, "--task", "-t", help="A task from the config's substitution.tasks (serve, push, ...)."),
+    store_url: str = StoreOption,
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
     """Rank the available objects as substitutes for a missing tool (clingo, ersatz.lp)."""
     cfg = config(config_file)
-    result = substitute(_load(run_dir), missing, _names(available, "--available"), task=task, config=cfg.substitution)
+    result = substitute(_load(store_location(run_dir, store_url, cfg)), missing, _names(available, "--available"), task=task, config=cfg.substitution)
     emit(result.to_json(), as_json, _human(result))
 
 

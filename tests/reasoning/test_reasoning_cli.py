@@ -69,3 +69,11 @@ def test_substitute_declines_under_a_stricter_config(real_run, tmp_path):
     assert "no adequate substitute: the best, plate, scores 6500" in human.output
     report = json.loads(runner.invoke(app, ["substitute", str(real_run), "-m", "tray", "-a", "plate,ball", "-c", str(strict), "--json"]).output)
     assert (report["substitute"], report["adequate"], report["best_score"]) == (None, False, 6500)
+
+
+def test_substitute_takes_a_run_directory_or_a_store_url_not_both(real_run):
+    both = runner.invoke(app, ["substitute", str(real_run), "--store", "sqlite:///x.sqlite", "-m", "tray", "-a", "plate"])
+    assert both.exit_code == 2 and "not both" in both.output
+    url = runner.invoke(app, ["substitute", "--store", f"sqlite:///{real_run / 'store.sqlite'}", "-m", "tray", "-a", "plate,book", "--json"])
+    assert url.exit_code == 0, url.output
+    assert json.loads(url.output)["substitute"] == "book"
