@@ -49,7 +49,9 @@ def _human(result) -> str:
     threshold = result.adequacy * result.self_score
     head = f"missing: {result.missing}" + (f" (task: {result.task})" if result.task else "")
     if result.adequate:
-        verdict = f"substitute: {result.substitute} (score {best.score}, {best.score / result.self_score:.0%} of the tool's self-similarity {result.self_score})"
+        # all weights 0 make every score, the self-similarity included, 0
+        share = f"{best.score / result.self_score:.0%}" if result.self_score else "all"
+        verdict = f"substitute: {result.substitute} (score {best.score}, {share} of the tool's self-similarity {result.self_score})"
         if len(result.ties) > 1:
             verdict += f"; tied with {', '.join(t for t in result.ties if t != result.substitute)}"
     else:
