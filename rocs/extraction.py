@@ -100,7 +100,7 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     failures: dict[str, str] = {}
     features: dict = {}
     geometry = dict(leaf=params.voxel_leaf, threshold=params.ransac_threshold, iterations=params.ransac_iterations, seed=params.seed)
-    roi = dict(radius=params.roi_radius, max_height=params.roi_height, leaf=params.voxel_leaf, cluster_distance=params.cluster_distance)
+    roi = dict(radius=params.roi_radius, max_height=params.roi_height, cluster_distance=params.cluster_distance)
 
     # Side camera: table, object, bounding box -> size and the height h.
     box = None

@@ -4,8 +4,11 @@ Paper (section 2, flatness): RANSAC extracts the object's top-level plane; the c
 accepted only if at least 95 % of its points' surface normals point the same way as the
 plane's, which rejects round tops (a ball's cap is within the inlier band of some plane,
 but its normals fan out). "Top-level" is taken literally: RANSAC runs on the object points
-within one inlier distance of the object's top, so that a cup's cavity floor, which
-holds more points than its rim, is not mistaken for the top of the cup.
+within one inlier distance of the object's top, and the plane's points are the top band's
+points near it, so that a cup's cavity floor, which holds more points than its rim, is not
+mistaken for the top of the cup. Normals come from neighbourhoods of about 2 cm: at the
+twin's and the Xtion's depth noise (2 mm and 3 mm quantisation steps at 1 m) smaller ones
+scatter by more than the tolerance on a perfectly flat face.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from rocs.features.errors import MeasurementError
 from rocs.features.segmentation import Table, ransac_plane
 
 _MIN_POINTS = 10
-_MAX_NEIGHBOURS = 30
+_MAX_NEIGHBOURS = 100
 
 
 @dataclass(frozen=True)
@@ -28,8 +31,9 @@ class TopPlane:
     """The top-level plane candidate of an object.
 
     Attributes:
-        plane_points: object points (voxels) within the inlier distance of the plane.
-        object_points: all object points (voxels).
+        plane_points: object points (depth pixels) at the top within the inlier distance
+            of the plane.
+        object_points: all object points (depth pixels).
         agreement: share of the plane points whose normal is within the angle tolerance
             of the plane normal, in [0, 1].
         accepted: whether ``agreement`` reached the required share.
@@ -50,7 +54,7 @@ def surface_normals(points: np.ndarray, radius: float, towards: np.ndarray) -> n
 
     Args:
         points: shape (n, 3), metres.
-        radius: neighbourhood radius, metres (at most 30 neighbours).
+        radius: neighbourhood radius, metres (at most 100 neighbours).
         towards: the viewpoint, shape (3,), metres.
 
     Returns:
@@ -81,8 +85,8 @@ def top_level_plane(
     Args:
         obj: the object's points from the top camera.
         table: the table under it.
-        leaf: voxel leaf, metres; points are counted as voxels, so that the counts follow
-            surface area rather than how close the surface is to the camera.
+        leaf: voxel leaf of RANSAC and the normals, metres; points are counted per
+            depth pixel.
         threshold: RANSAC inlier distance, metres (also the depth of the top band).
         iterations: RANSAC iterations.
         seed: RANSAC seed.
@@ -90,18 +94,23 @@ def top_level_plane(
         normal_angle: a point's normal agrees with the plane within this angle, radians.
         agreement: required share of agreeing plane points (the paper's 95 %).
     """
-    voxels = voxel_grid(obj.points, leaf).points
+    grid = voxel_grid(obj.points, leaf)
+    voxels = grid.points
     if len(voxels) < _MIN_POINTS:
         raise MeasurementError(f"{obj.camera.name} camera: only {len(voxels)} object voxels, too few for a plane")
     height = table.height(voxels)
     top = float(height.max())
-    band = voxels[height >= top - threshold]
-    if len(band) < 3:
+    in_band = height >= top - threshold
+    if in_band.sum() < 3:
         raise MeasurementError(f"{obj.camera.name} camera: fewer than 3 points at the object's top")
-    plane, _ = ransac_plane(band, threshold, iterations, seed)
-    on_plane = np.abs(plane.distance(voxels)) <= threshold
+    plane, _ = ransac_plane(voxels[in_band], threshold, iterations, seed)
+    on_plane = in_band & (np.abs(plane.distance(voxels)) <= threshold)
     normals = surface_normals(voxels, normal_radius, obj.camera_centre)
-    cosines = np.abs(normals[on_plane] @ plane.normal)
-    share = float(np.mean(cosines >= np.cos(normal_angle))) if on_plane.any() else 0.0
+    agrees = np.abs(normals @ plane.normal) >= np.cos(normal_angle)
+    # Counted per depth pixel, as a noise-free labelled render counts them; the voxel
+    # grid only thins the cloud for RANSAC and the normals.
+    pixel_on_plane = on_plane[grid.voxel_of_point]
+    plane_pixels = int(pixel_on_plane.sum())
+    share = float(np.mean(agrees[grid.voxel_of_point][pixel_on_plane])) if plane_pixels else 0.0
     tilt = float(np.arccos(min(1.0, abs(float(plane.normal @ table.plane.normal)))))
-    return TopPlane(int(on_plane.sum()), len(voxels), share, share >= agreement, tilt, top)
+    return TopPlane(plane_pixels, len(obj), share, share >= agreement, tilt, top)

@@ -1,8 +1,7 @@
 """Table-top segmentation: the table plane by RANSAC, the table frame, the object's points.
 
 The paper's parameters (section 4.1): a voxel grid of 0.0025 m leaf before RANSAC, at most
-10^4 iterations, 0.02 m inlier distance. RANSAC itself is a seeded numpy implementation (see :func:`ransac_plane`);
-Open3D clusters the object's points. The 0.02 m band finds the table robustly but is
+10^4 iterations, 0.02 m inlier distance. RANSAC itself is a seeded numpy implementation (see :func:`ransac_plane`). The 0.02 m band finds the table robustly but is
 too wide to separate objects from it (a plate is about 2 cm tall), so the RANSAC plane is
 refined by least squares on its tight inliers and objects begin a few noise widths above
 the refined plane.
@@ -13,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import open3d as o3d
+from scipy import ndimage
 
 from rocs.errors import RocsError
 from rocs.features.clouds import Cloud, voxel_grid
@@ -21,6 +20,7 @@ from rocs.features.errors import MeasurementError
 
 # RANSAC hypotheses scored together: one (n, batch) distance matrix at a time.
 _RANSAC_BATCH = 16
+_RANSAC_SCORED = 4000
 # Fewest points a RANSAC plane needs to be taken for the table.
 _MIN_TABLE_POINTS = 50
 # Planes tried before giving up on finding one through the reference marker (the floor or
@@ -68,6 +68,13 @@ class Table:
         return self.plane.distance(points)
 
 
+def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares plane: centroid and unit normal (smallest eigenvector of the scatter)."""
+    centre = points.mean(axis=0)
+    centred = points - centre
+    return centre, np.linalg.eigh(centred.T @ centred)[1][:, 0]
+
+
 def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: int, *, confidence: float = 1 - 1e-8) -> tuple[Plane, np.ndarray]:
     """Fit a plane by RANSAC, seeded: same points and seed, same plane.
 
@@ -92,6 +99,9 @@ def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: in
     if n < 3:
         raise MeasurementError(f"a plane needs at least 3 points, got {n}")
     rng = np.random.default_rng(seed)
+    # Hypotheses are scored on a fixed random subset: the inlier share of a large cloud is
+    # estimated to within a percent by a few thousand points, at a fraction of the cost.
+    scored = points[np.sort(rng.choice(n, _RANSAC_SCORED, replace=False))] if n > _RANSAC_SCORED else points
     best_count, best_normal, best_offset = -1, None, 0.0
     needed, done = iterations, 0
     while done < min(iterations, needed):
@@ -102,12 +112,12 @@ def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: in
         valid = norms > 1e-12
         normals[valid] /= norms[valid, None]
         offsets = -np.einsum("ij,ij->i", normals, a)
-        counts = (np.abs(points @ normals.T + offsets) <= threshold).sum(axis=0)
+        counts = (np.abs(scored @ normals.T + offsets) <= threshold).sum(axis=0)
         counts[~valid] = -1
         j = int(np.argmax(counts))
         if counts[j] > best_count:
             best_count, best_normal, best_offset = int(counts[j]), normals[j].copy(), float(offsets[j])
-            share = best_count / n
+            share = best_count / len(scored)
             if share >= 1.0:
                 needed = 0
             elif share > 0:
@@ -117,8 +127,7 @@ def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: in
         raise MeasurementError(f"RANSAC found no plane among {n} points (all samples degenerate)")
     inliers = np.abs(points @ best_normal + best_offset) <= threshold
     if inliers.sum() >= 3:
-        centre = points[inliers].mean(axis=0)
-        normal = np.linalg.svd(points[inliers] - centre, full_matrices=False)[2][2]
+        centre, normal = _fit(points[inliers])
         if normal @ best_normal < 0:
             normal = -normal
         best_normal, best_offset = normal, float(-normal @ centre)
@@ -145,8 +154,7 @@ def refine_plane(points: np.ndarray, plane: Plane, band: float, rounds: int = 3)
         if near.sum() < 3:
             break
         inliers = points[near]
-        centre = inliers.mean(axis=0)
-        normal = np.linalg.svd(inliers - centre, full_matrices=False)[2][2]
+        centre, normal = _fit(inliers)
         if normal @ plane.normal < 0:
             normal = -normal
         plane = Plane(normal, float(-normal @ centre))
@@ -187,6 +195,14 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
     raise MeasurementError(f"{cloud.camera.name} camera: no plane through the reference marker (table not found)")
 
 
+def _plane_axes(normal: np.ndarray) -> np.ndarray:
+    """Two unit axes spanning a plane and its normal, rows of shape (3, 3)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    a = np.cross(normal, helper)
+    a /= np.linalg.norm(a)
+    return np.vstack([a, np.cross(normal, a), normal])
+
+
 def view_axes(table: Table, view_direction: np.ndarray) -> np.ndarray:
     """Axes of the table frame: the view direction along the table, across it, and up.
 
@@ -206,7 +222,7 @@ def view_axes(table: Table, view_direction: np.ndarray) -> np.ndarray:
     return np.vstack([along, across, normal])
 
 
-def object_points(cloud: Cloud, table: Table, centre: np.ndarray, *, radius: float, max_height: float, leaf: float, cluster_distance: float) -> Cloud:
+def object_points(cloud: Cloud, table: Table, centre: np.ndarray, *, radius: float, max_height: float, cluster_distance: float) -> Cloud:
     """The object's points: above the table, near the reference marker, one piece.
 
     Args:
@@ -216,7 +232,6 @@ def object_points(cloud: Cloud, table: Table, centre: np.ndarray, *, radius: flo
             cylinder of ``radius`` around it.
         radius: ROI radius, metres.
         max_height: ROI top above the table, metres.
-        leaf: voxel leaf for clustering, metres.
         cluster_distance: points closer than this belong to one piece, metres.
 
     Returns:
@@ -230,16 +245,21 @@ def object_points(cloud: Cloud, table: Table, centre: np.ndarray, *, radius: flo
     candidates = cloud.subset(roi)
     if len(candidates) == 0:
         raise MeasurementError(f"{cloud.camera.name} camera: no points above the table within {radius} m of the reference marker")
-    grid = voxel_grid(candidates.points, leaf)
     # Connectivity is judged on the table: seen from above, a cup's rim and its cavity floor
     # are centimetres apart in height with hardly a point between them, but one object
-    # standing on the table covers one connected footprint.
-    footprint = grid.points - np.outer(table.height(grid.points), table.plane.normal)
-    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(footprint))
-    labels = np.asarray(pcd.cluster_dbscan(eps=cluster_distance, min_points=1, print_progress=False))
-    # Weight clusters by the points they hold, not their voxels: that is what was seen.
-    sizes = np.bincount(labels[labels >= 0], weights=grid.counts[labels >= 0])
-    if len(sizes) == 0:
+    # standing on the table covers one connected footprint. The footprint is rasterised in
+    # cells of cluster_distance / sqrt(2), so that 8-connected cells hold points at most
+    # about cluster_distance apart, and labelled (scipy), which is much faster than DBSCAN.
+    axes = _plane_axes(table.plane.normal)
+    flat = candidates.points @ axes[:2].T
+    cell = cluster_distance / np.sqrt(2.0)
+    ij = np.floor((flat - flat.min(axis=0)) / cell).astype(np.int64)
+    raster = np.zeros(ij.max(axis=0) + 1, dtype=bool)
+    raster[ij[:, 0], ij[:, 1]] = True
+    labelled, count = ndimage.label(raster, structure=np.ones((3, 3), dtype=bool))
+    labels = labelled[ij[:, 0], ij[:, 1]] - 1
+    if count == 0:
         raise MeasurementError(f"{cloud.camera.name} camera: object points form no cluster")
-    keep_voxel = labels == int(np.argmax(sizes))
-    return candidates.subset(keep_voxel[grid.voxel_of_point])
+    # The largest piece by the points it holds: that is what was seen of the object.
+    keep = labels == int(np.argmax(np.bincount(labels, minlength=count)))
+    return candidates.subset(keep)

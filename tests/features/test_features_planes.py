@@ -9,13 +9,13 @@ from rocs_test_scene import Box, Scene, Sphere, camera, open_box, render
 TOP = camera("top", (0.0, 0.0, 1.0), (0.0, 0.0, 0.0), up=(1.0, 0.0, 0.0))
 MARKER = np.array([0.0, -0.33, 0.0])
 GEOMETRY = dict(leaf=0.0025, threshold=0.02, iterations=10_000, seed=0)
-PLANE = dict(normal_radius=0.01, normal_angle=0.26, agreement=0.95, **GEOMETRY)
+PLANE = dict(normal_radius=0.02, normal_angle=0.1745, agreement=0.95, **GEOMETRY)
 
 
 def _top_plane(scene: Scene, noise: float = 0.0):
     cloud = depth_to_cloud(render(scene, TOP, supersample=1, noise=noise, seed=3))
     table = find_table(cloud, MARKER, **GEOMETRY)
-    obj = object_points(cloud, table, MARKER, radius=0.65, max_height=0.6, leaf=0.0025, cluster_distance=0.01)
+    obj = object_points(cloud, table, MARKER, radius=0.65, max_height=0.6, cluster_distance=0.01)
     return top_level_plane(obj, table, **PLANE)
 
 

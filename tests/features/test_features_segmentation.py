@@ -9,7 +9,7 @@ from rocs_test_scene import Box, Scene, Sphere, camera, render
 
 SIDE = camera("side", (-1.0, 0.0, 0.45), (0.0, 0.0, 0.06))
 GEOMETRY = dict(leaf=0.0025, threshold=0.02, iterations=10_000, seed=0)
-ROI = dict(radius=0.65, max_height=0.6, leaf=0.0025, cluster_distance=0.01)
+ROI = dict(radius=0.65, max_height=0.6, cluster_distance=0.01)
 MARKER = np.array([0.0, -0.33, 0.0])
 
 
