@@ -17,15 +17,13 @@ $(STAMP): pyproject.toml scripts/system-deps.sh
 	$(BIN)/python -c "import open3d, pybullet, clingo, rdflib, cv2, sklearn" 
 	touch $(STAMP)
 
-# Until the twin's main job lands, the main job builds the KB from the real RoCS dataset.
-REAL_RUN := runs/rocs-dataset
+# The main job on the twin, quick profile: every class, 2 instances, 2 repetitions.
 run: install
-	$(BIN)/rocs import-rocs data/rocs-dataset $(REAL_RUN)
-	$(BIN)/rocs build-kb $(REAL_RUN)
-	$(BIN)/rocs export tuples $(REAL_RUN) -o $(REAL_RUN)/exports/tuples.csv
-	$(BIN)/rocs export rocs-json $(REAL_RUN) -o $(REAL_RUN)/exports/rocs-json
-	$(BIN)/rocs export asp $(REAL_RUN) -o $(REAL_RUN)/exports/kb.lp
-	@echo "knowledge base and exports in $(REAL_RUN)"
+	$(BIN)/rocs run --profile quick
+	@echo "The full protocol (110 objects x 10 repetitions, resumable): $(BIN)/rocs run --profile full --workers 2"
+
+run-full: install
+	$(BIN)/rocs run --profile full --workers 2
 
 test: install
 	$(BIN)/python -m pytest -q

@@ -49,6 +49,8 @@ from rocs.cli import kb as _kb  # noqa: E402,F401
 from rocs.cli import evaluate as _evaluate  # noqa: E402,F401
 from rocs.cli import reason as _reason  # noqa: E402,F401
 from rocs.cli import catalog as _catalog  # noqa: E402,F401
+from rocs.cli import acquire as _acquire  # noqa: E402,F401
+from rocs.cli import run as _run  # noqa: E402,F401
 
 
 def main() -> None:
