@@ -207,7 +207,11 @@ def _conceptual(ctx: _Context) -> Section:
         section.figures.append(Figure(_rel(ctx, path), f"Membership of each {kind} quality per class; lines separate properties."))
     built = kb.provenance
     if built:
-        section.notes.append(f"Knowledge base of build {built.get('run_id', '?')[:8]} ({built.get('started_at', '?')}), k-means seed {built.get('seeds', {}).get('kmeans', '?')}.")
+        parameters = built.get("parameters", {})
+        k = parameters.get("k_override") or parameters.get("k_default")
+        section.notes.append(f"Knowledge base of build {built.get('run_id')}: k = {k if k is not None else 'as configured'} per property"
+                             f"{' (overrides: ' + str(parameters['k']) + ')' if parameters.get('k') else ''}, k-means seed {built.get('seeds', {}).get('kmeans')}, "
+                             f"{parameters.get('n_init')} restarts, scaling {parameters.get('scaling')}.")
     return section
 
 
