@@ -29,6 +29,7 @@ from rocs.errors import RocsError
 
 GRAVITY = 9.81
 SCALE_RESOLUTION = 0.001  # kg: a kitchen scale showing whole grams
+SCALE_FILTER_STEPS = 12  # physics steps a scale reading averages (0.05 s at 240 Hz)
 ONSET_DISPLACEMENT = 0.002  # m an object must move on the ramp to count as moving
 ONSET_MODES = {"slide": 0.0, "roll": 1.0, "tip": 2.0}
 TIP_ROTATION = 0.05  # rad of rotation relative to the ramp that marks tipping
@@ -68,6 +69,7 @@ class TwinBackend:
         self._ramp_ref = None
         self._hold_constraint = None
         self._slipping = False
+        self._scale_forces: list[float] = []
         self.physics_seconds = 0.0  # wall time spent in stepSimulation, for benchmarks
         self.render_seconds = 0.0  # wall time spent rendering
 
@@ -102,6 +104,7 @@ class TwinBackend:
         self._experiment = experiment
         self._truth = {}
         self._ramp_ref = None
+        self._scale_forces = []
         dx, dy = self._rng.normal(0.0, self.cfg.placement_sigma, 2)
         yaw = float(self._rng.normal(0.0, self.cfg.placement_yaw_sigma))
         p.setJointMotorControl2(rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
@@ -195,7 +198,9 @@ class TwinBackend:
         self.p.stepSimulation()
         self.physics_seconds += _time.perf_counter() - t0
         self._t += self.cfg.timestep
-        if self._experiment == "roughness":
+        if self._experiment == "weight":
+            self._scale_forces.append(sum(c[9] for c in self.p.getContactPoints(self.rig.scale, self.obj.body)))
+        elif self._experiment == "roughness":
             self._track_onset()
         elif self._experiment == "rigidity":
             self._track_press()
@@ -260,9 +265,13 @@ class TwinBackend:
         return float((np.asarray(pos) + R[:, 2] * rig_mod.PLATE_THICKNESS)[2])
 
     def read_scale(self) -> float:
-        """One scale reading from the contact forces on the platform, kg, to 1 g."""
-        p = self.p
-        force = sum(c[9] for c in p.getContactPoints(self.rig.scale, self.obj.body))
+        """One scale reading from the contact forces on the platform, kg, to 1 g.
+
+        Like a kitchen scale's load cell filter, the reading averages the force over the
+        last ``SCALE_FILTER_STEPS`` physics steps (the solver's contact force jitters from
+        step to step by a few grams' worth)."""
+        recent = self._scale_forces[-SCALE_FILTER_STEPS:]
+        force = float(np.mean(recent)) if recent else 0.0
         reading = quantise_mass(force / GRAVITY, SCALE_RESOLUTION)
         if self._experiment == "weight":
             self._truth["mass"] = self.obj.spec.mass

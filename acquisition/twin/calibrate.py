@@ -20,7 +20,8 @@ repetitions, through the physics of each experiment, never by copying a property
   a = ro * pi / 2; a ball's rolling resistance is r tan(a) instead.
 * rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
   reaches the effort limit, less the compression of the plate's rubber pad under that
-  force, gives the object's stiffness F / def (at least 0.5 mm of the object's own).
+  force, gives the object's stiffness F / def (at least 0.5 mm of the object's own, at
+  most half its height).
 """
 
 from __future__ import annotations
@@ -65,6 +66,7 @@ WALL = {"bowl": 0.004, "cup": 0.005, "plate": 0.004, "to_go_cup": 0.002, "tray":
 BOTTOM_RATIO = {"bowl": 0.55, "cup": 0.9, "plate": 0.6, "to_go_cup": 0.78}
 HANDLE_REACH = 0.028  # m a cup's handle stands out of its rim
 MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on its floor
+MAX_STRAIN = 0.5  # the most an object's height is compressed under the press
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
 
@@ -158,7 +160,9 @@ def calibrate(dataset: Path) -> dict:
             else:
                 entry["friction"] = round(min(1.5, max(0.05, math.tan(angle))), 4)
             force = press_force_limit(h, limit)
-            own = max(m["rigidity"][0] * h - force / k_pad, 0.0005)
+            # A real object compresses to a fraction of its height; larger real values are
+            # contact-detection noise of the real arm, not deformation.
+            own = min(max(m["rigidity"][0] * h - force / k_pad, 0.0005), MAX_STRAIN * h)
             entry["stiffness"] = round(force / own, 1)
             if shape in ("round_vessel", "rect_vessel"):
                 entry["wall"] = WALL[cls]

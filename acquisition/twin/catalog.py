@@ -44,7 +44,7 @@ class InstanceSpec(_Strict):
     size: tuple[float, float, float]
     mass: float = Field(gt=0)
     friction: float = Field(gt=0)
-    kinetic_ratio: float = Field(0.75, gt=0, le=1)
+    kinetic_ratio: float = Field(0.65, gt=0, le=1)
     rolling_friction: float = Field(0.0, ge=0)
     stiffness: float = Field(gt=0)
     wall: float = Field(0.0, ge=0)

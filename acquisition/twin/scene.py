@@ -9,7 +9,7 @@ The rig has four stations on one table (world origin on the table top, z up, met
 * press station at (-2.0, 0), under a KUKA LBR iiwa (``pybullet_data/kuka_iiwa``) whose
   flange carries a planar plate;
 * ramp station: a 0.9 m plate hinged at (-2.0, 0.6), tilting about the world x axis, with
-  a marker under the object and a small camera fixed to the ramp 0.26 m above it;
+  a marker under the object and a small camera fixed to the ramp 0.36 m above it;
 * scale station: a kitchen-scale platform at (-2.0, -1.0).
 
 The stations other than the visual one lie behind the side camera and outside the top
@@ -18,8 +18,11 @@ camera's view, so they never appear in the visual captures.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
 import re
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,7 +48,7 @@ ARM_BASE_XY = (-2.55, 0.0)
 RAMP_HINGE = (-2.0, 0.6, 0.02)
 RAMP_LENGTH = 0.9
 RAMP_OBJECT_AT = 0.60  # m from the hinge, along the ramp
-RAMP_CAMERA_HEIGHT = 0.26  # m above the ramp surface (clear of a 22 cm ball)
+RAMP_CAMERA_HEIGHT = 0.36  # m above the ramp surface (clear of the tallest object, 28 cm)
 READY_HEIGHT = 0.36  # m: plate face above the press station in the arm's ready pose
 SCALE_XY = (-2.0, -1.0)
 SCALE_TOP = 0.03
@@ -55,6 +58,21 @@ PLATE_HALF = 0.06
 NEAR, FAR = 0.02, 4.0
 _MARKER_CELLS = 6  # 4x4 bits plus the black border
 _QUIET = 1  # white cells around the black square
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence the C library's banner ("argv[0]=") that would mix with a command's output."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 def _marker_texture(directory: Path, spec: MarkerSpec) -> Path:
@@ -127,7 +145,8 @@ class Scene:
 
     def __init__(self, cfg: TwinConfig):
         self.cfg = cfg
-        self.p = BulletClient(connection_mode=pybullet.DIRECT)
+        with _quiet_stdout():
+            self.p = BulletClient(connection_mode=pybullet.DIRECT)
         self._tmp = tempfile.TemporaryDirectory(prefix="rocs-twin-")
         self._textures = {}
         self._arm_urdf = self._write_arm_urdf(Path(self._tmp.name))

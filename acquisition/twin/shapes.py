@@ -21,7 +21,7 @@ from acquisition.twin.catalog import ClassSpec, InstanceSpec
 # Collision groups: the world (table, ramp, scale) meets object bodies; the plate meets caps only.
 GROUP_WORLD, GROUP_BODY, GROUP_PLATE, GROUP_CAP = 1, 2, 4, 8
 WALL_SEGMENTS = 12  # PyBullet takes at most 16 visual shapes per link: floor + 12 walls + 3 handle bars
-CAP_HALF_THICKNESS = 0.03  # m: thicker than any press goes deep, so the contact normal stays vertical
+CAP_HALF_THICKNESS = 0.05  # m: thicker than any press goes deep, so the contact normal stays vertical
 CAP_CONTACT_POINTS = 4  # a box-on-box manifold: the stiffness is shared by its points
 CAP_PROUD = 0.0005  # m the cap stands above the body, so that the plate meets it first
 
@@ -85,17 +85,24 @@ def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[f
         tilt = math.atan2(rt - rb, h)
         r_mid = (rt + rb) / 2 - t / 2
         seg = 2 * math.pi * r_mid / WALL_SEGMENTS * 1.08
-        half_len = (h - 0.002) / (2 * math.cos(tilt))
+        # Walls start above the table by their tilted thickness and 3 mm more: the vessel
+        # stands on its floor, never on a wall edge (edges dig into the ramp and stick).
+        lift = 0.003 + t / 2 * math.sin(tilt)
+        half_len = (h - lift) / (2 * math.cos(tilt))
         r_floor = rb + (rt - rb) * s.floor / h - t / 2
-        body.append({"type": "cylinder", "radius": r_floor, "length": s.floor, "pos": (0, 0, s.floor / 2), "orn": ident})
+        body.append({"type": "cylinder", "radius": r_floor, "length": s.floor, "pos": (0, 0, s.floor / 2), "orn": ident, "only": "visual"})
+        # Bullet's cylinder-on-box contacts hold on far past the friction angle; the floor
+        # collides as an octagon of two boxes instead.
+        half = r_floor / math.sqrt(2)
+        for yaw in (0.0, math.pi / 4):
+            body.append({"type": "box", "half": (half, half, s.floor / 2), "pos": (0, 0, s.floor / 2), "orn": _quat_zy(yaw, 0.0), "only": "collision"})
         for i in range(WALL_SEGMENTS):
             a = 2 * math.pi * i / WALL_SEGMENTS
             body.append(
                 {
                     "type": "box",
                     "half": (t / 2, seg / 2, half_len),
-                    # Walls start 2 mm up: the vessel stands on its floor, not on wall edges.
-                    "pos": (r_mid * math.cos(a), r_mid * math.sin(a), h / 2 + 0.001),
+                    "pos": (r_mid * math.cos(a), r_mid * math.sin(a), lift + (h - lift) / 2),
                     "orn": _quat_zy(a, tilt),
                 }
             )
@@ -129,6 +136,8 @@ def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[f
 def _shape_arrays(p, parts: list[dict], com: tuple[float, float, float], visual: bool, rgba=None):
     types, half, radii, lengths, pos, orn = [], [], [], [], [], []
     for part in parts:
+        if part.get("only", "visual" if visual else "collision") != ("visual" if visual else "collision"):
+            continue
         kind = {"box": p.GEOM_BOX, "sphere": p.GEOM_SPHERE, "cylinder": p.GEOM_CYLINDER}[part["type"]]
         types.append(kind)
         half.append(list(part.get("half", (0.0, 0.0, 0.0))))

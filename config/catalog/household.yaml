@@ -597,12 +597,12 @@ classes:
       size: [0.0745, 0.1067, 0.0458]
       mass: 0.008
       friction: 0.638
-      stiffness: 463.0
+      stiffness: 696.1
     - name: sponge_7
       size: [0.0905, 0.12, 0.0489]
       mass: 0.011
       friction: 0.4609
-      stiffness: 605.2
+      stiffness: 652.7
     - name: sponge_8
       size: [0.0403, 0.1133, 0.0203]
       mass: 0.008

@@ -1,0 +1,78 @@
+"""Commands that make observations: ``rocs acquire`` and ``rocs extract``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+from rocs.cli import app
+from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.errors import RocsError
+from rocs.pipeline import acquire, reextract
+
+
+def _classes(text: str | None) -> list[str] | None:
+    if text is None:
+        return None
+    names = [c.strip() for c in text.split(",") if c.strip()]
+    if not names:
+        raise RocsError(f"--classes {text!r} names no class")
+    return names
+
+
+@app.command("acquire")
+def acquire_command(
+    out: Path = typer.Option(..., "--out", "-o", help="Run directory; its store.sqlite is created when absent, resumed when present."),
+    backend: str = typer.Option("twin", "--backend", help="Backend: twin (the PyBullet twin)."),
+    classes: str = typer.Option(None, "--classes", help="Comma-separated classes (default: every class of the catalog)."),
+    instances: int = typer.Option(None, "--instances", min=1, help="The first N instances of each class (default: all)."),
+    repetitions: int = typer.Option(10, "--repetitions", min=1, help="Repetitions per instance."),
+    workers: int = typer.Option(None, "--workers", min=1, help="Processes, one backend each (default: the config's acquisition.workers)."),
+    catalog: Path = typer.Option(None, "--catalog", help="Object catalog YAML (default: the config's acquisition.catalog)."),
+    keep_raw: bool = typer.Option(False, "--keep-raw", help="Also write every observation's raw sensor data under RUN_DIR/raw."),
+    preview: bool = typer.Option(False, "--preview", help="Also write PNGs of what each camera saw under RUN_DIR/preview."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Run the four experiments for every instance and repetition into the store.
+
+    Each (instance, repetition) is stored in one transaction; an interrupted run resumes
+    where it stopped, without redoing or duplicating what is stored.
+    """
+    cfg = config(config_file)
+    if catalog is not None:
+        cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
+    n_workers = workers or cfg.acquisition.workers
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, transient=True, disable=as_json) as progress:
+        task = progress.add_task("acquiring", total=None)
+
+        def on_result(res, done, total):
+            progress.update(task, total=total, completed=done, description=f"{res.instance} r{res.repetition}")
+
+        report = acquire(
+            cfg, out, backend=backend, classes=_classes(classes), instances=instances, repetitions=repetitions,
+            workers=n_workers, keep_raw=keep_raw, preview=preview, on_result=on_result,
+        )
+    report.pop("timings")
+    human = (
+        f"acquired into {out}: {report['stored']} of {report['planned']} planned instance x repetition "
+        f"({report['inserted']} observations new, {report['skipped']} already stored, "
+        f"{report['failed_observations']} failed) in {report['wall_seconds']:.1f} s with {n_workers} worker(s)"
+    )
+    emit(report, as_json, human)
+
+
+@app.command("extract")
+def extract_command(
+    run_dir: Path = typer.Argument(..., help="Run directory acquired with --keep-raw."),
+    out: Path = typer.Option(None, "--out", "-o", help="Run directory for the new values (default: RUN_DIR; changed values need a new one)."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Extract the property values again from the stored raw observations."""
+    report = reextract(config(config_file), run_dir, out)
+    emit(report, as_json, f"re-extracted {report['repetitions']} instance x repetition from {run_dir}/raw into {report['store']}: "
+         f"{report['inserted']} observations new, {report['skipped']} unchanged")

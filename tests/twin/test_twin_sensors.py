@@ -1,0 +1,152 @@
+"""The twin's physical sensors: markers in rendered images, the scale, the ramp, the press."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from acquisition import experiments as ex
+from acquisition.twin.backend import TwinBackend
+from acquisition.twin.catalog import load_catalog
+from acquisition.twin.scene import CAVITY_MARKER, REFERENCE_MARKER
+from rocs.config import AcquisitionConfig
+
+CATALOG = Path(__file__).resolve().parents[2] / "config" / "catalog" / "household.yaml"
+CFG = AcquisitionConfig()
+
+
+@pytest.fixture(scope="module")
+def twin():
+    backend = TwinBackend(load_catalog(CATALOG), CFG.twin)
+    yield backend
+    backend.close()
+
+
+def _corners(frame, spec):
+    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, spec.dictionary))
+    corners, ids, _ = cv2.aruco.ArucoDetector(dictionary).detectMarkers(cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY))
+    if ids is None or spec.marker_id not in ids.ravel():
+        return None
+    return corners[list(ids.ravel()).index(spec.marker_id)].reshape(4, 2)
+
+
+def _depth_distance(frame, spec) -> float | None:
+    """Camera-to-marker-centre distance as an RGB-D extractor measures it: the marker's
+    centre pixel from ArUco, the sensed depth there (median of 5 x 5), along the ray."""
+    c = _corners(frame, spec)
+    if c is None:
+        return None
+    u, v = c.mean(axis=0)
+    window = frame.depth[int(v) - 2 : int(v) + 3, int(u) - 2 : int(u) + 3]
+    z = float(np.median(window[window > 0]))
+    ray = np.linalg.inv(frame.camera.K) @ np.array([u, v, 1.0])
+    return z * float(np.linalg.norm(ray))
+
+
+def _pnp_distance(frame, spec) -> float | None:
+    """Camera-to-marker-centre distance from the image alone (ArUco corners + PnP)."""
+    c = _corners(frame, spec)
+    if c is None:
+        return None
+    s = spec.size / 2
+    obj = np.array([[-s, s, 0], [s, s, 0], [s, -s, 0], [-s, -s, 0]], dtype=np.float64)
+    ok, _, tvec = cv2.solvePnP(obj, c.astype(np.float64), frame.camera.K, None, flags=cv2.SOLVEPNP_IPPE_SQUARE)
+    assert ok
+    return float(np.linalg.norm(tvec))
+
+
+def _true_distance(frame, world_point) -> float:
+    return float(np.linalg.norm(np.asarray(world_point) - frame.camera.world_from_camera[:3, 3]))
+
+
+def test_markers_are_detected_at_their_true_distance(twin):
+    obs = ex.visual(twin, "bowl_3", "bowl", 1, 11, CFG.experiments)
+    ref_xyz = twin.p.getBasePositionAndOrientation(twin.rig.reference_marker)[0]
+    cav_xyz = twin.p.getBasePositionAndOrientation(twin.rig.cavity_marker)[0]
+    for frame in (obs.data.side, obs.data.top):
+        measured = _depth_distance(frame, REFERENCE_MARKER)
+        assert measured is not None, f"reference marker not found by the {frame.camera.name} camera"
+        assert abs(measured - _true_distance(frame, ref_xyz)) < 0.01
+    # Seen square-on from above, the marker's image alone gives its distance too, to the
+    # precision of ArUco's unrefined corners (about a pixel of 77).
+    assert abs(_pnp_distance(obs.data.top, REFERENCE_MARKER) - _true_distance(obs.data.top, ref_xyz)) < 0.02
+    measured = _depth_distance(obs.data.top, CAVITY_MARKER)
+    assert measured is not None, "cavity marker not found in the bowl"
+    assert abs(measured - _true_distance(obs.data.top, cav_xyz)) < 0.01
+
+
+def test_scale_reads_the_mass_to_one_gram(twin):
+    for instance in ("book_2", "sponge_3"):
+        mass = twin.catalog.instance(instance)[2].mass
+        obs = ex.weight(twin, instance, instance.rsplit("_", 1)[0], 1, 5, CFG.experiments)
+        assert obs.data.readings[-1] == pytest.approx(mass, abs=0.001)
+        assert np.all(np.abs(obs.data.readings * 1000 - np.round(obs.data.readings * 1000)) < 1e-9)  # whole grams
+
+
+def test_box_starts_sliding_within_two_degrees_of_atan_mu(twin):
+    instance = "plastic_box_4"
+    mu = twin.catalog.instance(instance)[2].friction
+    obs = ex.roughness(twin, instance, "plastic_box", 1, 3, CFG.experiments)
+    assert obs.status == "ok", obs.reason
+    seen = [i for i, f in enumerate(obs.data.frames) if ex._marker_seen(f, obs.data.marker)]
+    onset = obs.data.ramp_angle[seen[0]]
+    assert abs(onset - math.atan(mu)) < math.radians(2.0)
+    assert abs(twin.ground_truth()["onset_angle"] - math.atan(mu)) < math.radians(2.0)
+    assert twin.ground_truth()["onset_mode"] == 0.0  # slides, does not tip
+
+
+def _press(twin, instance):
+    cls = instance.rsplit("_", 1)[0]
+    height = twin.catalog.instance(instance)[2].size[2]
+    obs = ex.rigidity(twin, instance, cls, 1, 7, CFG.experiments, height_hint=height)
+    assert obs.status == "ok", obs.reason
+    return obs, twin.ground_truth()
+
+
+def test_soft_object_deforms_more_than_rigid_under_the_same_limit(twin):
+    sponges = twin.catalog.classes["sponge"].instances
+    softest = min(sponges, key=lambda i: i.stiffness).name
+    soft, soft_truth = _press(twin, softest)
+    rigid, rigid_truth = _press(twin, "cup_2")
+    for obs in (soft, rigid):
+        assert np.abs(obs.data.trace.effort[-1]).max() > CFG.experiments.effort_limit
+        assert np.abs(obs.data.trace.effort[:-1]).max() <= CFG.experiments.effort_limit
+    # Travel of the plate from first contact to the stop, as the arm's kinematics saw it.
+    travel = {name: truth["contact_tool_z"] - obs.data.trace.tool_z[-1] for name, obs, truth in (("soft", soft, soft_truth), ("rigid", rigid, rigid_truth))}
+    # Both include the plate's rubber pad (in series, the same under the same force).
+    assert travel["soft"] > travel["rigid"] + 0.005
+    assert soft_truth["deformation"] > 5 * rigid_truth["deformation"]
+    # Deformation follows from the force through the stiffness (F / k).
+    k = twin.catalog.instance(softest)[2].stiffness
+    assert soft_truth["deformation"] == pytest.approx(soft_truth["press_force"] / k)
+
+
+def test_same_seed_same_observation_other_seed_other_noise(twin):
+    a = ex.visual(twin, "cup_1", "cup", 1, 42, CFG.experiments)
+    ex.weight(twin, "book_1", "book", 1, 1, CFG.experiments)  # something else in between
+    b = ex.visual(twin, "cup_1", "cup", 1, 42, CFG.experiments)
+    c = ex.visual(twin, "cup_1", "cup", 1, 43, CFG.experiments)
+    for key in ("side", "top"):
+        fa, fb, fc = getattr(a.data, key), getattr(b.data, key), getattr(c.data, key)
+        assert np.array_equal(fa.depth, fb.depth) and np.array_equal(fa.rgb, fb.rgb)
+        assert not np.array_equal(fa.depth, fc.depth)
+    ra = ex.rigidity(twin, "cup_1", "cup", 1, 9, CFG.experiments, height_hint=0.12)
+    rb = ex.rigidity(twin, "cup_1", "cup", 1, 9, CFG.experiments, height_hint=0.12)
+    assert np.array_equal(ra.data.trace.effort, rb.data.trace.effort)
+    assert np.array_equal(ra.data.trace.tool_z, rb.data.trace.tool_z)
+
+
+def test_unknown_camera_and_experiment_are_clear_errors(twin):
+    from rocs.errors import RocsError
+
+    twin.place("cup_1", 1, 0, "visual")
+    with pytest.raises(RocsError, match="no camera 'front'"):
+        twin.capture("front")
+    with pytest.raises(RocsError, match="unknown experiment 'juggle'"):
+        twin.place("cup_1", 1, 0, "juggle")
+    with pytest.raises(RocsError, match="not in the catalog"):
+        twin.place("teapot_1", 1, 0, "visual")
