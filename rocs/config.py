@@ -65,10 +65,10 @@ class ExtractionConfig(_Strict):
     roi_height: float = Field(0.6, gt=0, description="object ROI: top above the table, metres")
     cluster_distance: float = Field(0.01, gt=0, description="object points closer than this are one piece, metres")
     edge_correction: bool = Field(True, description="add half a pixel at each silhouette edge of the bounding box")
-    normal_radius: float = Field(0.01, gt=0, description="neighbourhood radius of surface normals for flatness, metres")
-    normal_angle: float = Field(0.26, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians")
+    normal_radius: float = Field(0.02, gt=0, description="neighbourhood radius of surface normals for flatness, metres")
+    normal_angle: float = Field(0.1745, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians (10 deg)")
     contact_sigma: float = Field(6.0, gt=0, description="contact: effort deviation in noise levels that counts as contact")
-    contact_window: int = Field(20, ge=3, description="contact: trailing samples of the adaptive effort baseline")
+    contact_window: int = Field(20, ge=3, description="contact: free-motion samples at the trace start that the effort baseline is learned from")
 
 
 class ExportConfig(_Strict):
@@ -111,6 +111,7 @@ class SubstitutionConfig(_Strict):
 class ProfileConfig(_Strict):
     """How much of the catalog an acquisition profile covers."""
 
+    classes: list[str] | None = Field(None, description="classes to acquire; null for every class of the catalog")
     instances: int | None = Field(None, ge=1, description="instances per class; null for all")
     repetitions: int = Field(10, ge=1)
 

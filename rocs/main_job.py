@@ -77,7 +77,7 @@ def run_main_job(
     acquisition = timed(
         "acquisition",
         lambda: acquire(
-            cfg, run_dir, classes=None, instances=chosen.instances, repetitions=chosen.repetitions,
+            cfg, run_dir, classes=chosen.classes, instances=chosen.instances, repetitions=chosen.repetitions,
             workers=workers or cfg.acquisition.workers, on_result=on_acquired,
         ),
     )
