@@ -32,17 +32,17 @@ their content, so the same store always gives the same bytes.
 
 from __future__ import annotations
 
-import io
 import json
 import re
+from collections.abc import Iterator
 from decimal import Decimal
 from pathlib import Path
 
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
-from rdflib.plugins.serializers.turtle import TurtleSerializer
 
 from kb_exporters.base import ExportOptions, ExportSource
 from kb_exporters.iri import DataNamespace
+from kb_exporters.turtle import ntriples, turtle
 from kb_exporters.vocabulary import DUL, ROCS, VOCABULARY_IRI, tbox
 from rocs.errors import RocsError
 from rocs.knowledge import KnowledgeBase
@@ -63,25 +63,20 @@ def _decimal(x: float) -> Literal:
     return Literal(text if "." in text else text + ".0", datatype=XSD.decimal)
 
 
-class _ExactTurtle(TurtleSerializer):
-    # rdflib writes an xsd:double in Turtle's short form with 7 significant digits, which
-    # loses the value; written typed, its lexical form is the exact repr.
-    def label(self, node, position):
-        if isinstance(node, Literal) and node.datatype == XSD.double:
-            return node._literal_n3(use_plain=False, qname_callback=lambda dt: self.get_pname(dt, False))
-        return super().label(node, position)
-
-
-def _individual(g: Graph, iri: URIRef, *types: URIRef) -> None:
-    g.add((iri, RDF.type, OWL.NamedIndividual))
-    for t in types:
-        g.add((iri, RDF.type, t))
-
-
 def fuzzy_label(ns: DataNamespace) -> URIRef:
     """The Fuzzy OWL 2 annotation property: ``fuzzyLabel`` in the ontology's namespace, as
     the Fuzzy OWL 2 tools (Bobillo and Straccia) expect it."""
     return URIRef(f"{ns.ontology}#fuzzyLabel")
+
+
+def prefixes(base_iri: str) -> dict[str, str]:
+    """The prefixes every export binds, vocabulary and data."""
+    ns = DataNamespace(base_iri)
+    out = {"rdf": str(RDF), "rdfs": str(RDFS), "owl": str(OWL), "xsd": str(XSD), "dul": str(DUL), "rocs": VOCABULARY_IRI}
+    out.update({prefix: str(namespace) for prefix, namespace in ns.prefixes().items()})
+    # Bound here, not left to rdflib, whose generated "ns1" prefixes depend on visit order.
+    out["fuzzy"] = f"{ns.ontology}#"
+    return out
 
 
 def build_graph(
@@ -102,157 +97,168 @@ def build_graph(
             ``rocs:Measurement`` nodes, or ``None``.
         fuzzy: add the Fuzzy OWL 2 degree of every membership.
     """
-    ns = DataNamespace(base_iri)
     g = Graph(bind_namespaces="none")
-    for prefix, namespace in (("rdf", RDF), ("rdfs", RDFS), ("owl", OWL), ("xsd", XSD), ("dul", DUL), ("rocs", VOCABULARY_IRI)):
+    for prefix, namespace in prefixes(base_iri).items():
         g.bind(prefix, namespace)
-    for prefix, namespace in ns.prefixes().items():
-        g.bind(prefix, namespace)
-    # Bound here, not left to rdflib, whose generated "ns1" prefixes depend on visit order.
-    g.bind("fuzzy", f"{ns.ontology}#")
-
-    _header(g, ns, kb.provenance)
-    for triple in tbox():
+    for triple in triples(kb, base_iri, instances=instances, measurements=measurements, fuzzy=fuzzy):
         g.add(triple)
+    return g
+
+
+def _individual(iri: URIRef, *types: URIRef) -> Iterator[tuple]:
+    yield (iri, RDF.type, OWL.NamedIndividual)
+    for t in types:
+        yield (iri, RDF.type, t)
+
+
+def triples(
+    kb: KnowledgeBase,
+    base_iri: str,
+    *,
+    instances: bool = True,
+    measurements: list[dict] | None = None,
+    fuzzy: bool = False,
+) -> Iterator[tuple]:
+    """The triples of :func:`build_graph`, in a stable order, possibly repeated."""
+    ns = DataNamespace(base_iri)
+    yield from _header(ns, kb.provenance)
+    yield from tbox()
 
     props = [p for p in ALL if p in set(kb.properties) | {row["property"] for row in measurements or ()}]
     for prop in props:
         iri = ns.property(prop)
-        _individual(g, iri, ROCS.PhysicalProperty if ALL[prop].is_physical else ROCS.FunctionalProperty)
-        g.add((iri, RDFS.label, Literal(prop)))
+        yield from _individual(iri, ROCS.PhysicalProperty if ALL[prop].is_physical else ROCS.FunctionalProperty)
+        yield (iri, RDFS.label, Literal(prop))
         for part in sorted({p for p, _, _ in ALL[prop].composition}):
             if part in props:
-                g.add((iri, ROCS.composedOf, ns.property(part)))
+                yield (iri, ROCS.composedOf, ns.property(part))
 
     for prop in kb.properties:
         dims = ALL[prop].dimensions
         for q in kb.qualities_of(prop):
             iri = ns.quality(q.label)
-            _individual(g, iri, ROCS.Quality)
-            g.add((iri, RDFS.label, Literal(q.label)))
-            g.add((iri, ROCS.ofProperty, ns.property(prop)))
-            g.add((iri, ROCS.qualityIndex, Literal(q.index)))
+            yield from _individual(iri, ROCS.Quality)
+            yield (iri, RDFS.label, Literal(q.label))
+            yield (iri, ROCS.ofProperty, ns.property(prop))
+            yield (iri, ROCS.qualityIndex, Literal(q.index))
             if len(q.centroid) != len(dims):
                 raise RocsError(f"quality {q.label}: centroid has {len(q.centroid)} values, {prop} has {len(dims)} dimensions ({', '.join(dims)})")
             for j, (dim, value) in enumerate(zip(dims, q.centroid)):
                 c = ns.centroid(q.label, dim)
-                g.add((iri, ROCS.centroid, c))
-                _individual(g, c, ROCS.CentroidComponent)
-                g.add((c, ROCS.dimension, Literal(dim)))
-                g.add((c, ROCS.dimensionIndex, Literal(j)))
-                g.add((c, ROCS.value, Literal(float(value))))
+                yield (iri, ROCS.centroid, c)
+                yield from _individual(c, ROCS.CentroidComponent)
+                yield (c, ROCS.dimension, Literal(dim))
+                yield (c, ROCS.dimensionIndex, Literal(j))
+                yield (c, ROCS.value, Literal(float(value)))
 
-    exported: dict[str, str] = {i: c for i, c in kb.instances.items()} if instances else {}
+    exported: dict[str, str] = dict(kb.instances) if instances else {}
     for row in measurements or ():
         exported.setdefault(row["instance"], row["class_name"])
-    classes = sorted(set(kb.memberships) | set(exported.values()))
-    for cls in classes:
+    for cls in sorted(set(kb.memberships) | set(exported.values())):
         iri = ns.object_class(cls)
-        g.add((iri, RDF.type, OWL.Class))
-        g.add((iri, RDFS.subClassOf, ROCS.HouseholdObject))
-        g.add((iri, RDFS.label, Literal(cls)))
+        yield (iri, RDF.type, OWL.Class)
+        yield (iri, RDFS.subClassOf, ROCS.HouseholdObject)
+        yield (iri, RDFS.label, Literal(cls))
 
     if fuzzy:
-        g.add((fuzzy_label(ns), RDF.type, OWL.AnnotationProperty))
-    for n, (cls, label, m) in enumerate((c, l, m) for c, qs in sorted(kb.memberships.items()) for l, m in sorted(qs.items())):
-        c_iri, q_iri, m_iri = ns.object_class(cls), ns.quality(label), ns.membership(cls, label)
+        yield (fuzzy_label(ns), RDF.type, OWL.AnnotationProperty)
+    n = 0
+    for cls, qs in sorted(kb.memberships.items()):
+        c_iri = ns.object_class(cls)
         # The class is also an individual (punning): the membership is about the concept.
-        g.add((c_iri, RDF.type, OWL.NamedIndividual))
-        _individual(g, m_iri, ROCS.Membership)
-        g.add((m_iri, ROCS.concept, c_iri))
-        g.add((m_iri, ROCS.quality, q_iri))
-        g.add((m_iri, ROCS.proportion, _decimal(m.proportion)))
-        g.add((m_iri, ROCS.count, Literal(m.count)))
-        g.add((m_iri, ROCS.classSize, Literal(m.class_size)))
-        if fuzzy:
-            g.add((c_iri, ROCS.hasQuality, q_iri))
-            axiom = BNode(f"fuzzy{n}")
-            g.add((axiom, RDF.type, OWL.Axiom))
-            g.add((axiom, OWL.annotatedSource, c_iri))
-            g.add((axiom, OWL.annotatedProperty, ROCS.hasQuality))
-            g.add((axiom, OWL.annotatedTarget, q_iri))
-            g.add((axiom, fuzzy_label(ns), Literal(f'<fuzzyOwl2 fuzzyType="axiom"><Degree value="{m.proportion!r}" /></fuzzyOwl2>')))
+        yield (c_iri, RDF.type, OWL.NamedIndividual)
+        for label, m in sorted(qs.items()):
+            q_iri, m_iri = ns.quality(label), ns.membership(cls, label)
+            yield from _individual(m_iri, ROCS.Membership)
+            yield (m_iri, ROCS.concept, c_iri)
+            yield (m_iri, ROCS.quality, q_iri)
+            yield (m_iri, ROCS.proportion, _decimal(m.proportion))
+            yield (m_iri, ROCS.count, Literal(m.count))
+            yield (m_iri, ROCS.classSize, Literal(m.class_size))
+            if fuzzy:
+                yield (c_iri, ROCS.hasQuality, q_iri)
+                axiom = BNode(f"fuzzy{n}")
+                n += 1
+                yield (axiom, RDF.type, OWL.Axiom)
+                yield (axiom, OWL.annotatedSource, c_iri)
+                yield (axiom, OWL.annotatedProperty, ROCS.hasQuality)
+                yield (axiom, OWL.annotatedTarget, q_iri)
+                yield (axiom, fuzzy_label(ns), Literal(f'<fuzzyOwl2 fuzzyType="axiom"><Degree value="{m.proportion!r}" /></fuzzyOwl2>'))
 
     for instance in sorted(exported):
         iri = ns.instance(instance)
-        _individual(g, iri, ns.object_class(exported[instance]))
-        g.add((iri, RDFS.label, Literal(instance)))
-        if instance in kb.holds:
-            for prop in kb.properties:
-                label = kb.holds[instance].get(prop)
-                if label is not None:
-                    g.add((iri, ROCS.hasQuality, ns.quality(label)))
+        yield from _individual(iri, ns.object_class(exported[instance]))
+        yield (iri, RDFS.label, Literal(instance))
+        held = kb.holds.get(instance, {})
+        for prop in kb.properties:
+            if prop in held:
+                yield (iri, ROCS.hasQuality, ns.quality(held[prop]))
 
     for row in measurements or ():
         iri = ns.measurement(row["instance"], row["repetition"], row["experiment"], row["property"], row["dimension"])
-        _individual(g, iri, ROCS.Measurement)
-        g.add((iri, ROCS.measurementOf, ns.instance(row["instance"])))
-        g.add((iri, ROCS.ofProperty, ns.property(row["property"])))
-        g.add((iri, ROCS.dimension, Literal(row["dimension"])))
-        g.add((iri, ROCS.repetition, Literal(int(row["repetition"]))))
-        g.add((iri, ROCS.experiment, Literal(row["experiment"])))
-        g.add((iri, ROCS.status, Literal(row["status"])))
+        yield from _individual(iri, ROCS.Measurement)
+        yield (iri, ROCS.measurementOf, ns.instance(row["instance"]))
+        yield (iri, ROCS.ofProperty, ns.property(row["property"]))
+        yield (iri, ROCS.dimension, Literal(row["dimension"]))
+        yield (iri, ROCS.repetition, Literal(int(row["repetition"])))
+        yield (iri, ROCS.experiment, Literal(row["experiment"]))
+        yield (iri, ROCS.status, Literal(row["status"]))
         if row["value"] is not None:
-            g.add((iri, ROCS.value, Literal(float(row["value"]))))
+            yield (iri, ROCS.value, Literal(float(row["value"])))
         if row.get("reason"):
-            g.add((iri, ROCS.reason, Literal(row["reason"])))
-    return g
+            yield (iri, ROCS.reason, Literal(row["reason"]))
 
 
-def _header(g: Graph, ns: DataNamespace, provenance: dict) -> None:
+def _header(ns: DataNamespace, provenance: dict) -> Iterator[tuple]:
     ont = ns.ontology
-    g.add((ont, RDF.type, OWL.Ontology))
-    g.add((ont, RDFS.label, Literal("RoCS robot-centric knowledge base")))
+    yield (ont, RDF.type, OWL.Ontology)
+    yield (ont, RDFS.label, Literal("RoCS robot-centric knowledge base"))
     if "run_id" in provenance:
-        g.add((ont, ROCS.runId, Literal(str(provenance["run_id"]))))
+        yield (ont, ROCS.runId, Literal(str(provenance["run_id"])))
     if "config_hash" in provenance:
-        g.add((ont, ROCS.configHash, Literal(str(provenance["config_hash"]))))
+        yield (ont, ROCS.configHash, Literal(str(provenance["config_hash"])))
     if "rocs_version" in provenance:
-        g.add((ont, ROCS.toolVersion, Literal(str(provenance["rocs_version"]))))
+        yield (ont, ROCS.toolVersion, Literal(str(provenance["rocs_version"])))
     for dist, version in sorted(provenance.get("versions", {}).items()):
-        g.add((ont, ROCS.libraryVersion, Literal(f"{dist}={version}")))
+        yield (ont, ROCS.libraryVersion, Literal(f"{dist}={version}"))
     for name, value in sorted(provenance.get("seeds", {}).items()):
-        g.add((ont, ROCS.seed, Literal(f"{name}={value}")))
+        yield (ont, ROCS.seed, Literal(f"{name}={value}"))
     if provenance.get("parameters"):
-        g.add((ont, ROCS.parameters, Literal(json.dumps(provenance["parameters"], sort_keys=True))))
+        yield (ont, ROCS.parameters, Literal(json.dumps(provenance["parameters"], sort_keys=True)))
     for run in provenance.get("source_runs", []):
-        g.add((ont, ROCS.sourceRun, Literal(str(run))))
+        yield (ont, ROCS.sourceRun, Literal(str(run)))
 
 
 def serialize(g: Graph, fmt: str) -> bytes:
     """``g`` as bytes in one of :data:`FORMATS`, the same bytes for the same graph."""
-    rdflib_format = FORMATS[fmt][0]
-    if fmt == "owl":
-        bad = sorted({str(o) for o in g.objects() if isinstance(o, Literal) and _NOT_IN_XML.search(str(o))})
-        if bad:
-            raise RocsError(
-                "RDF/XML (XML 1.0) cannot carry control characters or a carriage return; these names hold one: "
-                + ", ".join(repr(b) for b in bad[:5])
-                + ("" if len(bad) <= 5 else f" and {len(bad) - 5} more")
-                + ". Export as ttl, nt or jsonld instead."
-            )
+    if fmt == "ttl":
+        return turtle(g, {p: str(ns) for p, ns in g.namespaces()})[0]
     if fmt == "nt":
-        # N-Triples order is free; sorted lines are canonical whatever the graph's order.
-        # split on LF only: str.splitlines would also cut at a form feed or U+2028 that
-        # N-Triples leaves raw inside a literal.
-        lines = g.serialize(format="nt", encoding="utf-8").decode("utf-8").split("\n")
-        return ("\n".join(sorted(line for line in lines if line)) + "\n").encode("utf-8")
+        return ntriples(g)[0]
     if fmt == "jsonld":
         context = {prefix: str(namespace) for prefix, namespace in g.namespaces()}
-        doc = json.loads(g.serialize(format=rdflib_format, context=context, auto_compact=True))
+        doc = json.loads(g.serialize(format="json-ld", context=context, auto_compact=True))
         return (json.dumps(_canonical_json(doc), indent=1, sort_keys=True, ensure_ascii=False) + "\n").encode("utf-8")
     if fmt == "owl":
+        _check_xml_text(g)
         ordered = _SubjectsSorted(bind_namespaces="none")
         for prefix, namespace in g.namespaces():
             ordered.bind(prefix, namespace)
         for triple in sorted(g):
             ordered.add(triple)
-        return ordered.serialize(format=rdflib_format, encoding="utf-8")
-    if fmt == "ttl":
-        buffer = io.BytesIO()
-        _ExactTurtle(g).serialize(buffer, encoding="utf-8")
-        return buffer.getvalue()
-    return g.serialize(format=rdflib_format, encoding="utf-8")
+        return ordered.serialize(format="xml", encoding="utf-8")
+    raise RocsError(f"unknown RDF format {fmt!r}; expected one of {', '.join(FORMATS)}")
+
+
+def _check_xml_text(g: Graph) -> None:
+    bad = sorted({str(o) for o in g.objects() if isinstance(o, Literal) and _NOT_IN_XML.search(str(o))})
+    if bad:
+        raise RocsError(
+            "RDF/XML (XML 1.0) cannot carry control characters or a carriage return; these names hold one: "
+            + ", ".join(repr(b) for b in bad[:5])
+            + ("" if len(bad) <= 5 else f" and {len(bad) - 5} more")
+            + ". Export as ttl, nt or jsonld instead."
+        )
 
 
 class _SubjectsSorted(Graph):
@@ -294,12 +300,20 @@ class RdfExporter:
     def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict:
         kb = source.kb
         rows = source.store.measurements(include_failed=True) if options.measurements and options.with_instances else None
-        g = build_graph(kb, options.base_iri, instances=options.with_instances, measurements=rows, fuzzy=options.fuzzy)
-        data = serialize(g, self.format)
+        content = dict(instances=options.with_instances, measurements=rows, fuzzy=options.fuzzy)
+        # Turtle and N-Triples are written straight from the triples: an rdflib graph of
+        # 10^6 triples costs more time and memory than the writing.
+        if self.format == "ttl":
+            data, count = turtle(triples(kb, options.base_iri, **content), prefixes(options.base_iri))
+        elif self.format == "nt":
+            data, count = ntriples(triples(kb, options.base_iri, **content))
+        else:
+            g = build_graph(kb, options.base_iri, **content)
+            data, count = serialize(g, self.format), len(g)
         out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(data)
-        return {"file": str(out), "triples": len(g)}
+        return {"file": str(out), "triples": count}
 
 
 def rdf_exporters() -> list[RdfExporter]:
