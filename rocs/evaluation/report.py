@@ -159,7 +159,8 @@ def _correlation(ctx: _Context) -> Section:
     computed, printed = cmp.computed_values(), TABLE3.values
     both = cmp.compared & (printed != 0) & (computed != 0)
     same_sign = int((np.sign(computed[both]) == np.sign(printed[both])).sum())
-    section.summary["signs_agreeing"] = {"agree": same_sign, "of": int(both.sum())}
+    opposite = [f"{TABLE3.rows[i]} x {TABLE3.columns[j]}" for i, j in zip(*np.nonzero(both & (np.sign(computed) != np.sign(printed))))]
+    section.summary["signs_agreeing"] = {"agree": same_sign, "of": int(both.sum()), "opposite": opposite}
     worst = max(cmp.summary()["disagreements"] + [
         {"row": TABLE3.rows[i], "column": TABLE3.columns[j], "difference": float(cmp.difference[i, j])}
         for i, j in zip(*np.nonzero(cmp.compared))
@@ -168,6 +169,8 @@ def _correlation(ctx: _Context) -> Section:
     if worst:
         text += f" Largest difference: {worst['row']} x {worst['column']}, {worst['difference']:+.4f}."
     section.notes.append(text)
+    if opposite:
+        section.notes.append(f"Opposite signs: {', '.join(opposite)}.")
     if np.isnan(table.values).any():
         section.notes.append("Empty cells: a property that is constant over the instances has no correlation.")
     path = figures.correlation_heatmaps(table, TABLE3, ctx.figure("correlation_heatmaps"))
