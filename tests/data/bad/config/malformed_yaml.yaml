@@ -1,0 +1,3 @@
+knowledge:
+  k_default: 4
+  k: {size: 3

@@ -1,0 +1,2 @@
+knowledge:
+  k_default: -1

@@ -1,0 +1,2 @@
+substitution:
+  tasks: {serve: {needs: [flatness]}}

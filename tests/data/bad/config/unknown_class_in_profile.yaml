@@ -1,0 +1,2 @@
+acquisition:
+  profiles: {odd: {classes: [unicorn], instances: 1, repetitions: 1}}

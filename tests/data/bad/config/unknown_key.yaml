@@ -1,0 +1,2 @@
+knowledge:
+  clusters: 4

@@ -1,0 +1,2 @@
+knowledge:
+  k: {colour: 3}

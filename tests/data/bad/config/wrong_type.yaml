@@ -1,0 +1,2 @@
+knowledge:
+  n_init: lots
