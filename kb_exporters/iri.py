@@ -18,6 +18,7 @@ which escaping never leaves inside a name.
 
 from __future__ import annotations
 
+import re
 import unicodedata
 from urllib.parse import unquote
 
@@ -25,6 +26,7 @@ from rdflib import Namespace, URIRef
 
 from rocs.errors import RocsError
 
+_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
 _UNRESERVED_ASCII = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~")
 
 
@@ -82,7 +84,7 @@ class DataNamespace:
     KINDS = ("class", "instance", "property", "quality", "membership", "measurement", "centroid")
 
     def __init__(self, base: str):
-        if not base.endswith(("#", "/")) or "://" not in base:
+        if not base.endswith(("#", "/")) or not _SCHEME.match(base):
             raise RocsError(f"base IRI {base!r} must be an absolute IRI ending in '#' or '/' so that names can be appended")
         bad = [c for c in base if c in ' <>"{}|\\^`' or ord(c) < 0x21]
         if bad:

@@ -28,6 +28,8 @@ from rocs.synthetic import generate_values
 
 from export_kbs import store_values
 
+pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
+
 BASE = "https://rocs.example.org/kb#"
 PARSER = {"ttl": "turtle", "nt": "nt", "jsonld": "json-ld", "owl": "xml"}
 # Characters no IRI may hold unescaped (RFC 3987: outside iunreserved / ucschar and the

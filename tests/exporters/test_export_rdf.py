@@ -12,12 +12,14 @@ from rdflib.compare import isomorphic
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from kb_exporters.iri import DataNamespace
-from kb_exporters.owl import FORMATS, build_graph, fuzzy_label
+from kb_exporters.owl import FORMATS, build_graph, fuzzy_label, serialize
 from kb_exporters.vocabulary import DECLARATIONS, DUL, ROCS, VOCABULARY_IRI, terms
 from rocs.config import KnowledgeConfig
 from rocs.errors import RocsError
 from rocs.knowledge import build_kb
 from rocs.store import FAILED, OK, ObservationRecord, Store
+
+pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
 
 BASE = "https://robot.example.net/kb#"
 PARSER = {"ttl": "turtle", "nt": "nt", "jsonld": "json-ld", "owl": "xml"}
@@ -44,6 +46,22 @@ def test_every_format_parses_back_to_the_exported_graph(generated_run, tmp_path,
     back = parse(out, fmt)
     assert report["triples"] == len(expected) == len(back)
     assert isomorphic(back, expected)
+
+
+@pytest.mark.parametrize("fmt", ["ttl", "nt"])
+def test_streamed_export_equals_serializing_the_graph(generated_run, tmp_path, fmt):
+    # Turtle and N-Triples exports skip the rdflib graph; they must not differ from it.
+    out = tmp_path / f"kb.{fmt}"
+    kb, _, _ = export(generated_run, out, fmt, measurements=True, fuzzy=True)
+    with Store(generated_run) as store:
+        g = build_graph(kb, BASE, measurements=store.measurements(include_failed=True), fuzzy=True)
+    assert out.read_bytes() == serialize(g, fmt)
+
+
+def test_a_urn_base_iri_is_accepted(generated_run, tmp_path):
+    export(generated_run, tmp_path / "kb.nt", "nt", base_iri="urn:x-rocs:robot-7/")
+    g = parse(tmp_path / "kb.nt", "nt")
+    assert (URIRef("urn:x-rocs:robot-7/class/tray"), RDF.type, OWL.Class) in g
 
 
 @pytest.fixture(scope="module")

@@ -13,6 +13,9 @@ from kb_exporters.sparql import CLASSES_WITH_QUALITY, INSTANCE_QUALITIES, with_v
 from rocs.store import Store
 
 
+pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
+
+
 def exported(run, path, fmt="ttl", **options):
     with Store(run) as store:
         source = ExportSource(store)
