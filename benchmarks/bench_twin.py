@@ -1,0 +1,128 @@
+"""Twin throughput and the full-protocol wall time (issue 3 and issue 9 items 1-3).
+
+1. Twin only: every experiment once for one instance of every class, timing wall, physics
+   (``stepSimulation``) and rendering (``getCameraImage``) seconds; the rigidity press
+   uses the catalog's true height as its approach hint (the pipeline uses the extracted
+   one).
+2. Pipeline sample: acquisition + extraction + store for one instance of every class and
+   ``--repetitions`` repetitions with 1 worker and with 2 workers; the full protocol
+   (110 x 10 x 4) is extrapolated from the per-repetition time of each (an estimate, said
+   as such in the figure names).
+3. ``--full``: also run the full protocol for real with ``--workers`` workers.
+
+The machine's load average is printed first: on a shared machine wall times are higher
+than on an idle one. Run: ``.venv/bin/python benchmarks/bench_twin.py [--full]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from acquisition import experiments as ex
+from acquisition.twin.backend import TwinBackend
+from acquisition.twin.catalog import load_catalog
+from rocs.config import load_config
+from rocs.pipeline import acquire
+
+ROOT = Path(__file__).resolve().parents[1]
+FULL = 110 * 10  # instance x repetition of the full protocol
+
+
+def _cfg():
+    cfg = load_config(ROOT / "config" / "rocs.yaml")
+    acq = cfg.acquisition.model_copy(update={"catalog": ROOT / cfg.acquisition.catalog})
+    return cfg.model_copy(update={"acquisition": acq})
+
+
+def twin_only(cfg) -> None:
+    catalog = load_catalog(cfg.acquisition.catalog)
+    twin = TwinBackend(catalog, cfg.acquisition.twin)
+    rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in ex.EXPERIMENTS}
+    load_times = []
+    for cls, spec in catalog.classes.items():
+        inst = spec.instances[0]
+        t0 = time.perf_counter()
+        twin.load(inst.name)
+        load_times.append(time.perf_counter() - t0)
+        for experiment in ex.EXPERIMENTS:
+            p0, r0 = twin.physics_seconds, twin.render_seconds
+            t0 = time.perf_counter()
+            obs = ex.run(twin, experiment, inst.name, cls, 1, ex.seed_for(0, inst.name, 1, experiment), cfg.acquisition.experiments, height_hint=inst.size[2])
+            wall = time.perf_counter() - t0
+            rows[experiment].append((wall, twin.physics_seconds - p0, twin.render_seconds - r0, obs.meta["sim_time"]))
+    twin.close()
+    total_wall = sum(r[0] for v in rows.values() for r in v)
+    total_phys = sum(r[1] for v in rows.values() for r in v)
+    total_rend = sum(r[2] for v in rows.values() for r in v)
+    for experiment, values in rows.items():
+        wall = statistics.mean(r[0] for r in values)
+        print(f"twin_{experiment}_seconds_per_observation: {wall:.3f} s")
+        print(f"twin_{experiment}_observations_per_second: {1 / wall:.2f} 1/s")
+        print(f"twin_{experiment}_physics_share: {sum(r[1] for r in values) / sum(r[0] for r in values):.3f} fraction")
+        print(f"twin_{experiment}_render_share: {sum(r[2] for r in values) / sum(r[0] for r in values):.3f} fraction")
+        print(f"twin_{experiment}_simulated_seconds: {statistics.mean(r[3] for r in values):.2f} s")
+    n = len(load_times)
+    print(f"twin_scene_build_seconds_per_instance: {statistics.mean(load_times):.3f} s")
+    print(f"twin_seconds_per_experiment_mean: {total_wall / (4 * n):.3f} s")
+    print(f"twin_seconds_per_experiment_target: 0.250 s")
+    print(f"twin_physics_share: {total_phys / total_wall:.3f} fraction")
+    print(f"twin_render_share: {total_rend / total_wall:.3f} fraction")
+    print(f"twin_only_full_protocol_estimate_1_worker: {(total_wall / n + statistics.mean(load_times) / 10) * FULL:.0f} s")
+
+
+def pipeline_sample(cfg, repetitions: int) -> None:
+    per_rep = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory(prefix="rocs-bench-") as run:
+            report = acquire(cfg, Path(run), instances=1, repetitions=repetitions, workers=workers)
+        reps = report["stored"]
+        per_rep[workers] = report["wall_seconds"] / reps
+        print(f"pipeline_sample_{workers}_workers_wall: {report['wall_seconds']:.1f} s")
+        print(f"pipeline_sample_{workers}_workers_repetitions: {reps} count")
+        if workers == 1:
+            timings = report["timings"]
+            for experiment in ex.EXPERIMENTS:
+                acq = statistics.mean(t[experiment]["acquire"] for t in timings)
+                ext = statistics.mean(t[experiment]["extract"] for t in timings)
+                print(f"pipeline_{experiment}_acquire_seconds: {acq:.3f} s")
+                print(f"pipeline_{experiment}_extract_seconds: {ext:.3f} s")
+            acq_total = sum(t[e]["acquire"] for t in timings for e in ex.EXPERIMENTS)
+            ext_total = sum(t[e]["extract"] for t in timings for e in ex.EXPERIMENTS)
+            print(f"pipeline_extraction_share: {ext_total / (acq_total + ext_total):.3f} fraction")
+    for workers, seconds in per_rep.items():
+        print(f"full_protocol_estimate_{workers}_workers: {seconds * FULL:.0f} s")
+    print(f"full_protocol_estimate_target_2_workers: 600 s")
+    print(f"parallel_speedup_2_workers: {per_rep[1] / per_rep[2]:.2f} x")
+
+
+def full(cfg, workers: int) -> None:
+    with tempfile.TemporaryDirectory(prefix="rocs-full-") as run:
+        report = acquire(cfg, Path(run), repetitions=10, workers=workers)
+    print(f"full_protocol_measured_{workers}_workers: {report['wall_seconds']:.0f} s")
+    print(f"full_protocol_failed_observations: {report['failed_observations']} count")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repetitions", type=int, default=1, help="repetitions per instance in the pipeline sample")
+    parser.add_argument("--full", action="store_true", help="also run the full protocol")
+    parser.add_argument("--workers", type=int, default=2, help="workers of the full run")
+    parser.add_argument("--skip-pipeline", action="store_true")
+    args = parser.parse_args()
+    print(f"load_average_1min: {os.getloadavg()[0]:.2f} processes")
+    print(f"cpu_count: {os.cpu_count()} cores")
+    cfg = _cfg()
+    twin_only(cfg)
+    if not args.skip_pipeline:
+        pipeline_sample(cfg, args.repetitions)
+    if args.full:
+        full(cfg, args.workers)
+
+
+if __name__ == "__main__":
+    main()
