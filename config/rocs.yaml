@@ -45,6 +45,23 @@ acquisition:
   profiles:
     full: {instances: null, repetitions: 10}
     quick: {instances: 2, repetitions: 2}
+  # The experiments (paper section 4.1); the effort limit and the ramp rate are the paper's.
+  experiments:
+    effort_limit: 8.0        # N m; the press stops when any joint exceeds it
+    press_speed: 0.02        # m/s while pressing, after 0.6 s of free motion above the object
+    ramp_rate: 0.05          # rad/s, from 0 rad
+    ramp_frame_period: 0.2   # s between ramp camera frames (0.01 rad)
+  # The PyBullet twin: Xtion Pro cameras (58 x 45 deg, 640 x 480) with the Kinect-family
+  # axial noise model sigma(z) = a + b (z - z0)^2 and 1/8-pixel disparity quantisation.
+  twin:
+    timestep: 0.004166666666666667  # s (240 Hz)
+    width: 640
+    height: 480
+    fov_vertical: 45.0
+    depth_noise: {a: 0.0012, b: 0.0019, z0: 0.4, baseline: 0.075, subpixel: 8}
+    placement_sigma: 0.003   # m, putting the object back between repetitions
+    effort_noise: 0.08       # N m
+    pad_stiffness: 2500.0    # N/m, the rubber pad under the press plate
 
 evaluation:
   # The paper's section 4: k = 2..11 for the semantics pyramid (11 = the number of classes),
