@@ -250,7 +250,36 @@ def _accuracy(ctx: _Context) -> Section:
                         "only a run acquired on the twin records what the extractors should find")
     if importlib.util.find_spec("rocs.evaluation.accuracy") is None:
         raise RocsError(f"the run has {len(truth)} ground-truth values, but the accuracy evaluation (rocs.evaluation.accuracy) is not installed")
-    raise RocsError("the accuracy evaluation is installed but not yet wired into this report; run `rocs evaluate accuracy RUN_DIR --out DIR`")
+    from rocs.evaluation import accuracy
+
+    # The catalog the run was acquired with gives each class's shape; the current config's
+    # only when the run did not record one.
+    acquired = [r for r in ctx.store.runs("acquire") if r.config.get("acquisition", {}).get("catalog")]
+    catalog = Path(acquired[-1].config["acquisition"]["catalog"]) if acquired else Path(ctx.config.acquisition.catalog)
+    if not catalog.is_file():
+        raise RocsError(f"the run's twin catalog {catalog} is not readable from here (it gives each class's shape); "
+                        "run `rocs evaluate accuracy` from the directory the run was made in")
+    result = accuracy.write_accuracy_report(ctx.store, ctx.out_dir, catalog=catalog)
+    overall = [s for s in result.summaries if s.class_name == "all"]
+    rows = []
+    for s in overall:
+        unit, _, _, target = accuracy.QUANTITIES[s.quantity]
+        rows.append((s.quantity, unit or "-", str(s.n), f"{s.mae:.4g}", f"{s.bias:+.4g}", f"{s.worst:.4g}", s.worst_instance, target,
+                     "" if math.isnan(s.within) else f"{s.within:.0%}"))
+    section.tables.append(TextTable("accuracy_overall", "Extracted against true values over all classes (errors in the quantity's unit)",
+                                    ("quantity", "unit", "n", "MAE", "bias", "worst", "worst instance/repetition", "target", "within target"), tuple(rows)))
+    per_class = [s for s in result.summaries if s.class_name != "all"]
+    section.tables.append(Table("accuracy_per_class", "Mean absolute error, bias and worst error per class and quantity (the quantity's unit)",
+                                "class/quantity", tuple(f"{s.class_name}/{s.quantity}" for s in per_class), ("n", "mae", "bias", "worst"),
+                                np.array([[s.n, s.mae, s.bias, s.worst] for s in per_class]).reshape(-1, 4), digits=4, counts=("n",)))
+    # The accuracy module writes Markdown emphasis; the HTML shows plain text.
+    section.notes += [n.replace("**", "") for n in result.notes]
+    if result.failures:
+        section.notes.append("Failed measurements: " + ", ".join(f"{p} {n}" for p, n in sorted(result.failures.items())) + ".")
+    section.notes.append("The accuracy module's own copies: accuracy.md, accuracy.csv.")
+    section.summary = {"catalog": str(catalog), "overall": {s.quantity: {"n": s.n, "mae": s.mae, "bias": s.bias, "worst": s.worst} for s in overall},
+                       "failures": result.failures}
+    return section
 
 
 BUILDERS: dict[str, Callable[[_Context], Section]] = {

@@ -176,3 +176,26 @@ def test_cli_report_with_the_same_seed_gives_the_same_numbers(tiny, tmp_path):
         assert (tmp_path / "r" / name).read_text() == (out / name).read_text(), name
     result = runner.invoke(app, ["evaluate", "report", str(tmp_path / "missing"), "--out", str(tmp_path / "r2")])
     assert result.exit_code == 2 and "no RoCS store" in result.output
+
+
+def test_accuracy_section_uses_the_runs_ground_truth(tmp_path):
+    data, run = _make_run(tmp_path, build=False)
+    catalog = tmp_path / "catalog.yaml"
+    catalog.write_text(yaml.safe_dump({"classes": {c: {"shape": "box"} for c in CLASSES}}))
+    weights = _source_values(data, "weight", "weight")
+    # The scale is off by 2 g for cup_1 and exact otherwise.
+    rows = [{"instance": i, "repetition": r, "quantity": "mass", "value": w + (0.002 if i == "cup_1" else 0.0)}
+            for i, ws in weights.items() for r, w in enumerate(ws, start=1)]
+    with Store(run) as store, store.transaction() as conn:
+        store.add_ground_truth(rows, conn=conn)
+    config = CONFIG.model_copy(update={"acquisition": CONFIG.acquisition.model_copy(update={"catalog": catalog})})
+    summary = write_report(run, tmp_path / "report", config)
+    section = summary["sections"]["accuracy"]
+    assert section["status"] == "ok", section
+    heaviness = section["overall"]["heaviness"]
+    assert heaviness["n"] == len(rows)
+    cup_1 = sum(1 for r in rows if r["instance"] == "cup_1")
+    assert heaviness["mae"] == pytest.approx(2.0 * cup_1 / len(rows), rel=1e-6)  # grams
+    assert heaviness["worst"] == pytest.approx(2.0, rel=1e-6)
+    overall = _read(tmp_path / "report" / "accuracy_overall.csv")
+    assert overall[0][0] == "quantity" and overall[1][0] == "heaviness"
