@@ -118,7 +118,8 @@ def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> P
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     rows = []
-    reader = csv.reader(io.StringIO(text, newline=""))
+    # strict: an unterminated quote is an error, not a field that swallows the file.
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
     start = 1
     try:
         for row in reader:
@@ -127,7 +128,7 @@ def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> P
                 rows.append((start, row))
             start = reader.line_num + 1
     except csv.Error as exc:
-        raise RocsError(f"{path}:{start}: malformed CSV ({exc})") from None
+        raise RocsError(f"{path}:{start}: malformed CSV ({exc}; an unterminated quote?)") from None
     if not rows:
         raise RocsError(f"{path}: empty file, expected a header or rows of {INSTANCE_COLUMN},{','.join(prop.dimensions)}")
 

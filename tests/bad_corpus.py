@@ -49,7 +49,7 @@ CSV_CASES: dict[str, CsvCase] = {
     "truncated_file": CsvCase("size.csv", "instance_name,length,width,height\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0,0.9\nplate_1_1,1.0,0.98,0.1\nplate_1_2,1.0,0.", "size.csv:5: plate_1_2 has 2 values, expected 3"),
     "mixed_dimensions": CsvCase("size.csv", "instance_name,length,width,height\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0\nplate_1_1,1.0,0.98,0.1\nplate_1_2,1.0,0.97,0.1\n", "size.csv:3: cup_1_2 has 2 values, expected 3"),
     "unknown_property_file": CsvCase("colour.csv", "instance_name,colour\ncup_1_1,0.2\n", "colour.csv: unknown property file"),
-    "unterminated_quote": CsvCase("flatness.csv", 'instance_name,flatness\n"cup_1_1,0.0\ncup_1_2,0.0\n', "flatness.csv"),
+    "unterminated_quote": CsvCase("flatness.csv", 'instance_name,flatness\n"cup_1_1,0.0\ncup_1_2,0.0\n', "flatness.csv:2: malformed CSV (unexpected end of data"),
 }
 
 CONFIG_CASES: dict[str, ConfigCase] = {
