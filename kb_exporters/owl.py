@@ -26,8 +26,11 @@ What the ontology holds (terms from :mod:`kb_exporters.vocabulary`, IRIs from
 - with ``measurements``: every stored measurement (failed ones too, without a value) as a
   ``rocs:Measurement`` node.
 
-No blank node is created except the fuzzy ``owl:Axiom`` nodes, which get labels fixed by
-their content, so the same store always gives the same bytes.
+No blank node is created except the fuzzy ``owl:Axiom`` nodes (OWL 2 requires them blank),
+labelled by their rank among the sorted memberships; with every writer sorting its
+output, the same store always gives the same bytes. Turtle and N-Triples are written
+straight from :func:`triples` (:mod:`kb_exporters.turtle`); JSON-LD and RDF/XML go
+through an rdflib graph.
 """
 
 from __future__ import annotations
