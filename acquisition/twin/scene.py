@@ -167,7 +167,9 @@ class Scene:
         table = p.createMultiBody(
             baseMass=0,
             baseCollisionShapeIndex=p.createCollisionShape(p.GEOM_BOX, halfExtents=[2.0, 1.8, 0.02]),
-            baseVisualShapeIndex=_top_quad(p, 2.0, 1.8, [0.72, 0.62, 0.5, 1], offset=(0.0, 0.0, 0.02)),
+            # Only the visual station's end of the table is drawn: the ramp camera would
+            # otherwise rasterise the table under the ramp in every frame for nothing.
+            baseVisualShapeIndex=_top_quad(p, 1.0, 1.8, [0.72, 0.62, 0.5, 1], offset=(1.0, 0.0, 0.02)),
             basePosition=[-1.2, 0, -0.02],
         )
         p.changeDynamics(table, -1, lateralFriction=1.0)
