@@ -3,8 +3,9 @@
 What the ontology holds (terms from :mod:`kb_exporters.vocabulary`, IRIs from
 :mod:`kb_exporters.iri`):
 
-- an ``owl:Ontology`` header at the base IRI carrying the provenance of the build: run id,
-  config hash, tool and library versions, seeds, parameters, source runs;
+- an ``owl:Ontology`` header (the base IRI without its final ``#`` or ``/``) carrying the
+  provenance of the build: run id, config hash, tool and library versions, seeds,
+  parameters, source runs;
 - the vocabulary's declarations and axioms, so the file is self-contained;
 - every object class as an ``owl:Class`` under ``rocs:HouseholdObject`` (itself under
   DUL's ``PhysicalObject``, as in KnowRob's SOMA), its name in ``rdfs:label``;

@@ -77,6 +77,7 @@ def turtle(triples: Iterable[tuple], prefixes: Mapping[str, str]) -> tuple[bytes
     fmt = _Terms(prefixes)
     blocks: list[str] = []
     count = 0
+
     def rank(subject) -> int:
         # the ontology header first, then classes and properties, individuals, and blank
         # nodes last: the order a reader of the file wants
