@@ -73,23 +73,25 @@ def _aligned(computed: Table, paper: PrintedTable) -> np.ndarray:
     return out
 
 
-def _base(computed: Table, paper: PrintedTable) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _base(computed: Table, paper: PrintedTable, exclude_rows: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if not set(paper.columns) & set(computed.columns):
         raise RocsError(f"table {computed.name} shares no column with the paper's {paper.name}")
     values = _aligned(computed, paper)
     printed = paper.values
     compared = ~np.isnan(values) & ~np.isnan(printed)
+    compared[[r in exclude_rows for r in paper.rows]] = False
     return values, printed, compared
 
 
-def at_printed_precision(computed: Table, paper: PrintedTable) -> Comparison:
+def at_printed_precision(computed: Table, paper: PrintedTable, exclude_rows: tuple[str, ...] = ()) -> Comparison:
     """Agree where the computed value, rounded to the table's decimals, is the printed number.
 
     The paper prints at a fixed number of decimals and drops trailing zeros (``0.002`` is
     0.00200 at five decimals), so every cell is compared at the table's precision, never
     at the fewer digits a dropped zero seems to claim: 0.00009 does not agree with ``0.0001``.
+    Rows in ``exclude_rows`` are shown but not compared.
     """
-    values, printed, compared = _base(computed, paper)
+    values, printed, compared = _base(computed, paper, exclude_rows)
     decimals = paper.decimals
     # Round half away from zero as a person printing a table would; the 1e-9 keeps a value
     # that is exactly a half in decimal from falling below it by binary noise.
@@ -100,9 +102,9 @@ def at_printed_precision(computed: Table, paper: PrintedTable) -> Comparison:
     return Comparison(computed, paper, np.where(compared, values - printed, np.nan), agree, compared, rule)
 
 
-def within(computed: Table, paper: PrintedTable, tolerance: float) -> Comparison:
-    """Agree where ``|computed - printed| <= tolerance``."""
-    values, printed, compared = _base(computed, paper)
+def within(computed: Table, paper: PrintedTable, tolerance: float, exclude_rows: tuple[str, ...] = ()) -> Comparison:
+    """Agree where ``|computed - printed| <= tolerance``; rows in ``exclude_rows`` are not compared."""
+    values, printed, compared = _base(computed, paper, exclude_rows)
     difference = np.where(compared, values - printed, np.nan)
     # A hair of slack so that a difference of exactly the tolerance in decimal is not lost to binary rounding.
     agree = compared & (np.abs(np.nan_to_num(difference)) <= tolerance + 1e-12)

@@ -115,7 +115,12 @@ def _stability(ctx: _Context) -> Section:
     section = Section("stability", TITLES["stability"])
     table = stability.stability_table(ctx.samples)
     section.tables.append(table)
-    cmp = compare.at_printed_precision(table, TABLE2)
+    paper_classes = {r for r in TABLE2.rows if r != stability.MEAN_ROW}
+    # prop_mean averages over the classes: it is the paper's only when the run has the same classes.
+    same_classes = set(ctx.samples.class_names) == paper_classes
+    cmp = compare.at_printed_precision(table, TABLE2, exclude_rows=() if same_classes else (stability.MEAN_ROW,))
+    if not same_classes:
+        section.notes.append("prop_mean is not compared: it averages over the classes, and this run's classes are not the paper's eleven.")
     if cmp.compared.any():
         section.comparisons.append(cmp)
         section.summary["paper"] = cmp.summary()
@@ -231,7 +236,9 @@ def _substitution(ctx: _Context) -> Section:
     section.figures.append(Figure(_rel(ctx, path), "Each row one scenario: colour = a candidate's score over the scenario's best; grey = not available; dot = selected."))
     declined = [o.scenario.missing for o in outcomes if not o.adequate]
     ties = [o.scenario.missing for o in outcomes if len(o.selected) > 1]
-    section.notes.append(f"{len(outcomes)} scenarios, {ev.substitution_choices} available classes each (seed {ev.seed}); "
+    drawn = len(scenarios[0].available)
+    section.notes.append(f"{len(outcomes)} scenarios, {drawn} available classes each"
+                         f"{f' (all other classes: the configured {ev.substitution_choices} is more than there are)' if drawn < ev.substitution_choices else ''} (seed {ev.seed}); "
                          f"declined (no adequate substitute): {', '.join(declined) or 'none'}; ties: {', '.join(ties) or 'none'}.")
     section.summary = {
         "seed": ev.seed,

@@ -94,6 +94,10 @@ def test_stability_csv_holds_the_computed_variances(tiny):
     assert cell["cup"]["rigidity"] == pytest.approx(expected, rel=1e-12)
     assert cell["cup"]["class_mean"] == pytest.approx(statistics.fmean(cell["cup"][c] for c in COLUMNS), rel=1e-12)
     assert cell["prop_mean"]["rigidity"] == pytest.approx(statistics.fmean(cell[c]["rigidity"] for c in CLASSES), rel=1e-12)
+    # prop_mean averages over three classes here, not the paper's eleven: shown, never compared.
+    paper = json.loads((out / "summary.json").read_text())["sections"]["stability"]["paper"]
+    assert paper["compared_cells"] == len(CLASSES) * (len(COLUMNS) + 1)
+    assert all(d["row"] in CLASSES for d in paper["disagreements"])
     # Beside the paper: the difference CSV is this run minus the printed value.
     diff = {r[0]: r[1:] for r in _read(out / "stability_difference.csv")[1:]}
     assert float(diff["cup"][1]) == pytest.approx(cell["cup"]["rigidity"] - 0.00015, abs=1e-12)
