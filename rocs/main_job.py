@@ -42,6 +42,7 @@ def run_main_job(
     workers: int | None = None,
     on_acquired: Callable | None = None,
     on_step: Callable[[str], None] | None = None,
+    report: bool = True,
 ) -> dict:
     """Run the whole chain for one acquisition profile into ``run_dir``.
 
@@ -52,6 +53,7 @@ def run_main_job(
         workers: acquisition processes (default: the config's).
         on_acquired: progress callback of :func:`rocs.pipeline.acquire`.
         on_step: called with the name of each step as it starts.
+        report: write the evaluation report (the slowest step after acquisition).
 
     Returns:
         A report: per-step summaries and the paths of everything written.
@@ -97,14 +99,14 @@ def run_main_job(
             return written
 
         exports = timed("exports", export_all)
-        report = timed("report", lambda: write_report(store, run_dir / "report", cfg))
+        summary = timed("report", lambda: write_report(store, run_dir / "report", cfg)) if report else None
     return {
         "profile": profile,
         "run_dir": str(run_dir),
         "acquisition": acquisition,
         "knowledge": {"classes": len(kb.classes), "instances": len(kb.holds), "qualities": len(kb.qualities)},
         "exports": exports,
-        "report": str(run_dir / "report" / "report.html"),
-        "report_summary": report,
+        "report": str(run_dir / "report" / "report.html") if report else None,
+        "report_summary": summary,
         "step_seconds": timings,
     }
