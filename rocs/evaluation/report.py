@@ -418,7 +418,9 @@ def comparison_cells(cmp: compare.Comparison) -> list[dict]:
             printed = cmp.paper.printed[i][j]
             v = values[i, j]
             if not cmp.compared[i, j]:
-                cells.append({"state": "none", "computed": "", "paper": printed or "", "diff": "", "title": ""})
+                # Shown but not compared (an excluded row): the value without a verdict.
+                shown = _fmt(v, digits) if printed is not None else ""
+                cells.append({"state": "none", "computed": shown, "paper": printed or "", "diff": "", "title": ""})
                 continue
             cells.append({
                 "state": "agree" if cmp.agree[i, j] else "differ",
