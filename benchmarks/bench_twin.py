@@ -44,6 +44,7 @@ def twin_only(cfg) -> None:
     twin = TwinBackend(catalog, cfg.acquisition.twin)
     rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in ex.EXPERIMENTS}
     load_times = []
+    cpu0 = time.process_time()
     for cls, spec in catalog.classes.items():
         inst = spec.instances[0]
         t0 = time.perf_counter()
@@ -55,6 +56,7 @@ def twin_only(cfg) -> None:
             obs = ex.run(twin, experiment, inst.name, cls, 1, ex.seed_for(0, inst.name, 1, experiment), cfg.acquisition.experiments, height_hint=inst.size[2])
             wall = time.perf_counter() - t0
             rows[experiment].append((wall, twin.physics_seconds - p0, twin.render_seconds - r0, obs.meta["sim_time"]))
+    cpu = time.process_time() - cpu0
     twin.close()
     total_wall = sum(r[0] for v in rows.values() for r in v)
     total_phys = sum(r[1] for v in rows.values() for r in v)
@@ -73,14 +75,24 @@ def twin_only(cfg) -> None:
     print(f"twin_physics_share: {total_phys / total_wall:.3f} fraction")
     print(f"twin_render_share: {total_rend / total_wall:.3f} fraction")
     print(f"twin_only_full_protocol_estimate_1_worker: {(total_wall / n + statistics.mean(load_times) / 10) * FULL:.0f} s")
+    print(f"twin_cpu_seconds_per_experiment: {cpu / (4 * n):.3f} s")
+    print(f"twin_only_full_protocol_estimate_idle_1_worker: {cpu / n * FULL:.0f} s")
+    print(f"twin_only_full_protocol_estimate_idle_2_workers_ideal: {cpu / n * FULL / 2:.0f} s")
 
 
 def pipeline_sample(cfg, repetitions: int) -> None:
     per_rep = {}
+    cpu_per_rep = 0.0
     for workers in (1, 2):
+        cpu0 = time.process_time()
         with tempfile.TemporaryDirectory(prefix="rocs-bench-") as run:
             report = acquire(cfg, Path(run), instances=1, repetitions=repetitions, workers=workers)
+        cpu = time.process_time() - cpu0
         reps = report["stored"]
+        if workers == 1:
+            # In-process, so this is the work itself, whatever else the machine runs.
+            cpu_per_rep = cpu / reps
+            print(f"pipeline_cpu_seconds_per_repetition: {cpu_per_rep:.3f} s")
         per_rep[workers] = report["wall_seconds"] / reps
         print(f"pipeline_sample_{workers}_workers_wall: {report['wall_seconds']:.1f} s")
         print(f"pipeline_sample_{workers}_workers_repetitions: {reps} count")
@@ -96,8 +108,14 @@ def pipeline_sample(cfg, repetitions: int) -> None:
             print(f"pipeline_extraction_share: {ext_total / (acq_total + ext_total):.3f} fraction")
     for workers, seconds in per_rep.items():
         print(f"full_protocol_estimate_{workers}_workers: {seconds * FULL:.0f} s")
+    speedup = per_rep[1] / per_rep[2]
     print(f"full_protocol_estimate_target_2_workers: 600 s")
-    print(f"parallel_speedup_2_workers: {per_rep[1] / per_rep[2]:.2f} x")
+    print(f"parallel_speedup_2_workers: {speedup:.2f} x")
+    # On an idle machine the wall time of one worker is its CPU time; two workers on two
+    # cores at best halve it (the speed-up measured above is only meaningful when the
+    # machine is otherwise idle: compare the load average printed first).
+    print(f"full_protocol_estimate_idle_1_worker: {cpu_per_rep * FULL:.0f} s")
+    print(f"full_protocol_estimate_idle_2_workers_ideal: {cpu_per_rep * FULL / 2:.0f} s")
 
 
 def full(cfg, workers: int) -> None:
