@@ -9,6 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from rich.console import Console
+from rich.status import Status
 
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
@@ -34,7 +36,8 @@ def report_command(
     say why instead of failing.
     """
     cfg = config(config_file)
-    summary = write_report(run_dir, out, cfg)
+    with Status("evaluating", console=Console(stderr=True)) as status:
+        summary = write_report(run_dir, out, cfg, progress=lambda title: status.update(f"evaluating: {title}"))
     lines = [f"wrote {summary['html']}", f"  tables (CSV + Markdown) and figures in {summary['out_dir']}"]
     for key, section in summary["sections"].items():
         lines.append(f"  {key}: {section['status']}" + (f" ({section['reason']})" if section["reason"] else ""))

@@ -26,14 +26,15 @@ from rocs.config import RocsConfig
 from rocs.errors import RocsError
 from rocs.evaluation import comparison as compare
 from rocs.evaluation import conceptual, correlation, coverage, figures, semantics, stability, substitution
-from rocs.evaluation.paper_tables import CITATION, DOI_URL, TABLE2, TABLE3, PrintedTable
+from rocs.evaluation.paper_tables import CITATION, DOI_URL, TABLE2, TABLE3
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
 from rocs.evaluation.table import Table, TextTable
 from rocs.knowledge import KnowledgeBase, instance_values, load_kb
 from rocs.knowledge.generation import PropertyTable
 from rocs.store import Store
 
-# The paper's own tolerance statement for Table 3 is ours: issue 7 asks for 0.08.
+# The paper states no tolerance for Table 3; 0.08 is the acceptance bound of issue 7, the
+# largest gap the public data shows (hollowness x size_width, 0.079).
 CORRELATION_TOLERANCE = 0.08
 OK = "ok"
 UNAVAILABLE = "unavailable"
@@ -49,6 +50,9 @@ class Figure:
 
 @dataclass
 class Section:
+    """One experiment's results; ``status`` is ``"unavailable"`` with a ``reason`` when the
+    run lacks what it needs."""
+
     key: str
     title: str
     status: str = OK
@@ -304,8 +308,9 @@ def _rel(ctx: _Context, path: Path) -> str:
     return path.relative_to(ctx.out_dir).as_posix()
 
 
-def build_sections(store: Store, config: RocsConfig, out_dir: Path) -> tuple[list[Section], dict]:
-    """Compute every section (figures are written into ``out_dir/figures``).
+def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Callable[[str], None] | None = None) -> tuple[list[Section], dict]:
+    """Compute every section (figures are written into ``out_dir/figures``); ``progress``
+    is called with each section's title before it is computed.
 
     Raises:
         RocsError: when the store holds no physical measurement at all.
@@ -322,6 +327,8 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path) -> tuple[lis
     ctx = _Context(store, config, out_dir, samples, classes, tables, kb, kb_missing, figures.class_colors(sorted(set(classes.values()))))
     sections = []
     for key, build in BUILDERS.items():
+        if progress:
+            progress(TITLES[key])
         try:
             sections.append(build(ctx))
         except RocsError as exc:
@@ -338,7 +345,8 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path) -> tuple[lis
     return sections, facts
 
 
-def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, config: RocsConfig | None = None) -> dict:
+def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, config: RocsConfig | None = None,
+                 progress: Callable[[str], None] | None = None) -> dict:
     """Write the evaluation report of a run.
 
     Args:
@@ -346,6 +354,7 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
         out_dir: where ``report.html``, ``report.md``, ``summary.json``, the tables' CSV and
             Markdown copies and ``figures/`` go (created when absent).
         config: the configuration (seeds, k range, substitution weights); defaults when None.
+        progress: called with each section's title as it starts (for a progress display).
 
     Returns:
         The summary (also written as ``summary.json``): the files written, each section's
@@ -355,10 +364,10 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if isinstance(store_or_run_dir, Store):
-        sections, facts = build_sections(store_or_run_dir, config, out_dir)
+        sections, facts = build_sections(store_or_run_dir, config, out_dir, progress)
     else:
         with Store(store_or_run_dir) as store:
-            sections, facts = build_sections(store, config, out_dir)
+            sections, facts = build_sections(store, config, out_dir, progress)
     written: list[Path] = []
     for section in sections:
         for table in section.tables:
@@ -441,14 +450,13 @@ def _table_rows(table: Table | TextTable) -> tuple[list[str], list[list[str]]]:
 
 
 def _environment() -> jinja2.Environment:
-    env = jinja2.Environment(
+    return jinja2.Environment(
         loader=jinja2.FunctionLoader(lambda name: resources.files("rocs.evaluation").joinpath("templates", name).read_text(encoding="utf-8")),
         autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
     )
-    return env
 
 
 def render_html(sections: list[Section], facts: dict, config: RocsConfig, out_dir: Path, generated: str) -> str:
@@ -500,4 +508,4 @@ def render_markdown(sections: list[Section], facts: dict, generated: str) -> str
     return "\n".join(lines)
 
 
-__all__ = ["CORRELATION_TOLERANCE", "Section", "build_sections", "render_html", "render_markdown", "write_report", "PrintedTable"]
+__all__ = ["CORRELATION_TOLERANCE", "Section", "build_sections", "render_html", "render_markdown", "write_report"]
