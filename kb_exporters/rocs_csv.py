@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from kb_exporters.base import ExportOptions, ExportSource
 from rocs.dataset import write_rocs_dir
+
+PROVENANCE_FILE = "provenance.json"
 
 
 class RocsCsvExporter:
@@ -13,4 +16,15 @@ class RocsCsvExporter:
     description = "measured values in the RoCS dataset layout (one CSV per property) into a directory"
 
     def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict:
-        return {"directory": str(out), "rows": write_rocs_dir(source.store, Path(out))}
+        out = Path(out)
+        rows = write_rocs_dir(source.store, out)
+        # The layout has no place for provenance; import-rocs reads only the CSV files, so
+        # a JSON file beside them keeps the directory importable. Start times are left out
+        # so that the same runs give the same bytes.
+        runs = [
+            {"id": r.id, "kind": r.kind, "config_hash": r.config_hash, "versions": r.versions, "seeds": r.seeds}
+            for r in source.store.runs()
+            if r.kind != "build-kb"
+        ]
+        (out / PROVENANCE_FILE).write_text(json.dumps({"runs": runs}, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+        return {"directory": str(out), "rows": rows, "provenance": str(out / PROVENANCE_FILE)}

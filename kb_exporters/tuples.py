@@ -1,4 +1,8 @@
-"""Fuzzy tuples ``<class, quality, membership>`` as CSV or JSON (by the file's suffix)."""
+"""Fuzzy tuples ``<class, quality, membership>`` as CSV or JSON (by the file's suffix).
+
+The JSON file carries the provenance of the build; a CSV file gets it in
+``<stem>.provenance.json`` beside it.
+"""
 
 from __future__ import annotations
 
@@ -26,6 +30,11 @@ class TuplesExporter:
         suffix = out.suffix.lower()
         if suffix == ".csv":
             write_csv(out, ["class", "quality", "membership"], ([c, q, repr(m)] for c, q, m in rows))
+            # CSV has no place for it, and a comment line would break CSV readers: the
+            # provenance goes beside the file.
+            sidecar = out.with_name(out.stem + ".provenance.json")
+            sidecar.write_text(json.dumps(source.kb.provenance, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+            return {"file": str(out), "provenance": str(sidecar), "tuples": len(rows)}
         elif suffix == ".json":
             payload = {"provenance": source.kb.provenance, "tuples": [{"class": c, "quality": q, "membership": m} for c, q, m in rows]}
             out.write_text(json.dumps(payload, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")

@@ -85,6 +85,29 @@ def test_exports_are_byte_identical_across_processes_and_hash_seeds(generated_ru
     assert digests[0] == digests[1]
 
 
+@pytest.mark.parametrize("name", sorted(TARGET))
+def test_every_export_carries_its_provenance(generated_run, tmp_path, name):
+    out = tmp_path / "out" / TARGET[name]
+    with Store(generated_run) as store:
+        EXPORTERS[name].export(ExportSource(store), out, ExportOptions())
+        build, source_run = store.runs("build-kb")[-1], store.runs("import-rocs")[-1]
+    text = "".join(p.read_text(encoding="utf-8") for p in sorted((tmp_path / "out").rglob("*")) if p.is_file())
+    # rocs-csv holds measurements, so it cites the runs that made them, not the build
+    wanted = [source_run.id, source_run.config_hash] if name == "rocs-csv" else [build.id, build.config_hash, build.versions["rocs"], "kmeans"]
+    for value in wanted:
+        assert value in text, value
+
+
+def test_the_rocs_csv_export_stays_importable(generated_run, tmp_path):
+    from rocs.dataset import read_rocs_dir
+
+    with Store(generated_run) as store:
+        EXPORTERS["rocs-csv"].export(ExportSource(store), tmp_path / "csv", ExportOptions())
+        stored = {(o["instance"], o["repetition"]) for o in store.observations()}
+    assert (tmp_path / "csv" / "provenance.json").exists()
+    assert {(r.instance, r.repetition) for r in read_rocs_dir(tmp_path / "csv").records} == stored
+
+
 def test_exporters_need_a_built_knowledge_base(tmp_path):
     with Store(tmp_path / "empty", create=True) as store:
         for name in sorted(set(EXPORTERS) - {"rocs-csv"}):  # rocs-csv exports measurements
