@@ -77,6 +77,7 @@ def export_command(
     measurements: bool = typer.Option(False, "--measurements", help="Include measured values (ASP and RDF formats)."),
     classes_only: bool = typer.Option(False, "--classes-only", help="Only classes and their memberships."),
     base_iri: str = typer.Option(None, "--base-iri", help="Base IRI of RDF exports (default from the config)."),
+    fuzzy: bool = typer.Option(False, "--fuzzy", help="RDF formats: also write each membership as a Fuzzy OWL 2 degree (fuzzyLabel)."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
@@ -85,7 +86,7 @@ def export_command(
     if exporter is None:
         raise RocsError(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
     cfg = config(config_file)
-    options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri)
+    options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri, fuzzy=fuzzy)
     with Store(store_location(run_dir, store_url, cfg)) as store:
         report = exporter.export(ExportSource(store), out, options)
     emit({"format": fmt, **report}, as_json, f"wrote {fmt} to {out}")
