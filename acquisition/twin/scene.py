@@ -29,7 +29,25 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pybullet
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence the C library's banner ("argv[0]=") that would mix with a command's output."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
+with _quiet_stdout():  # pybullet prints its build time when first imported
+    import pybullet
 import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
@@ -58,21 +76,6 @@ PLATE_HALF = 0.06
 NEAR, FAR = 0.02, 4.0
 _MARKER_CELLS = 6  # 4x4 bits plus the black border
 _QUIET = 1  # white cells around the black square
-
-
-@contextlib.contextmanager
-def _quiet_stdout():
-    """Silence the C library's banner ("argv[0]=") that would mix with a command's output."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
 
 
 def _marker_texture(directory: Path, spec: MarkerSpec) -> Path:
