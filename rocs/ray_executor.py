@@ -18,6 +18,7 @@ written by the node that ran the job, so give a run directory on a shared filesy
 from __future__ import annotations
 
 import importlib.util
+import socket
 from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
@@ -28,6 +29,8 @@ from rocs.errors import RocsError
 # Jobs queued on each actor beyond the running one: the next job is already there when
 # one finishes, so an actor does not idle for a driver round trip between jobs.
 PREFETCH = 1
+# Seconds to wait for a Ray head node to accept a connection before calling it absent.
+CONNECT_TIMEOUT = 3.0
 
 
 def _ray():
@@ -58,17 +61,42 @@ class _Worker:
         self.backend.close()
 
 
+def _check_reachable(address: str) -> None:
+    """Fail fast on a cluster that is not there: Ray itself retries for minutes."""
+    target = address
+    if address == "auto":
+        try:
+            from ray._private.services import canonicalize_bootstrap_address_or_die
+        except ImportError:  # a Ray without the helper: let ray.init find the cluster
+            return
+        try:
+            target = canonicalize_bootstrap_address_or_die("auto")
+        except ConnectionError as exc:
+            raise RocsError(f"--address auto: no Ray cluster found on this machine ({exc}); start one with `ray start --head`") from None
+    if target.startswith("ray://"):
+        return  # Ray Client: its own connection checks apply
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit():
+        raise RocsError(f"--address {address!r}: expected auto or HOST:PORT of a Ray head node")
+    try:
+        socket.create_connection((host, int(port)), timeout=CONNECT_TIMEOUT).close()
+    except OSError as exc:
+        raise RocsError(f"--address {address}: no Ray head node answers at {target} ({exc.strerror or exc}); start one with `ray start --head --port {port}`") from None
+
+
 def connect(address: str | None, workers: int):
     """Join the cluster at ``address`` (``"auto"``, ``HOST:PORT``), or start a local one
     with ``workers`` CPUs when None; returns ``(ray, started_here)``."""
     ray = _ray()
     if ray.is_initialized():
         return ray, False
+    if address is not None:
+        _check_reachable(address)
     try:
         if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING", log_to_driver=True)
+            ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING")
         else:
-            ray.init(address=address, include_dashboard=False, logging_level="WARNING", log_to_driver=True)
+            ray.init(address=address, logging_level="WARNING")
     except (ConnectionError, RuntimeError, ValueError) as exc:
         raise RocsError(f"cannot reach the Ray cluster at {address!r}: {exc}") from None
     return ray, True
