@@ -7,9 +7,11 @@ never the data IRIs, so they work on an export with any base IRI. Change the val
 
 from __future__ import annotations
 
-PREFIXES = """\
+from kb_exporters.vocabulary import VOCABULARY_IRI
+
+PREFIXES = f"""\
 PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>
-PREFIX rocs: <https://rocs.example.org/vocab#>
+PREFIX rocs: <{VOCABULARY_IRI}>
 """
 
 # The classes whose instances mostly hold a quality: membership proportion >= 0.5.
