@@ -1,0 +1,465 @@
+"""Recorded sessions: ROS 1 and ROS 2 bags of the RoCS experiments (the ``rosbags`` library).
+
+One bag holds one experiment on one object instance and repetition, laid out as
+``<root>/<instance>/r<repetition>_<experiment>.bag`` (ROS 1) or the rosbag2 directory
+``<root>/<instance>/r<repetition>_<experiment>/``. The topics are those of the topic map
+(``config/ros.yaml``). A bag written by RoCS also carries a session message (JSON on the
+map's ``session`` topic) with the instance's class, the seed and the twin's verdict.
+
+:func:`write_bag` writes an :class:`~acquisition.backend.Observation` as a bag (what
+``rocs acquire --backend twin --record-bags DIR`` does for every experiment);
+:func:`read_bag` reads a bag back into an ``Observation``. :class:`RosbagBackend` is the
+``rosbag`` backend: its observations come from the recordings, no control loop runs.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag1 import ReaderError as Ros1ReaderError
+from rosbags.rosbag1 import Writer as Ros1Writer
+from rosbags.rosbag2 import ReaderError as Ros2ReaderError
+from rosbags.rosbag2 import Writer as Ros2Writer
+from rosbags.typesys import Stores, get_typestore
+
+
+from acquisition.backend import JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from acquisition.ros import messages as m
+from acquisition.ros.config import CLOUD, NUMBERS, Topic, TopicMap
+from rocs.errors import RocsError
+
+EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")
+FORMATS = ("ros1", "ros2")
+SESSION_FORMAT = "rocs-bag-1"
+_NAME = re.compile(r"^r(\d+)_(visual|rigidity|roughness|weight)(\.bag)?$")
+_STORES = {"ros1": Stores.ROS1_NOETIC, "ros2": Stores.ROS2_HUMBLE}
+_READ_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError)
+
+
+class RosbagsBuilder:
+    """Messages as rosbags dataclasses of one type store."""
+
+    def __init__(self, fmt: str):
+        self.fmt = fmt
+        self.ros1 = fmt == "ros1"
+        self.store = get_typestore(_STORES[fmt])
+
+    def msg(self, type_name: str, **fields):
+        return self.store.types[type_name](**fields)
+
+    def time(self, ns: int):
+        return self.store.types["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+    def duration(self, ns: int):
+        return self.store.types["builtin_interfaces/msg/Duration"](sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+    def payload(self, data: bytes):
+        return np.frombuffer(data, dtype=np.uint8)
+
+    def floats(self, values):
+        return np.asarray(values, dtype=np.float64)
+
+    def serialize(self, msg, type_name: str) -> bytes:
+        if self.ros1:
+            return bytes(self.store.serialize_ros1(msg, type_name))
+        return bytes(self.store.serialize_cdr(msg, type_name))
+
+
+def bag_path(root: Path, instance: str, repetition: int, experiment: str, fmt: str = "ros1") -> Path:
+    """Where the bag of one experiment lives (a file for ROS 1, a directory for ROS 2)."""
+    name = f"r{repetition}_{experiment}"
+    return Path(root) / instance / (name + ".bag" if fmt == "ros1" else name)
+
+
+def _session(obs: Observation) -> dict:
+    d = obs.data
+    extra: dict = {}
+    if isinstance(d, RigidityData):
+        extra["effort_limit"] = d.effort_limit
+    elif isinstance(d, RoughnessData):
+        extra.update(rate=d.rate, marker=asdict(d.marker))
+    elif isinstance(d, WeightData):
+        extra["resolution"] = d.resolution
+    elif isinstance(d, VisualData):
+        extra.update(reference_marker=asdict(d.reference_marker), cavity_marker=asdict(d.cavity_marker))
+    return {
+        "format": SESSION_FORMAT, "instance": obs.instance, "class_name": obs.class_name, "repetition": obs.repetition,
+        "experiment": obs.experiment, "source_backend": obs.backend, "seed": obs.seed, "status": obs.status, "reason": obs.reason, **extra,
+    }
+
+
+def _messages(obs: Observation, topics: TopicMap, b: RosbagsBuilder, scale_times: list[float] | None):
+    """(topic, type, time ns, message) of one observation, in time order."""
+    out = [(topics.session, m.ORIGIN_NS, m.string(b, json.dumps(_session(obs), sort_keys=True)))]
+    d = obs.data
+
+    def frame(cam: str, f):
+        c = topics.cameras[cam]
+        ns = m.ORIGIN_NS + m.seconds_to_ns(f.stamp)
+        optical = f"{cam}_optical"
+        depth = m.depth_cloud(b, f, ns, optical) if c.depth.type == CLOUD else m.depth_image(b, f.depth, ns, optical)
+        return [
+            (c.pose, ns, m.pose(b, f.camera.world_from_camera, ns, c.pose.type)),
+            (c.camera_info, ns, m.camera_info(b, f.camera, ns, optical)),
+            (c.rgb, ns, m.rgb_image(b, f.rgb, ns, optical)),
+            (c.depth, ns, depth),
+        ]
+
+    if isinstance(d, VisualData):
+        out += frame("side", d.side) + frame("top", d.top)
+    elif isinstance(d, RigidityData):
+        tr = d.trace
+        for k in range(len(tr.t)):
+            ns = m.ORIGIN_NS + m.seconds_to_ns(tr.t[k])
+            out.append((topics.arm.joint_states, ns, m.joint_state(b, tr.names, tr.position[k], tr.effort[k], ns)))
+            out.append((topics.arm.tool_height, ns, m.number(b, float(tr.tool_z[k]), topics.arm.tool_height.type)))
+    elif isinstance(d, RoughnessData):
+        for angle, f in zip(d.ramp_angle, d.frames):
+            ns = m.ORIGIN_NS + m.seconds_to_ns(f.stamp)
+            out.append((topics.ramp.joint_states, ns, m.joint_state(b, [topics.ramp.joint], [float(angle)], [0.0], ns)))
+            out += frame("ramp", f)
+    elif isinstance(d, WeightData):
+        unit = 1000.0 if topics.scale.unit == "g" else 1.0
+        kind = topics.scale.weight.type
+        for k, reading in enumerate(d.readings):
+            t = scale_times[k] if scale_times and k < len(scale_times) else 0.001 * k
+            value = float(reading) * unit
+            out.append((topics.scale.weight, m.ORIGIN_NS + m.seconds_to_ns(t), m.number(b, int(round(value)) if "Int" in kind else value, kind)))
+    elif d is not None:
+        raise RocsError(f"cannot write experiment data of type {type(d).__name__} to a bag")
+    out.sort(key=lambda item: item[1])  # stable: same-time messages keep their order
+    return out
+
+
+def write_bag(path: Path, obs: Observation, topics: TopicMap, fmt: str = "ros1", *, scale_times: list[float] | None = None) -> Path:
+    """Write one observation as a bag with the mapped topics, atomically (a bag that is
+    there is complete).
+
+    Args:
+        path: the bag file (ROS 1) or directory (ROS 2); parents are created.
+        obs: the observation; a failed one gives a bag with only the session message.
+        topics: the topic map.
+        fmt: ``"ros1"`` or ``"ros2"``.
+        scale_times: seconds since placement of each scale reading (spaced 1 ms apart
+            when not given).
+    """
+    if fmt not in FORMATS:
+        raise RocsError(f"bag format {fmt!r}; expected one of {', '.join(FORMATS)}")
+    b = RosbagsBuilder(fmt)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".partial")
+    if tmp.is_dir():
+        shutil.rmtree(tmp)
+    elif tmp.exists():
+        tmp.unlink()
+    msgs = _messages(obs, topics, b, scale_times)
+    writer = Ros1Writer(tmp) if fmt == "ros1" else Ros2Writer(tmp, version=9)
+    with writer:
+        conns: dict[str, object] = {}
+        for topic, ns, msg in msgs:
+            if topic.topic not in conns:
+                conns[topic.topic] = writer.add_connection(topic.topic, topic.type, typestore=b.store)
+            writer.write(conns[topic.topic], ns, b.serialize(msg, topic.type))
+    if path.is_dir():
+        shutil.rmtree(path)
+    elif path.exists():
+        path.unlink()
+    tmp.replace(path)
+    return path
+
+
+# -- reading ----------------------------------------------------------------------------------
+
+
+def _describe(items) -> str:
+    return ", ".join(f"{topic} ({kind})" for topic, kind in items) or "nothing"
+
+
+def _check_topics(path: Path, experiment: str, topics: TopicMap, held: dict[str, str], map_path: str) -> None:
+    wanted = topics.experiment_topics(experiment)
+    missing = [(role, t) for role, t in wanted.items() if t.topic not in held]
+    wrong = [(role, t, held[t.topic]) for role, t in wanted.items() if t.topic in held and held[t.topic] != t.type]
+    if not missing and not wrong:
+        return
+    lines = [f"{path}: the recording does not match the topic map {map_path} for a {experiment} bag"]
+    for role, t in missing:
+        lines.append(f"  missing: {role} on {t.topic} ({t.type})")
+    for role, t, got in wrong:
+        lines.append(f"  wrong message type: {role} on {t.topic} carries {got}, the map says {t.type}")
+    lines.append("  the map wants: " + _describe((t.topic, t.type) for t in wanted.values()))
+    lines.append("  the recording holds: " + _describe(sorted(held.items())))
+    raise RocsError("\n".join(lines))
+
+
+def _parse_name(path: Path) -> tuple[str, int, str]:
+    match = _NAME.match(path.name)
+    if not match:
+        raise RocsError(f"{path}: not a RoCS bag name; expected <instance>/r<repetition>_<experiment>.bag (or a rosbag2 directory r<repetition>_<experiment>)")
+    return path.parent.name, int(match.group(1)), match.group(2)
+
+
+def _by_stamp(items: list, stamp: int):
+    """The latest (time, msg) at or before ``stamp``, else the earliest."""
+    best = None
+    for t, msg in items:
+        if t <= stamp:
+            best = (t, msg)
+        else:
+            break
+    return best if best is not None else (items[0] if items else None)
+
+
+def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: float, map_path: str = "config/ros.yaml") -> Observation:
+    """Read one experiment's bag into an :class:`Observation` (backend ``"rosbag"``).
+
+    The instance, repetition and experiment come from the bag's name (and must agree
+    with its session message, when it has one). ``effort_limit`` (N m) and ``ramp_rate``
+    (rad/s) are used when the bag has no session message saying what they were.
+
+    Raises:
+        RocsError: the bag is missing, unreadable or truncated, lacks a mapped topic,
+            carries another message type on one, or holds data that do not fit together.
+    """
+    path = Path(path)
+    instance, repetition, experiment = _parse_name(path)
+    if not path.exists():
+        raise RocsError(f"{path}: bag not found")
+    try:
+        with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+            held = {c.topic: c.msgtype for c in reader.connections}
+            _check_topics(path, experiment, topics, held, map_path)
+            wanted = {t.topic for t in topics.experiment_topics(experiment).values()} | {topics.session.topic}
+            conns = [c for c in reader.connections if c.topic in wanted and held[c.topic] == (topics.session.type if c.topic == topics.session.topic else c.msgtype)]
+            by_topic: dict[str, list] = {}
+            for conn, t, raw in reader.messages(connections=conns):
+                by_topic.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+    except RocsError:
+        raise
+    except _READ_ERRORS as exc:
+        raise RocsError(f"{path}: unreadable bag (truncated or not a bag?): {exc}") from None
+    except (ValueError, IndexError, KeyError, OSError, EOFError) as exc:
+        raise RocsError(f"{path}: unreadable bag (truncated or corrupt message?): {type(exc).__name__}: {exc}") from None
+    return _observation(path, instance, repetition, experiment, topics, by_topic, effort_limit, ramp_rate)
+
+
+def _observation(path, instance, repetition, experiment, topics: TopicMap, by_topic, effort_limit, ramp_rate) -> Observation:
+    session: dict = {}
+    sessions = by_topic.get(topics.session.topic, [])
+    if sessions:
+        try:
+            session = json.loads(str(sessions[0][1].data))
+        except ValueError as exc:
+            raise RocsError(f"{path}: session message on {topics.session.topic} is not JSON ({exc})") from None
+        for key, value in (("instance", instance), ("repetition", repetition), ("experiment", experiment)):
+            if key in session and session[key] != value:
+                raise RocsError(f"{path}: the bag's name says {key} {value!r}, its session message says {session[key]!r}")
+    origin = sessions[0][0] if sessions else min((items[0][0] for items in by_topic.values() if items), default=0)
+    class_name = session.get("class_name") or instance.rsplit("_", 1)[0]
+    base = dict(instance=instance, class_name=class_name, repetition=repetition, experiment=experiment, backend="rosbag", seed=session.get("seed"))
+    if session.get("status") == "failed":
+        return Observation(**base, data=None, status="failed", reason=session.get("reason") or "failed when recorded")
+    markers = topics.marker_specs()
+    where = str(path)
+
+    def need(role: str, topic: Topic) -> list:
+        items = by_topic.get(topic.topic, [])
+        if not items:
+            raise RocsError(f"{path}: no {role} message on {topic.topic} ({topic.type}); the experiment needs at least one")
+        return items
+
+    def frame(cam: str, depth_item):
+        c = topics.cameras[cam]
+        depth_t, depth_msg = depth_item
+        stamp = m.stamp_ns(depth_msg.header.stamp)
+        rgbs = need(f"{cam}.rgb", c.rgb)
+        rgb_t, rgb_msg = min(rgbs, key=lambda item: abs(m.stamp_ns(item[1].header.stamp) - stamp))
+        _, info = _by_stamp(need(f"{cam}.camera_info", c.camera_info), depth_t)
+        _, pose = _by_stamp(need(f"{cam}.pose", c.pose), depth_t)
+        return m.decode_frame(cam, rgb_msg, depth_msg, c.depth.type, info, pose, (stamp - origin) / 1e9, f"{where} {cam}")
+
+    if experiment == "visual":
+        side = frame("side", need("side.depth", topics.cameras["side"].depth)[-1])
+        top = frame("top", need("top.depth", topics.cameras["top"].depth)[-1])
+        data = VisualData(side, top, markers["reference"], markers["cavity"])
+    elif experiment == "rigidity":
+        states = need("arm.joint_states", topics.arm.joint_states)
+        tools = need("arm.tool_height", topics.arm.tool_height)
+        names = None
+        pos, eff, stamps = [], [], []
+        for _, msg in states:
+            n, p, e = m.decode_joint_state(msg, f"{where} {topics.arm.joint_states.topic}")
+            if names is not None and n != names:
+                raise RocsError(f"{path}: joint names change within the recording ({list(names)} then {list(n)})")
+            names = n
+            pos.append(p)
+            eff.append(e)
+            stamps.append(m.stamp_ns(msg.header.stamp))
+        t_bag = np.array([t for t, _ in states], dtype=np.int64)
+        tool_t = np.array([t for t, _ in tools], dtype=np.int64)
+        tool_v = np.array([float(msg.data) for _, msg in tools])
+        # Pair each joint state with the tool height at its arrival (bag) time: both
+        # streams share the recorder's clock, whatever the drivers stamp.
+        tool_z = np.interp(t_bag - t_bag[0], tool_t - t_bag[0], tool_v)
+        t = (np.array(stamps, dtype=np.int64) - stamps[0]) / 1e9
+        limit = float(session.get("effort_limit", effort_limit))
+        data = RigidityData(JointTrace(tuple(names), t, np.array(pos), np.array(eff), tool_z), limit)
+    elif experiment == "roughness":
+        ramp = need("ramp.joint_states", topics.ramp.joint_states)
+        ramp_topic = topics.ramp.joint_states.topic
+        angles, frames = [], []
+        for item in need("ramp.depth", topics.cameras["ramp"].depth):
+            f = frame("ramp", item)
+            before = [(t, msg) for t, msg in ramp if t <= item[0]]
+            if not before:
+                raise RocsError(f"{path}: ramp frame at {f.stamp:.3f} s comes before any ramp joint state on {ramp_topic}")
+            angles.append(m.joint_value(before[-1][1], topics.ramp.joint, f"{where} {ramp_topic}"))
+            frames.append(f)
+        marker = markers["ramp"]
+        data = RoughnessData(np.array(angles), frames, marker, float(session.get("rate", ramp_rate)))
+    else:
+        readings = need("scale.weight", topics.scale.weight)
+        unit = 0.001 if topics.scale.unit == "g" else 1.0
+        resolution = float(session.get("resolution", topics.scale.resolution))
+        data = WeightData(np.array([float(msg.data) * unit for _, msg in readings]), resolution)
+    return Observation(**base, data=data, status="ok", reason="")
+
+
+# -- the rosbag backend ----------------------------------------------------------------------
+
+
+def scan(root: Path) -> dict[tuple[str, int, str], Path]:
+    """Every RoCS bag under ``root``, by (instance, repetition, experiment)."""
+    root = Path(root)
+    if not root.is_dir():
+        raise RocsError(f"--bags {root}: not a directory of recordings")
+    found: dict[tuple[str, int, str], Path] = {}
+    for inst_dir in sorted(p for p in root.iterdir() if p.is_dir()):
+        for entry in sorted(inst_dir.iterdir()):
+            match = _NAME.match(entry.name)
+            if not match:
+                continue
+            is_ros2 = entry.is_dir() and match.group(3) is None
+            if not (is_ros2 or (entry.is_file() and match.group(3))):
+                continue
+            key = (inst_dir.name, int(match.group(1)), match.group(2))
+            if key in found:
+                raise RocsError(f"{root}: two recordings of {key[0]} repetition {key[1]} {key[2]}: {found[key]} and {entry}")
+            found[key] = entry
+    if not found:
+        raise RocsError(f"--bags {root}: no recordings (expected <instance>/r<repetition>_<experiment>.bag)")
+    return found
+
+
+def _instance_number(instance: str) -> tuple[str, int]:
+    cls, _, num = instance.rpartition("_")
+    return (cls, int(num)) if num.isdigit() else (instance, 0)
+
+
+class RosbagBackend:
+    """Observations from recorded bags, one per (instance, repetition, experiment).
+
+    Args:
+        root: the recordings directory.
+        topics: the topic map.
+        effort_limit, ramp_rate: the experiment parameters, for bags that do not say.
+        map_path: the topic map's file, named in errors.
+    """
+
+    name = "rosbag"
+
+    def __init__(self, root: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: float, map_path: str = "config/ros.yaml"):
+        self.root = Path(root)
+        self.topics = topics
+        self.markers = topics.marker_specs()
+        self.effort_limit = effort_limit
+        self.ramp_rate = ramp_rate
+        self.map_path = map_path
+        self.bags = scan(self.root)
+
+    def selection(self, classes: list[str] | None, instances: int | None, repetitions: int) -> tuple[list[tuple[str, str]], int]:
+        """The recorded (instance, class)es to acquire and the repetitions, checking that
+        each has all four experiments of every repetition up to that number."""
+        by_instance: dict[str, set[tuple[int, str]]] = {}
+        for inst, rep, exp in self.bags:
+            by_instance.setdefault(inst, set()).add((rep, exp))
+        known = sorted({_instance_number(i)[0] for i in by_instance})
+        if classes:
+            unknown = [c for c in classes if c not in known]
+            if unknown:
+                raise RocsError(f"--classes {', '.join(unknown)}: no recordings of that class under {self.root} (it has {', '.join(known)})")
+        chosen: list[tuple[str, str]] = []
+        for cls in (classes or known):
+            names = sorted((i for i in by_instance if _instance_number(i)[0] == cls), key=lambda i: _instance_number(i)[1])
+            chosen += [(i, cls) for i in names[: instances if instances is not None else None]]
+        reps = min(repetitions, min(max(r for r, _ in by_instance[i]) for i, _ in chosen))
+        missing = [f"{i} r{r} {e}" for i, _ in chosen for r in range(1, reps + 1) for e in EXPERIMENTS if (r, e) not in by_instance[i]]
+        if missing:
+            raise RocsError(f"{self.root}: recordings missing for " + ", ".join(missing[:20]) + (f" and {len(missing) - 20} more" if len(missing) > 20 else ""))
+        return chosen, reps
+
+    def validate(self, selection: list[tuple[str, str]], repetitions: int) -> None:
+        """Read every bag of a selection, so that a bad one stops the run before anything is stored."""
+        for inst, _ in selection:
+            for rep in range(1, repetitions + 1):
+                for exp in EXPERIMENTS:
+                    self.read(inst, rep, exp)
+
+    def read(self, instance: str, repetition: int, experiment: str) -> Observation:
+        path = self.bags.get((instance, repetition, experiment))
+        if path is None:
+            raise RocsError(f"{self.root}: no recording of {instance} repetition {repetition} {experiment}")
+        return read_bag(path, self.topics, effort_limit=self.effort_limit, ramp_rate=self.ramp_rate, map_path=self.map_path)
+
+    def observe(self, experiment: str, instance: str, class_name: str, repetition: int, seed: int) -> Observation:
+        """The recorded observation (the bag's own seed, when it has one, is kept)."""
+        obs = self.read(instance, repetition, experiment)
+        if obs.class_name != class_name:
+            raise RocsError(f"{self.bags[(instance, repetition, experiment)]}: recorded as class {obs.class_name!r}, selected as {class_name!r}")
+        return obs
+
+    def close(self) -> None:
+        pass
+
+
+class RecordingBackend:
+    """A backend that also writes every observation it made as a bag (``--record-bags``).
+
+    It forwards every call to the wrapped backend; the acquisition pipeline hands it each
+    finished observation through :meth:`record`. Scale reading times are taken from the
+    wrapped backend's clock as they happen (an observation keeps only the readings).
+    """
+
+    def __init__(self, inner, root: Path, topics: TopicMap, fmt: str = "ros1"):
+        if fmt not in FORMATS:
+            raise RocsError(f"bag format {fmt!r}; expected one of {', '.join(FORMATS)}")
+        self._inner = inner
+        self.root = Path(root)
+        self.topics = topics
+        self.fmt = fmt
+        self._scale_times: list[float] = []
+
+    def __getattr__(self, name):
+        return getattr(self._inner, name)
+
+    def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
+        self._scale_times = []
+        self._inner.place(instance, repetition, seed, experiment)
+
+    def read_scale(self) -> float:
+        value = self._inner.read_scale()
+        self._scale_times.append(self._inner.time())
+        return value
+
+    def record(self, obs: Observation) -> Path:
+        path = bag_path(self.root, obs.instance, obs.repetition, obs.experiment, self.fmt)
+        return write_bag(path, obs, self.topics, self.fmt, scale_times=self._scale_times if obs.experiment == "weight" else None)
+
+    def close(self) -> None:
+        self._inner.close()
