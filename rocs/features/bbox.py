@@ -19,6 +19,8 @@ from rocs.features.segmentation import Table, view_axes
 
 # Fewest object points that make a box worth reporting.
 _MIN_POINTS = 30
+_TOP_BAND = 0.01
+_TOP_QUANTILE = 0.98
 
 
 @dataclass(frozen=True)
@@ -49,15 +51,15 @@ def bounding_box(obj: Cloud, table: Table, *, edge_correction: bool = True) -> B
     """The box of an object's points, in the table frame of the camera that saw them.
 
     The object stands on the table, so its box starts at the plane: the height is the
-    highest point's height, not max - min of points that the table segmentation already
-    cut at its margin.
+    top's height above it (see :func:`_top`), not max - min of points that the table
+    segmentation already cut at its margin.
 
     Args:
         obj: the object's points from one camera.
         table: the table the object stands on.
         edge_correction: a depth image samples a surface at pixel centres, so the outermost
             points lie on average half a pixel inside the silhouette on each side; add that
-            half pixel (at the extreme point's depth) to each horizontal end and to the top.
+            half pixel (at the extreme point's depth) to both ends of the width.
 
     Returns:
         The box.
@@ -67,15 +69,28 @@ def bounding_box(obj: Cloud, table: Table, *, edge_correction: bool = True) -> B
     view = np.asarray(obj.camera.world_from_camera, dtype=np.float64)[:3, 2]
     axes = view_axes(table, view)
     coords = obj.points @ axes.T
-    coords[:, 2] = table.height(obj.points)
-    lo_i, hi_i = coords.argmin(axis=0), coords.argmax(axis=0)
-    lo, hi = coords[lo_i, [0, 1, 2]], coords[hi_i, [0, 1, 2]]
-    extent = hi - lo
-    height = hi[2]
+    height = table.height(obj.points)
+    lo_i, hi_i = coords[:, :2].argmin(axis=0), coords[:, :2].argmax(axis=0)
+    extent = coords[hi_i, [0, 1]] - coords[lo_i, [0, 1]]
     if edge_correction:
         half = 0.5 * obj.footprint()
-        # Along the view direction the ends are seen edge-on or as depth, not silhouette,
-        # so only the width and the top get the half-pixel.
+        # Along the view direction the ends are seen as depth, not silhouette, so only the
+        # width gets the half-pixel.
         extent[1] += half[lo_i[1]] + half[hi_i[1]]
-        height += half[hi_i[2]]
-    return BoundingBox(float(extent[0]), float(extent[1]), float(height), axes, len(obj))
+    return BoundingBox(float(extent[0]), float(extent[1]), _top(height, table.noise), axes, len(obj))
+
+
+def _top(height: np.ndarray, noise: float) -> float:
+    """The object's top height from its points' heights.
+
+    The single highest point overshoots by the depth noise's extreme (several noise widths
+    over the thousands of points of a top face). Instead: the 98th percentile of the
+    points within 1 cm of the highest one marks the summit region, and the top is the
+    median of the points within three noise widths below that mark. On a flat top those are
+    the face's own points, whose median is the face; on a round top, whose points thin out
+    towards the summit, it lies about a noise width below it. ``noise`` is the table's, seen
+    by the same camera at a similar angle.
+    """
+    near = height[height >= height.max() - _TOP_BAND]
+    mark = float(np.quantile(near, _TOP_QUANTILE))
+    return float(np.median(near[near >= mark - 3.0 * noise]))

@@ -55,7 +55,7 @@ class Table:
 
     Attributes:
         plane: the refined plane, normal towards the camera's side (up).
-        noise: robust standard deviation of the table points' distances, metres.
+        noise: RMS distance of the table points from the plane, metres.
         margin: height above the plane where object points begin, metres.
     """
 
@@ -145,8 +145,8 @@ def refine_plane(points: np.ndarray, plane: Plane, band: float, rounds: int = 3)
         rounds: refits, each keeping points within 3 robust standard deviations.
 
     Returns:
-        ``(plane, noise)``: the refined plane (normal sign kept) and the robust standard
-        deviation of its inliers' distances, metres.
+        ``(plane, noise)``: the refined plane (normal sign kept) and the RMS distance of
+        its inliers (within the last band), metres.
     """
     noise = band / 3.0
     for _ in range(rounds):
@@ -159,7 +159,9 @@ def refine_plane(points: np.ndarray, plane: Plane, band: float, rounds: int = 3)
             normal = -normal
         plane = Plane(normal, float(-normal @ centre))
         residual = plane.distance(inliers)
-        noise = max(1.4826 * float(np.median(np.abs(residual - np.median(residual)))), 1e-5)
+        # RMS, not the median absolute deviation: a depth sensor's quantisation puts a flat
+        # table on two or three depth levels, and the MAD of such data is a whole step.
+        noise = max(float(np.sqrt(np.mean(residual**2))), 1e-5)
     return plane, noise
 
 

@@ -9,7 +9,7 @@ from rocs_test_scene import Box, Scene, Sphere, camera, open_box, render
 TOP = camera("top", (0.0, 0.0, 1.0), (0.0, 0.0, 0.0), up=(1.0, 0.0, 0.0))
 MARKER = np.array([0.0, -0.33, 0.0])
 GEOMETRY = dict(leaf=0.0025, threshold=0.02, iterations=10_000, seed=0)
-PLANE = dict(normal_radius=0.02, normal_angle=0.1745, agreement=0.95, **GEOMETRY)
+PLANE = dict(normal_radius=0.02, normal_angle=0.26, agreement=0.95, **GEOMETRY)
 
 
 def _top_plane(scene: Scene, noise: float = 0.0):

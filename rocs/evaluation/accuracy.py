@@ -1,0 +1,320 @@
+"""Accuracy of the extractors against the twin's ground truth (issue 4).
+
+For every observation of a twin run, the extracted value is compared with what the twin
+recorded that the extractor should find; errors are summarised per class and property
+(mean absolute error, largest error and its instance, mean signed error) and written as
+Markdown and CSV. Two comparisons are biased by the method, not by an error, and the
+report says so and measures them:
+
+* size length: one lateral view sees only the object's front (half the depth of a ball,
+  less of a tall vessel whose top is above the camera's line of sight), so the extent along
+  the view direction is short by design;
+* rigidity: the tool's travel after contact includes the compression of the pad under the
+  end-effector plate, which a robot cannot tell from the object's deformation, so ``ri`` is
+  compared with both the object's own deformation and the tool travel (object + pad).
+
+Truths, per observation (``Store.ground_truth()`` rows):
+    extent: length/width/height of the object, turned by the placement yaw into the side
+        camera's axes (a box's footprint grows with yaw, a round object's does not);
+    weight: ``mass``; hollowness: ``cavity_depth / height``, 0 when the cavity is shallower
+        than the sanitizing rule's 1 cm; rigidity: ``deformation / height``;
+    roughness: ``onset_angle / (pi / 2)``, by ``onset_mode`` (slide, roll, tip);
+    flatness: ``oracle_flatness`` (noise-free labelled top view).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rocs.config import load_yaml
+from rocs.errors import RocsError
+from rocs.store import Store
+
+ONSET_MODES = {0: "slide", 1: "roll", 2: "tip"}
+ROUND_SHAPES = {"ball", "round_vessel"}
+
+# quantity compared: (unit, scale from SI to the unit, target in that unit or None, what the target is)
+QUANTITIES: dict[str, tuple[str, float, float | None, str]] = {
+    "heaviness": ("g", 1000.0, 1.0, "exact to 1 g"),
+    "extent_length": ("mm", 1000.0, None, "biased by design (front only)"),
+    "extent_width": ("mm", 1000.0, 3.0, "within 3 mm"),
+    "extent_height": ("mm", 1000.0, 3.0, "within 3 mm"),
+    "size_length": ("", 1.0, None, "normalised, follows extent"),
+    "size_width": ("", 1.0, None, "normalised, follows extent"),
+    "size_height": ("", 1.0, None, "normalised, follows extent"),
+    "hollowness": ("", 1.0, 0.05, "within 0.05"),
+    "rigidity": ("", 1.0, 0.02, "within 0.02 (object's own deformation)"),
+    "rigidity_tool": ("", 1.0, 0.02, "within 0.02 (tool travel: object + pad)"),
+    "roughness_slide": ("", 1.0, 0.03, "within 0.03 (objects that slide)"),
+    "roughness_roll": ("", 1.0, None, "reported separately (rolling)"),
+    "roughness_tip": ("", 1.0, None, "reported separately (tipping)"),
+    "flatness": ("", 1.0, 0.05, "within 0.05 of the oracle"),
+}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One extracted value against its truth.
+
+    Attributes:
+        instance, class_name, repetition: the observation.
+        quantity: a key of :data:`QUANTITIES`.
+        measured, truth: in SI units (metres, kilograms, dimensionless).
+    """
+
+    instance: str
+    class_name: str
+    repetition: int
+    quantity: str
+    measured: float
+    truth: float
+
+    @property
+    def error(self) -> float:
+        """Signed error ``measured - truth`` in SI units."""
+        return self.measured - self.truth
+
+
+@dataclass(frozen=True)
+class Summary:
+    """Errors of one quantity in one class (``class_name == "all"`` for every class).
+
+    Attributes:
+        n: comparisons.
+        mae: mean absolute error, in the quantity's unit.
+        bias: mean signed error, in the unit.
+        worst: largest absolute error, in the unit.
+        worst_instance: ``<instance>/<repetition>`` of the largest error.
+        within: share of comparisons within the target (NaN when there is none).
+    """
+
+    class_name: str
+    quantity: str
+    n: int
+    mae: float
+    bias: float
+    worst: float
+    worst_instance: str
+    within: float
+
+
+def class_shapes(catalog: Path) -> dict[str, str]:
+    """``{class: shape}`` from a twin catalog YAML (``classes: {name: {shape: ...}}``)."""
+    data = load_yaml(Path(catalog))
+    classes = data.get("classes") if isinstance(data, dict) else None
+    if not isinstance(classes, dict):
+        raise RocsError(f"{catalog}: expected a mapping 'classes' of class name to its description")
+    shapes = {}
+    for name, spec in classes.items():
+        if not isinstance(spec, dict) or "shape" not in spec:
+            raise RocsError(f"{catalog}: class {name!r} has no 'shape'")
+        shapes[name] = str(spec["shape"])
+    return shapes
+
+
+def _footprint(length: float, width: float, yaw: float, shape: str) -> tuple[float, float]:
+    if shape in ROUND_SHAPES:
+        return length, width
+    c, s = abs(math.cos(yaw)), abs(math.sin(yaw))
+    return length * c + width * s, length * s + width * c
+
+
+def comparisons(store: Store, shapes: dict[str, str]) -> tuple[list[Comparison], dict[str, int]]:
+    """Pair every extracted value of a twin run with its truth.
+
+    Args:
+        store: the run's store (measurements and ground truth).
+        shapes: ``{class: shape}`` of the catalog the run used.
+
+    Returns:
+        ``(comparisons, failures)``: failures counts failed measurements per property.
+
+    Raises:
+        RocsError: when the run has no ground truth.
+    """
+    truth_rows = store.ground_truth()
+    if not truth_rows:
+        raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
+    truth: dict[tuple[str, int], dict[str, float]] = defaultdict(dict)
+    for row in truth_rows:
+        truth[(row["instance"], row["repetition"])][row["quantity"]] = row["value"]
+    measured: dict[tuple[str, int], dict[tuple[str, str], float]] = defaultdict(dict)
+    classes: dict[str, str] = {}
+    failures: dict[str, int] = defaultdict(int)
+    for row in store.measurements(include_failed=True):
+        classes[row["instance"]] = row["class_name"]
+        if row["value"] is None:
+            failures[row["property"]] += 1
+            continue
+        measured[(row["instance"], row["repetition"])][(row["property"], row["dimension"])] = row["value"]
+    out: list[Comparison] = []
+    for key in sorted(measured):
+        instance, repetition = key
+        cls = classes[instance]
+        m, t = measured[key], truth.get(key, {})
+        shape = shapes.get(cls, "box")
+
+        def add(quantity: str, value: float | None, true: float | None) -> None:
+            if value is not None and true is not None and math.isfinite(true):
+                out.append(Comparison(instance, cls, repetition, quantity, float(value), float(true)))
+
+        add("heaviness", m.get(("heaviness", "weight")), t.get("mass"))
+        height = t.get("height")
+        if {"length", "width", "height"} <= t.keys():
+            along, across = _footprint(t["length"], t["width"], t.get("yaw", 0.0), shape)
+            true_extent = {"length": along, "width": across, "height": height}
+            largest = max(true_extent.values())
+            for dim, value in true_extent.items():
+                add(f"extent_{dim}", m.get(("extent", dim)), value)
+                add(f"size_{dim}", m.get(("size", dim)), value / largest)
+        if height and "cavity_depth" in t:
+            depth = t["cavity_depth"]
+            add("hollowness", m.get(("hollowness", "hollowness")), depth / height if depth >= 0.01 else 0.0)
+        if height and "deformation" in t:
+            add("rigidity", m.get(("rigidity", "rigidity")), t["deformation"] / height)
+            add("rigidity_tool", m.get(("rigidity", "rigidity")), (t["deformation"] + t.get("pad_compression", 0.0)) / height)
+        if "onset_angle" in t:
+            mode = ONSET_MODES.get(int(t.get("onset_mode", 0)), "slide")
+            add(f"roughness_{mode}", m.get(("roughness", "roughness")), t["onset_angle"] / (math.pi / 2))
+        add("flatness", m.get(("flatness", "flatness")), t.get("oracle_flatness"))
+    return out, dict(failures)
+
+
+def summarise(items: list[Comparison]) -> list[Summary]:
+    """Per class and quantity, then over all classes, in :data:`QUANTITIES` order."""
+    groups: dict[tuple[str, str], list[Comparison]] = defaultdict(list)
+    for c in items:
+        groups[(c.class_name, c.quantity)].append(c)
+        groups[("all", c.quantity)].append(c)
+    classes = sorted({c.class_name for c in items}) + ["all"]
+    out = []
+    for quantity, (_, scale, target, _) in QUANTITIES.items():
+        for cls in classes:
+            group = groups.get((cls, quantity))
+            if not group:
+                continue
+            errors = np.array([c.error for c in group]) * scale
+            worst = int(np.argmax(np.abs(errors)))
+            within = float(np.mean(np.abs(errors) <= target + 1e-9)) if target is not None else math.nan
+            out.append(
+                Summary(cls, quantity, len(group), float(np.mean(np.abs(errors))), float(np.mean(errors)), float(abs(errors[worst])),
+                        f"{group[worst].instance}/{group[worst].repetition}", within)
+            )
+    return out
+
+
+def _bias_notes(items: list[Comparison]) -> list[str]:
+    notes = []
+    by_class: dict[str, list[float]] = defaultdict(list)
+    for c in items:
+        if c.quantity == "extent_length" and c.truth > 0:
+            by_class[c.class_name].append(c.measured / c.truth)
+    if by_class:
+        ratios = ", ".join(f"{cls} {np.mean(r):.2f}" for cls, r in sorted(by_class.items()))
+        notes.append(
+            "**Size length is short by design.** The side camera sees the object's front (and its top where the "
+            "top is below the camera's line of sight), never its back; measured/true length per class: " + ratios + "."
+        )
+    pad = [c.truth for c in items if c.quantity == "rigidity_tool"]
+    own = [c.truth for c in items if c.quantity == "rigidity"]
+    if pad and own:
+        notes.append(
+            "**Rigidity includes the pad.** The tool's travel after contact is the object's deformation plus the "
+            f"compression of the pad under the plate; on average the pad adds {np.mean(np.array(pad) - np.array(own)):.3f} "
+            "to ri (pad compression over object height). `rigidity_tool` compares with object + pad, `rigidity` with the object alone."
+        )
+    for mode in ("roll", "tip"):
+        group = [c for c in items if c.quantity == f"roughness_{mode}"]
+        if group:
+            errors = np.array([c.error for c in group])
+            notes.append(
+                f"**Roughness of {mode}ing objects** ({len(group)} observations) is reported apart: the hidden marker "
+                f"shows when the object has {mode}ed off it, not at the onset of motion; mean error {np.mean(errors):+.3f}."
+            )
+    notes.append(
+        "**Hollowness** follows the sanitizing rule on both sides: a cavity shallower than 1 cm is 0 in the truth "
+        "as in the extraction. **Size** (normalised) inherits the length bias wherever length is the largest dimension."
+    )
+    return notes
+
+
+@dataclass(frozen=True)
+class AccuracyReport:
+    """What :func:`write_accuracy_report` wrote and found."""
+
+    summaries: list[Summary]
+    failures: dict[str, int]
+    notes: list[str]
+    paths: list[Path]
+
+    def overall(self, quantity: str) -> Summary | None:
+        return next((s for s in self.summaries if s.class_name == "all" and s.quantity == quantity), None)
+
+
+def _fmt(value: float, unit: str) -> str:
+    if math.isnan(value):
+        return ""
+    return f"{value:.2f}" if unit in ("g", "mm") else f"{value:.4f}"
+
+
+def _csv(summaries: list[Summary]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["class", "quantity", "unit", "n", "mae", "bias", "worst", "worst_instance", "target", "within_target"])
+    for s in summaries:
+        unit, _, target, _ = QUANTITIES[s.quantity]
+        writer.writerow([s.class_name, s.quantity, unit, s.n, repr(s.mae), repr(s.bias), repr(s.worst), s.worst_instance,
+                         "" if target is None else repr(target), "" if math.isnan(s.within) else repr(s.within)])
+    return buf.getvalue()
+
+
+def _markdown(summaries: list[Summary], failures: dict[str, int], notes: list[str], run: str) -> str:
+    lines = [f"# Extraction accuracy against the twin's ground truth", "", f"Run: `{run}`", "", "## Overall", ""]
+    lines += ["| quantity | unit | n | MAE | bias | worst | worst instance | target | within target |", "|---|---|---:|---:|---:|---:|---|---|---:|"]
+    for s in summaries:
+        if s.class_name != "all":
+            continue
+        unit, _, _, what = QUANTITIES[s.quantity]
+        within = "" if math.isnan(s.within) else f"{s.within:.0%}"
+        lines.append(f"| {s.quantity} | {unit} | {s.n} | {_fmt(s.mae, unit)} | {_fmt(s.bias, unit)} | {_fmt(s.worst, unit)} | {s.worst_instance} | {what} | {within} |")
+    lines += ["", "Failed measurements: " + (", ".join(f"{p} {n}" for p, n in sorted(failures.items())) or "none") + ".", "", "## Biases by design", ""]
+    lines += [f"- {n}" for n in notes]
+    lines += ["", "## Per class", "", "| class | quantity | n | MAE | bias | worst | worst instance |", "|---|---|---:|---:|---:|---:|---|"]
+    for s in summaries:
+        if s.class_name == "all":
+            continue
+        unit = QUANTITIES[s.quantity][0]
+        lines.append(f"| {s.class_name} | {s.quantity} | {s.n} | {_fmt(s.mae, unit)} | {_fmt(s.bias, unit)} | {_fmt(s.worst, unit)} | {s.worst_instance} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, catalog: Path | str) -> AccuracyReport:
+    """Compare a twin run's extracted values with its ground truth and write the report.
+
+    Args:
+        run_dir: the run directory (or its open store).
+        out_dir: where ``accuracy.md`` and ``accuracy.csv`` go (created).
+        catalog: the twin catalog the run used (for each class's shape).
+
+    Returns:
+        The summaries, failure counts, bias notes and the written paths.
+    """
+    store = run_dir if isinstance(run_dir, Store) else Store(run_dir)
+    items, failures = comparisons(store, class_shapes(Path(catalog)))
+    if not items:
+        raise RocsError(f"{store.location}: no extracted value has a ground truth to compare with")
+    summaries = summarise(items)
+    notes = _bias_notes(items)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    md, csv_path = out / "accuracy.md", out / "accuracy.csv"
+    md.write_text(_markdown(summaries, failures, notes, store.location), encoding="utf-8")
+    csv_path.write_text(_csv(summaries), encoding="utf-8")
+    return AccuracyReport(summaries, failures, notes, [md, csv_path])
