@@ -66,7 +66,7 @@ class ExtractionConfig(_Strict):
     cluster_distance: float = Field(0.01, gt=0, description="object points closer than this are one piece, metres")
     edge_correction: bool = Field(True, description="add half a pixel at each silhouette edge of the bounding box")
     normal_radius: float = Field(0.02, gt=0, description="neighbourhood radius of surface normals for flatness, metres")
-    normal_angle: float = Field(0.1745, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians (10 deg)")
+    normal_angle: float = Field(0.26, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians (15 deg: 10 deg rejects flat box tops at the Xtion's depth noise)")
     contact_sigma: float = Field(6.0, gt=0, description="contact: effort deviation in noise levels that counts as contact")
     contact_window: int = Field(20, ge=3, description="contact: free-motion samples at the trace start that the effort baseline is learned from")
 
@@ -171,6 +171,15 @@ class ExperimentConfig(_Strict):
     scale_period: float = Field(0.05, gt=0, description="seconds between scale readings")
 
 
+class RosConfig(_Strict):
+    """The ROS backends (acquisition/ros): the topic map, recordings to read, bags to write."""
+
+    topics: Path = Field(Path("config/ros.yaml"), description="topic map YAML")
+    bags: Path | None = Field(None, description="recordings the rosbag backend reads (rocs acquire --bags)")
+    record_bags: Path | None = Field(None, description="write what the backend saw as bags here (rocs acquire --record-bags)")
+    bag_format: Literal["ros1", "ros2"] = Field("ros1", description="format of the bags --record-bags writes")
+
+
 class AcquisitionConfig(_Strict):
     """Parameters of acquisition on the twin."""
 
@@ -179,6 +188,7 @@ class AcquisitionConfig(_Strict):
     workers: int = Field(1, ge=1)
     twin: TwinConfig = TwinConfig()
     experiments: ExperimentConfig = ExperimentConfig()
+    ros: RosConfig = RosConfig()
     profiles: dict[str, ProfileConfig] = Field(
         default_factory=lambda: {
             "full": ProfileConfig(instances=None, repetitions=10),

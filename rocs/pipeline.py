@@ -47,13 +47,23 @@ class RepetitionResult:
 
 
 def make_backend(name: str, cfg: RocsConfig):
-    """The backend called ``name`` (only the twin runs here)."""
+    """The backend called ``name``: twin, rosbag (recordings) or ros (a live robot); with
+    ``acquisition.ros.record_bags`` set it also writes what it saw as bags."""
+    if name in ("rosbag", "ros"):
+        from acquisition.ros.backends import open_backend
+
+        return open_backend(name, cfg)
     if name != "twin":
-        raise RocsError(f"backend {name!r} is not available; this installation runs the 'twin' backend")
+        raise RocsError(f"backend {name!r} is not available; expected twin, rosbag or ros")
     from acquisition.twin.backend import TwinBackend
     from acquisition.twin.catalog import load_catalog
 
-    return TwinBackend(load_catalog(cfg.acquisition.catalog), cfg.acquisition.twin)
+    twin = TwinBackend(load_catalog(cfg.acquisition.catalog), cfg.acquisition.twin)
+    if cfg.acquisition.ros.record_bags is None:
+        return twin
+    from acquisition.ros.backends import with_recording
+
+    return with_recording(twin, cfg)
 
 
 def plan(done: set[tuple[str, int, str]], selection: list[tuple[str, str]], repetitions: int) -> list[tuple[str, str, list[int]]]:
@@ -87,7 +97,12 @@ def run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetition
         phys0, rend0 = getattr(backend, "physics_seconds", 0.0), getattr(backend, "render_seconds", 0.0)
         t0 = time.perf_counter()
         seed = ex.seed_for(seed0, instance, repetition, experiment)
-        obs = ex.run(backend, experiment, instance, cls, repetition, seed, params, height_hint=context.get("height"))
+        if hasattr(backend, "observe"):  # recordings: the experiment ran when they were made
+            obs = backend.observe(experiment, instance, cls, repetition, seed)
+        else:
+            obs = ex.run(backend, experiment, instance, cls, repetition, seed, params, height_hint=context.get("height"))
+        if hasattr(backend, "record"):
+            backend.record(obs)
         acquired = time.perf_counter()
         result = _extract(obs, cfg, context if experiment == "rigidity" else None)
         if experiment == "visual":
@@ -222,8 +237,12 @@ def acquire(
         raise RocsError(f"--executor {executor!r}: expected local or ray")
     if repetitions < 1:
         raise RocsError(f"--repetitions must be at least 1, got {repetitions}")
-    catalog = load_catalog(cfg.acquisition.catalog)
-    selection = catalog.select(classes, instances)
+    if backend == "rosbag":  # the recordings say what was measured; a bad bag stops here, before the store opens
+        from acquisition.ros.backends import recorded_selection
+
+        selection, repetitions = recorded_selection(cfg, classes, instances, repetitions)
+    else:
+        selection = load_catalog(cfg.acquisition.catalog).select(classes, instances)
     run_dir = Path(run_dir)
     t0 = time.perf_counter()
     with Store(store if store is not None else run_dir, create=True) as store:

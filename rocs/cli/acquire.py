@@ -25,7 +25,7 @@ def _classes(text: str | None) -> list[str] | None:
 @app.command("acquire")
 def acquire_command(
     out: Path = typer.Option(..., "--out", "-o", help="Run directory; its store.sqlite is created when absent, resumed when present."),
-    backend: str = typer.Option("twin", "--backend", help="Backend: twin (the PyBullet twin)."),
+    backend: str = typer.Option("twin", "--backend", help="Backend: twin (the PyBullet twin), rosbag (recordings, see --bags) or ros (a live robot at ROS_MASTER_URI)."),
     classes: str = typer.Option(None, "--classes", help="Comma-separated classes (default: every class of the catalog)."),
     instances: int = typer.Option(None, "--instances", min=1, help="The first N instances of each class (default: all)."),
     repetitions: int = typer.Option(10, "--repetitions", min=1, help="Repetitions per instance."),
@@ -33,6 +33,10 @@ def acquire_command(
     catalog: Path = typer.Option(None, "--catalog", help="Object catalog YAML (default: the config's acquisition.catalog)."),
     keep_raw: bool = typer.Option(False, "--keep-raw", help="Also write every observation's raw sensor data under RUN_DIR/raw."),
     preview: bool = typer.Option(False, "--preview", help="Also write PNGs of what each camera saw under RUN_DIR/preview."),
+    bags: Path = typer.Option(None, "--bags", help="rosbag backend: the recordings, DIR/<instance>/r<repetition>_<experiment>.bag (or rosbag2 directories)."),
+    record_bags: Path = typer.Option(None, "--record-bags", help="Also write what the backend saw as bags, one per instance, repetition and experiment, under DIR."),
+    bag_format: str = typer.Option(None, "--bag-format", help="Format of --record-bags: ros1 (default) or ros2."),
+    topics: Path = typer.Option(None, "--topics", help="ROS topic map YAML (default: the config's acquisition.ros.topics, config/ros.yaml)."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
@@ -44,6 +48,12 @@ def acquire_command(
     cfg = config(config_file)
     if catalog is not None:
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
+    ros_options = {k: v for k, v in {"bags": bags, "record_bags": record_bags, "bag_format": bag_format, "topics": topics}.items() if v is not None}
+    if ros_options:
+        from rocs.config import RosConfig, validate
+
+        ros = validate(RosConfig, {**cfg.acquisition.ros.model_dump(), **ros_options}, Path("rocs acquire options"))
+        cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"ros": ros})})
     n_workers = workers or cfg.acquisition.workers
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
     with Progress(*columns, transient=True, disable=as_json) as progress:
