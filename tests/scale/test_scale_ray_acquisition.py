@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -30,24 +33,65 @@ def _config(tmp_path: Path) -> RocsConfig:
     return RocsConfig.model_validate(data)
 
 
+def _stored_instances(url: str) -> set[str]:
+    with Store(url, create=True) as store:
+        return {instance for instance, _, _ in store.observation_keys()}
+
+
 def _comparable(store: Store) -> tuple:
     observations = [{k: v for k, v in o.items() if k not in ("id", "run_id")} for o in store.observations()]
     return observations, store.measurements(include_failed=True), store.ground_truth()
 
 
-def test_scale_ray_acquisition_into_postgres_equals_the_local_run(ray_cluster, pg_url, tmp_path):
+# A second robot: a local acquisition of one class into the same store, in its own process.
+ROBOT = """
+import sys
+from rocs.config import RocsConfig
+from rocs.pipeline import acquire
+cfg = RocsConfig.model_validate_json(open(sys.argv[1]).read())
+acquire(cfg, sys.argv[2], classes=[sys.argv[3]], repetitions=1, workers=1, store=sys.argv[4])
+"""
+
+
+def _robot(cfg_file: Path, run_dir: Path, cls: str, url: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-c", ROBOT, str(cfg_file), str(run_dir), cls, url], stderr=subprocess.PIPE, text=True)
+
+
+def test_scale_ray_and_a_killed_local_robot_share_a_postgres_store_with_the_local_numbers(ray_cluster, pg_url, tmp_path):
     cfg = _config(tmp_path)
     local = acquire(cfg, tmp_path / "local", repetitions=1, workers=1)
     assert local["stored"] == 4 and local["inserted"] == 16
+    cfg_file = tmp_path / "cfg.json"
+    cfg_file.write_text(cfg.model_dump_json())
+    second_class = list(load_catalog(cfg.acquisition.catalog).classes)[1]
 
+    # The robot starts first; it is SIGKILLed once its first repetition is stored, in the
+    # middle of its second, and started again, while the Ray run acquires every class.
+    robot = _robot(cfg_file, tmp_path / "robot", second_class, pg_url)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and robot.poll() is None:
+        if _stored_instances(pg_url) & {f"{second_class}_1", f"{second_class}_2"}:
+            break
+        time.sleep(0.1)
+    assert robot.poll() is None, robot.stderr.read()
+    robot.kill()
+    robot.wait()
+    robot = _robot(cfg_file, tmp_path / "robot", second_class, pg_url)
     remote = acquire(cfg, tmp_path / "ray", repetitions=1, workers=2, executor="ray", address=ray_cluster.address, store=pg_url)
-    assert remote["stored"] == 4 and remote["inserted"] == 16
+    assert robot.wait(timeout=120) == 0, robot.stderr.read()
+    # The Ray run planned what the robot had not stored yet, and stored all it planned.
+    assert 2 <= remote["planned"] <= 3 and remote["stored"] == remote["planned"]
+
     with Store(tmp_path / "local") as a, Store(pg_url) as b:
         observations, measurements, truth = _comparable(a)
         assert len(measurements) > 16 and truth
+        # Exactly the local run's observations, values and ground truth: nothing lost,
+        # nothing twice, no half-written repetition from the killed robot.
         assert _comparable(b) == (observations, measurements, truth)
-        run = b.runs("acquire")[0]
-        assert run.details["executor"] == "ray" and run.id == a.runs("acquire")[0].id
+        runs = b.runs("acquire")
+        assert sorted(int(r.id.split("-", 1)[0]) for r in b.runs()) == list(range(1, len(b.runs()) + 1))
+        ray_runs = [r for r in runs if r.details["executor"] == "ray"]
+        assert len(ray_runs) == 1 and len(runs) == 3  # robot, robot again, Ray
 
     # Resuming on the cluster finds everything stored and runs nothing.
     again = acquire(cfg, tmp_path / "ray", repetitions=1, workers=2, executor="ray", address=ray_cluster.address, store=pg_url)
