@@ -291,6 +291,9 @@ FORMATS: dict[str, tuple[str, str]] = {
     "jsonld": ("json-ld", ".jsonld"),
     "owl": ("xml", ".owl"),
 }
+# Tools pick the parser by the suffix (SWI-Prolog's rdf_load, Protege, rdflib's guess), so
+# a Turtle file named .owl would be read as RDF/XML and fail far from here.
+SUFFIXES: dict[str, tuple[str, ...]] = {"ttl": (".ttl",), "nt": (".nt",), "jsonld": (".jsonld", ".json"), "owl": (".owl", ".rdf", ".xml")}
 
 
 class RdfExporter:
@@ -302,6 +305,12 @@ class RdfExporter:
         self.description = description
 
     def export(self, source: ExportSource, out: Path, options: ExportOptions) -> dict:
+        out = Path(out)
+        if out.suffix.lower() not in SUFFIXES[self.format]:
+            raise RocsError(
+                f"{out}: the {self.format} format is written to a file named {' or '.join(SUFFIXES[self.format])}, "
+                f"not {out.suffix or 'one without a suffix'} (tools choose their parser by the suffix)"
+            )
         kb = source.kb
         rows = source.store.measurements(include_failed=True) if options.measurements and options.with_instances else None
         content = dict(instances=options.with_instances, measurements=rows, fuzzy=options.fuzzy)
@@ -314,7 +323,6 @@ class RdfExporter:
         else:
             g = build_graph(kb, options.base_iri, **content)
             data, count = serialize(g, self.format), len(g)
-        out = Path(out)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(data)
         return {"file": str(out), "triples": count}

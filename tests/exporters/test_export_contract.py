@@ -108,6 +108,14 @@ def test_the_rocs_csv_export_stays_importable(generated_run, tmp_path):
     assert {(r.instance, r.repetition) for r in read_rocs_dir(tmp_path / "csv").records} == stored
 
 
+@pytest.mark.parametrize("name, wrong", [("ttl", "kb.owl"), ("owl", "kb.ttl"), ("nt", "kb"), ("jsonld", "kb.nt")])
+def test_an_rdf_file_named_for_another_format_is_refused(generated_run, tmp_path, name, wrong):
+    with Store(generated_run) as store:
+        with pytest.raises(RocsError, match="tools choose their parser by the suffix"):
+            EXPORTERS[name].export(ExportSource(store), tmp_path / wrong, ExportOptions())
+    assert not (tmp_path / wrong).exists()
+
+
 def test_exporters_need_a_built_knowledge_base(tmp_path):
     with Store(tmp_path / "empty", create=True) as store:
         for name in sorted(set(EXPORTERS) - {"rocs-csv"}):  # rocs-csv exports measurements
