@@ -4,10 +4,12 @@
 #   - default-jre-headless: owlready2 runs the HermiT reasoner on Java;
 #   - swi-prolog-nox: the semweb/rdf_db test loads our Turtle as KnowRob would.
 #   - postgresql: the shared-store tests start a throwaway server (initdb, pg_ctl).
+#   - ros-core + python3-*-msgs: the live ROS backend (rospy) and its test's roscore.
 # As root it installs what is missing; otherwise it prints the exact apt line and fails,
 # because a half-installed machine gives confusing errors much later.
 set -euo pipefail
-PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1 default-jre-headless swi-prolog-nox postgresql)
+PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1 default-jre-headless swi-prolog-nox postgresql
+      ros-core python3-rospy python3-sensor-msgs python3-std-msgs python3-geometry-msgs python3-trajectory-msgs)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
