@@ -72,17 +72,21 @@ with Store(run) as store:
 
 
 def test_exports_are_byte_identical_across_processes_and_hash_seeds(generated_run, tmp_path):
-    digests = []
-    for seed in ("1", "2"):
-        out = tmp_path / seed
-        env = {**os.environ, "PYTHONHASHSEED": seed}
-        result = subprocess.run(
-            [sys.executable, "-c", EXPORT_ALL, str(generated_run), str(out), *(f"{k}={v}" for k, v in TARGET.items())],
-            env=env, capture_output=True, text=True, timeout=120,
-        )
-        assert result.returncode == 0, result.stderr
-        digests.append({name: digest(out / target) for name, target in TARGET.items()})
-    assert digests[0] == digests[1]
+    here = tmp_path / "here"
+    with Store(generated_run) as store:
+        source = ExportSource(store)
+        for name, target in TARGET.items():
+            EXPORTERS[name].export(source, here / target, ExportOptions(measurements=True, fuzzy=True))
+    # another process with a hash seed surely not this one's
+    seed = "1" if os.environ.get("PYTHONHASHSEED") != "1" else "2"
+    there = tmp_path / "there"
+    result = subprocess.run(
+        [sys.executable, "-c", EXPORT_ALL, str(generated_run), str(there), *(f"{k}={v}" for k, v in TARGET.items())],
+        env={**os.environ, "PYTHONHASHSEED": seed}, capture_output=True, text=True, timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    for name, target in TARGET.items():
+        assert digest(here / target) == digest(there / target), name
 
 
 @pytest.mark.parametrize("name", sorted(TARGET))
