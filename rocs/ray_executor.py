@@ -92,11 +92,13 @@ def connect(address: str | None, workers: int):
         return ray, False
     if address is not None:
         _check_reachable(address)
+    # Workers' output stays in the cluster's logs (/tmp/ray/session_latest/logs on each
+    # node): forwarded, PyBullet's banners would interleave with the command's report.
     try:
         if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING")
+            ray.init(num_cpus=workers, include_dashboard=False, logging_level="WARNING", log_to_driver=False)
         else:
-            ray.init(address=address, logging_level="WARNING")
+            ray.init(address=address, logging_level="WARNING", log_to_driver=False)
     except (ConnectionError, RuntimeError, ValueError) as exc:
         raise RocsError(f"cannot reach the Ray cluster at {address!r}: {exc}") from None
     return ray, True

@@ -9,6 +9,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.store_option import StoreOption, store_location
 from rocs.errors import RocsError
 from rocs.pipeline import acquire, reextract
 
@@ -37,6 +38,9 @@ def acquire_command(
     record_bags: Path = typer.Option(None, "--record-bags", help="Also write what the backend saw as bags, one per instance, repetition and experiment, under DIR."),
     bag_format: str = typer.Option(None, "--bag-format", help="Format of --record-bags: ros1 (default) or ros2."),
     topics: Path = typer.Option(None, "--topics", help="ROS topic map YAML (default: the config's acquisition.ros.topics, config/ros.yaml)."),
+    executor: str = typer.Option("local", "--executor", help="local (this machine; --workers processes) or ray (--workers Ray actors, each with its own backend)."),
+    address: str = typer.Option(None, "--address", help="Ray cluster to join: auto or HOST:PORT of the head node (default: start a local Ray)."),
+    store_url: str = StoreOption,
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
@@ -65,6 +69,7 @@ def acquire_command(
         report = acquire(
             cfg, out, backend=backend, classes=_classes(classes), instances=instances, repetitions=repetitions,
             workers=n_workers, keep_raw=keep_raw, preview=preview, on_result=on_result,
+            executor=executor, address=address, store=store_location(None, store_url, None) if store_url else cfg.store.url,
         )
     report.pop("timings")
     human = (

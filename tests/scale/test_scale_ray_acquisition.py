@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import pytest
+import yaml
+from typer.testing import CliRunner
 
 from acquisition.catalog_generate import generate_catalog, write_catalog
 from acquisition.twin.catalog import load_catalog
+from rocs.cli import app
 from rocs.config import RocsConfig, load_config
 from rocs.errors import RocsError
 from rocs.pipeline import acquire
@@ -77,7 +81,12 @@ def test_scale_ray_and_a_killed_local_robot_share_a_postgres_store_with_the_loca
     robot.kill()
     robot.wait()
     robot = _robot(cfg_file, tmp_path / "robot", second_class, pg_url)
-    remote = acquire(cfg, tmp_path / "ray", repetitions=1, workers=2, executor="ray", address=ray_cluster.address, store=pg_url)
+    cfg_yaml = tmp_path / "rocs.yaml"
+    cfg_yaml.write_text(yaml.safe_dump(cfg.model_dump(mode="json")))
+    result = CliRunner().invoke(app, ["acquire", "--out", str(tmp_path / "ray"), "--repetitions", "1", "--workers", "2", "--executor", "ray",
+                                      "--address", ray_cluster.address, "--store", pg_url, "--config", str(cfg_yaml), "--json"])
+    assert result.exit_code == 0, result.output
+    remote = json.loads(result.output)
     assert robot.wait(timeout=120) == 0, robot.stderr.read()
     # The Ray run planned what the robot had not stored yet, and stored all it planned.
     assert 2 <= remote["planned"] <= 3 and remote["stored"] == remote["planned"]
