@@ -307,6 +307,8 @@ def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, c
         The summaries, failure counts, bias notes and the written paths.
     """
     store = run_dir if isinstance(run_dir, Store) else Store(run_dir)
+    if not store.ground_truth():
+        raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
     items, failures = comparisons(store, class_shapes(Path(catalog)))
     if not items:
         raise RocsError(f"{store.location}: no extracted value has a ground truth to compare with")

@@ -1,0 +1,104 @@
+"""The accuracy report on a tiny store with hand-written truths, and the fidelity report."""
+
+import csv
+import math
+
+import pytest
+from typer.testing import CliRunner
+
+from rocs.cli import app
+from rocs.errors import RocsError
+from rocs.evaluation.accuracy import comparisons, summarise, write_accuracy_report
+from rocs.evaluation.fidelity import write_fidelity_report
+from rocs.store import FAILED, OK, SANITIZED, ObservationRecord, Store
+
+
+def _record(instance, cls, rep, experiment, values):
+    return ObservationRecord(instance, cls, rep, experiment, "twin", rep, OK, "", values)
+
+
+@pytest.fixture()
+def twin_run(tmp_path):
+    catalog = tmp_path / "catalog.yaml"
+    catalog.write_text("classes:\n  cup: {shape: round_vessel}\n  box: {shape: box}\n", encoding="utf-8")
+    store = Store(tmp_path / "run", create=True)
+    records, truth = [], []
+    for inst, cls, true_h, measured_h in (("cup_1", "cup", 0.10, 0.101), ("box_1", "box", 0.05, 0.0535)):
+        for rep in (1, 2):
+            records.append(_record(inst, cls, rep, "visual", {
+                ("extent", "length"): (0.05, OK, ""), ("extent", "width"): (0.1 + 0.001 * rep, OK, ""), ("extent", "height"): (measured_h, OK, ""),
+                ("size", "length"): (0.5, OK, ""), ("size", "width"): (1.0, OK, ""), ("size", "height"): (measured_h / 0.1, OK, ""),
+                ("flatness", "flatness"): (0.9 if cls == "box" else 0.0, OK if cls == "box" else SANITIZED, ""),
+                ("hollowness", "hollowness"): (0.85 if cls == "cup" else 0.0, OK if cls == "cup" else SANITIZED, ""),
+            }))
+            records.append(_record(inst, cls, rep, "weight", {("heaviness", "weight"): (0.2 if cls == "cup" else 0.3, OK, "")}))
+            records.append(_record(inst, cls, rep, "rigidity", {("rigidity", "rigidity"): (0.11, OK, "")}))
+            records.append(_record(inst, cls, rep, "roughness", {("roughness", "roughness"): (None, FAILED, "marker never seen") if rep == 2 else (0.26, OK, "")}))
+            yaw = 0.1 if cls == "box" else 0.5
+            truth += [{"instance": inst, "repetition": rep, "quantity": q, "value": v} for q, v in {
+                "length": 0.1, "width": 0.1, "height": true_h, "yaw": yaw, "mass": 0.2 if cls == "cup" else 0.3,
+                "cavity_depth": 0.09 if cls == "cup" else 0.0, "oracle_flatness": 0.95 if cls == "box" else 0.0,
+                "deformation": 0.001 * true_h / 0.05, "pad_compression": 0.005 * true_h / 0.05, "onset_angle": 0.25 * math.pi / 2, "onset_mode": 0,
+            }.items()]
+    with store.transaction() as conn:
+        run = store.begin_run(conn, "acquire", config={}, config_hash="", seeds={})
+        store.add_observations(records, run_id=run, conn=conn)
+        store.add_ground_truth(truth, conn=conn)
+    return store, catalog
+
+
+def test_hand_computed_errors(twin_run):
+    store, catalog = twin_run
+    from rocs.evaluation.accuracy import class_shapes
+
+    items, failures = comparisons(store, class_shapes(catalog))
+    assert failures == {"roughness": 2}
+    by = {(s.class_name, s.quantity): s for s in summarise(items)}
+    assert by[("all", "heaviness")].mae == 0.0 and by[("all", "heaviness")].within == 1.0
+    assert by[("cup", "extent_height")].mae == pytest.approx(1.0)  # mm
+    assert by[("box", "extent_height")].mae == pytest.approx(3.5)
+    assert by[("all", "extent_height")].within == 0.5 and by[("all", "extent_height")].worst_instance.startswith("box_1/")
+    # A round cup's width ignores yaw; a box's footprint grows with it: 0.1 (cos + sin) of 0.1.
+    assert by[("cup", "extent_width")].bias == pytest.approx(1.5)
+    assert by[("box", "extent_width")].bias == pytest.approx(1000 * (0.1015 - 0.1 * (math.cos(0.1) + math.sin(0.1))))
+    assert by[("cup", "hollowness")].mae == pytest.approx(0.05)
+    assert by[("box", "hollowness")].mae == 0.0  # closed box: 0 on both sides
+    assert by[("cup", "rigidity")].mae == pytest.approx(0.11 - 0.02)
+    assert by[("cup", "rigidity_tool")].mae == pytest.approx(abs(0.11 - 0.12))
+    assert by[("all", "roughness_slide")].n == 2 and by[("all", "roughness_slide")].mae == pytest.approx(0.01)
+    assert by[("box", "flatness")].mae == pytest.approx(0.05)
+
+
+def test_report_files_and_cli(twin_run, tmp_path):
+    store, catalog = twin_run
+    report = write_accuracy_report(store, tmp_path / "out", catalog=catalog)
+    md = (tmp_path / "out" / "accuracy.md").read_text()
+    assert "Size length is short by design" in md and "Rigidity includes the pad" in md
+    rows = list(csv.DictReader((tmp_path / "out" / "accuracy.csv").open()))
+    assert {r["quantity"] for r in rows} >= {"heaviness", "extent_width", "hollowness", "rigidity_tool", "flatness"}
+    assert report.overall("heaviness").n == 4
+    result = CliRunner().invoke(app, ["evaluate", "accuracy", store.location, "--out", str(tmp_path / "cli"), "--catalog", str(catalog)])
+    assert result.exit_code == 0, result.output
+    assert "extent_height" in result.output and (tmp_path / "cli" / "accuracy.csv").exists()
+
+
+def test_run_without_truth_is_refused(tmp_path):
+    store = Store(tmp_path / "real", create=True)
+    with pytest.raises(RocsError, match="no ground truth"):
+        write_accuracy_report(store, tmp_path / "out", catalog=tmp_path / "missing.yaml")
+    result = CliRunner().invoke(app, ["evaluate", "accuracy", str(tmp_path / "real"), "--out", str(tmp_path / "o"), "--catalog", str(tmp_path / "c.yaml")])
+    assert result.exit_code == 2
+
+
+def test_fidelity_of_a_run_with_itself_is_perfect(tmp_path):
+    from rocs.synthetic import generate_values, write_rocs_layout
+
+    src = write_rocs_layout(tmp_path / "csv", generate_values(["cup", "box", "ball", "tray"], instances=4, repetitions=3, seed=1))
+    for name in ("a", "b"):
+        assert CliRunner().invoke(app, ["import-rocs", str(src), str(tmp_path / name)]).exit_code == 0
+    report = write_fidelity_report(tmp_path / "a", tmp_path / "b", tmp_path / "fid")
+    assert report.classes == ["ball", "box", "cup", "tray"]
+    assert abs(report.mean_diff).max() == 0.0 and abs(report.spread_diff).max() == 0.0
+    assert report.sign_agreement == 1.0
+    assert set(report.kb_agreement.values()) == {1.0}
+    assert (tmp_path / "fid" / "fidelity.md").read_text().startswith("# Twin fidelity")
