@@ -51,6 +51,7 @@ from rocs.cli import reason as _reason  # noqa: E402,F401
 from rocs.cli import catalog as _catalog  # noqa: E402,F401
 from rocs.cli import acquire as _acquire  # noqa: E402,F401
 from rocs.cli import run as _run  # noqa: E402,F401
+from rocs.cli import evaluate_extraction as _evaluate_extraction  # noqa: E402,F401
 
 
 def main() -> None:
