@@ -1,9 +1,10 @@
 """Property semantics (paper section 4.3, the pyramid figure): k-means for k = 2..11 over
 one property set, each concept described by the classes of the instances it gathers.
 
-The clustering is the knowledge generator's own :class:`~rocs.knowledge.SubCategorizer`,
-so a concept at k = 4 here is a quality of the knowledge base built with k = 4 (same
-seed, restarts and scaling), and concepts in a row are ordered as qualities are.
+The clustering is the knowledge generator's own :class:`~rocs.knowledge.SubCategorizer`
+with its restarts and scaling, and concepts in a row are ordered as qualities are: when the
+evaluation seed is the knowledge seed (both 0 by default), the row k = 4 of a functional
+property is the default knowledge base's partition of it.
 """
 
 from __future__ import annotations

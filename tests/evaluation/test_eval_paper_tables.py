@@ -67,3 +67,22 @@ def test_pearson_within_008_of_table3(samples):
     assert table.cell("flatness", "size_width") == pytest.approx(0.22, abs=5e-3)  # printed 0.16
     lower = cmp.compared
     assert (np.sign(cmp.computed_values()[lower]) == np.sign(TABLE3.values[lower])).all()
+
+
+def test_pyramid_row_k4_is_the_knowledge_bases_partition(real_run, rocs_config, samples):
+    from rocs.evaluation import semantics
+    from rocs.knowledge import instance_values, load_kb
+
+    with Store(real_run) as store:
+        classes, tables = instance_values(store)
+        kb = load_kb(store)
+    instances, X = semantics.set_values("containment", samples, tables)
+    p = semantics.pyramid("containment", instances, X, classes, [4], rocs_config.knowledge, rocs_config.knowledge.seed)
+    assert [kb.holds[i]["containment"] for i in p.instances] == [f"containment_{label}" for label in p.levels[4]]
+    # The paper's plate/bowl/cup/to_go_cup containment concept: at k = 4, concepts made of
+    # those classes alone hold 38 of their 40 instances (one cup and one to_go_cup join the balls).
+    names = sorted(set(classes.values()))
+    vessels = [names.index(c) for c in ("bowl", "cup", "plate", "to_go_cup")]
+    counts = p.concept_counts(4, names)
+    only_vessels = [row for row in counts if row[vessels].sum() == row.sum()]
+    assert sum(row.sum() for row in only_vessels) == 38
