@@ -1,7 +1,8 @@
 """Identify the twin's catalog from the real RoCS measurements, class by class.
 
 Run ``python -m acquisition.twin.calibrate`` to rewrite ``config/catalog/household.yaml``
-from ``data/rocs-dataset``. Instance ``<class>_<n>`` of the twin is a twin of the real
+from ``data/rocs-dataset``, and ``python -m acquisition.twin.calibrate --compare RUN_DIR``
+to compare a twin run's per-class means with the real ones. Instance ``<class>_<n>`` of the twin is a twin of the real
 instance of that name: its parameters come from that instance's median over its ten
 repetitions, through the physics of each experiment, never by copying a property value:
 
@@ -17,11 +18,12 @@ repetitions, through the physics of each experiment, never by copying a property
   to 0, i.e. the floor lies less than 1 cm below the rim); closed objects were measured
   closed and are closed.
 * roughness: the static friction coefficient is tan(a) for the real onset angle
-  a = ro * pi / 2; a ball's rolling resistance is r tan(a) instead.
+  a = ro * pi / 2 less the twin rig's detection lag (see ``ROUGHNESS_LAG``); a ball's
+  rolling resistance is r tan(a) instead.
 * rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
   reaches the effort limit, less the compression of the plate's rubber pad under that
-  force, gives the object's stiffness F / def (at least 0.5 mm of the object's own, at
-  most half its height).
+  force and the twin rig's contact-detection travel (``RIGIDITY_LAG``), gives the object's
+  stiffness F / def (at least 0.5 mm of the object's own, at most half its height).
 """
 
 from __future__ import annotations
@@ -66,6 +68,15 @@ WALL = {"bowl": 0.004, "cup": 0.005, "plate": 0.004, "to_go_cup": 0.002, "tray":
 BOTTOM_RATIO = {"bowl": 0.55, "cup": 0.9, "plate": 0.6, "to_go_cup": 0.78}
 HANDLE_REACH = 0.028  # m a cup's handle stands out of its rim
 MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on its floor
+# Second identification step, from `--compare` on a twin run of the first three instances of
+# every class, two repetitions each, with the first-step catalog (14 Dec 2026, 17:20 UTC):
+# the twin's measured roughness exceeded the real one of the same instances by 0.014-0.024
+# (mean 0.018) for sliding objects and by 0.041 for balls, because the marker is seen only
+# once the object has moved off it; its rigidity exceeded the real one by about 1.7 mm of
+# travel. The real values contain the real rig's lags too, so the object parameters are
+# identified from the real values less the twin rig's own lag.
+ROUGHNESS_LAG = {"slide": 0.018, "roll": 0.041}  # in units of roughness (pi/2 rad)
+RIGIDITY_LAG = 0.0017  # m of plate travel
 MAX_STRAIN = 0.5  # the most an object's height is compressed under the press
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
@@ -153,7 +164,8 @@ def calibrate(dataset: Path) -> dict:
             l, w, h = size
             entry["size"] = [round(v, 4) for v in size]
             entry["mass"] = round(m["weight"][0], 4)
-            angle = m["roughness"][0] * math.pi / 2
+            lag = ROUGHNESS_LAG["roll" if shape == "ball" else "slide"]
+            angle = max(m["roughness"][0] - lag, 0.01) * math.pi / 2
             if shape == "ball":
                 entry["friction"] = 0.9
                 entry["rolling_friction"] = round(h / 2 * math.tan(angle), 5)
@@ -162,7 +174,7 @@ def calibrate(dataset: Path) -> dict:
             force = press_force_limit(h, limit)
             # A real object compresses to a fraction of its height; larger real values are
             # contact-detection noise of the real arm, not deformation.
-            own = min(max(m["rigidity"][0] * h - force / k_pad, 0.0005), MAX_STRAIN * h)
+            own = min(max(m["rigidity"][0] * h - force / k_pad - RIGIDITY_LAG, 0.0005), MAX_STRAIN * h)
             entry["stiffness"] = round(force / own, 1)
             if shape in ("round_vessel", "rect_vessel"):
                 entry["wall"] = WALL[cls]
@@ -183,11 +195,49 @@ def calibrate(dataset: Path) -> dict:
     }
 
 
+def compare(run_dir: Path, dataset: Path) -> list[tuple[str, str, float, float, int]]:
+    """Per class and property dimension: the twin's mean extracted value in ``run_dir``'s
+    store against the real mean, ``(class, property.dimension, twin, real, n_twin)``; the
+    check that closes the identification loop (values, not parameters, are compared)."""
+    from rocs.store import Store
+
+    from rocs.store import Store as _Store
+
+    with _Store(run_dir) as store:
+        acquired = set(store.instances())
+    real: dict[tuple[str, str], list[float]] = defaultdict(list)
+    for stem, prop in (("size", "size"), ("flatness", "flatness"), ("hollowness", "hollowness"), ("rigidity", "rigidity"), ("roughness", "roughness"), ("weight", "heaviness")):
+        with open(dataset / f"{stem}.csv", newline="") as fh:
+            reader = csv.reader(fh)
+            header = next(reader)
+            for row in reader:
+                cls, number, _ = parse_observation_name(row[0])
+                if f"{cls}_{number}" not in acquired:
+                    continue  # the same instances on both sides
+                for dim, value in zip(header[1:], row[1:]):
+                    real[(cls, f"{prop}.{dim}")].append(float(value))
+    twin: dict[tuple[str, str], list[float]] = defaultdict(list)
+    with Store(run_dir) as store:
+        for m in store.measurements():
+            twin[(m["class_name"], f"{m['property']}.{m['dimension']}")].append(m["value"])
+    return [
+        (cls, key, statistics.mean(values), statistics.mean(real[(cls, key)]), len(values))
+        for (cls, key), values in sorted(twin.items())
+        if (cls, key) in real
+    ]
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dataset", type=Path, default=Path("data/rocs-dataset"))
     parser.add_argument("--out", type=Path, default=Path("config/catalog/household.yaml"))
+    parser.add_argument("--compare", type=Path, default=None, metavar="RUN_DIR", help="instead, compare a twin run's class means with the real ones")
     args = parser.parse_args(argv)
+    if args.compare is not None:
+        print(f"{'class':12s} {'property':22s} {'twin':>8s} {'real':>8s}  n")
+        for cls, key, t, r, n in compare(args.compare, args.dataset):
+            print(f"{cls:12s} {key:22s} {t:8.3f} {r:8.3f}  {n}")
+        return
     catalog = calibrate(args.dataset)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     header = "# Generated by `python -m acquisition.twin.calibrate`; edit the calibration, not this file.\n"

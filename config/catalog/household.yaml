@@ -10,62 +10,62 @@ classes:
       size: [0.22, 0.22, 0.22]
       mass: 0.096
       friction: 0.9
-      rolling_friction: 0.02279
-      stiffness: 751.6
+      rolling_friction: 0.01549
+      stiffness: 801.4
     - name: ball_2
       size: [0.1511, 0.1511, 0.1511]
       mass: 0.058
       friction: 0.9
-      rolling_friction: 0.01401
-      stiffness: 751.7
+      rolling_friction: 0.00903
+      stiffness: 804.1
     - name: ball_3
       size: [0.1167, 0.1167, 0.1167]
       mass: 0.05
       friction: 0.9
-      rolling_friction: 0.01659
-      stiffness: 635.1
+      rolling_friction: 0.0126
+      stiffness: 673.6
     - name: ball_4
       size: [0.0822, 0.0822, 0.0822]
       mass: 0.014
       friction: 0.9
-      rolling_friction: 0.00723
-      stiffness: 822.0
+      rolling_friction: 0.00452
+      stiffness: 890.5
     - name: ball_5
       size: [0.1856, 0.1856, 0.1856]
       mass: 0.059
       friction: 0.9
-      rolling_friction: 0.01621
-      stiffness: 454.0
+      rolling_friction: 0.01012
+      stiffness: 473.5
     - name: ball_6
       size: [0.1683, 0.1683, 0.1683]
       mass: 0.058
       friction: 0.9
-      rolling_friction: 0.0162
-      stiffness: 711.5
+      rolling_friction: 0.01063
+      stiffness: 762.2
     - name: ball_7
       size: [0.2028, 0.2028, 0.2028]
       mass: 0.069
       friction: 0.9
-      rolling_friction: 0.01788
-      stiffness: 2334.4
+      rolling_friction: 0.01121
+      stiffness: 2985.2
     - name: ball_8
       size: [0.1339, 0.1339, 0.1339]
       mass: 0.057
       friction: 0.9
-      rolling_friction: 0.01365
-      stiffness: 684.8
+      rolling_friction: 0.00921
+      stiffness: 733.9
     - name: ball_9
       size: [0.065, 0.065, 0.065]
       mass: 0.012
       friction: 0.9
-      rolling_friction: 0.00544
-      stiffness: 3494.2
+      rolling_friction: 0.0033
+      stiffness: 5418.5
     - name: ball_10
       size: [0.0994, 0.0994, 0.0994]
       mass: 0.033
       friction: 0.9
-      rolling_friction: 0.00801
-      stiffness: 481.6
+      rolling_friction: 0.00475
+      stiffness: 506.3
   book:
     shape: box
     color: [0.2, 0.35, 0.7]
@@ -73,53 +73,53 @@ classes:
     - name: book_1
       size: [0.2333, 0.1599, 0.0528]
       mass: 0.589
-      friction: 0.4417
-      stiffness: 7802.6
+      friction: 0.4084
+      stiffness: 32829.5
     - name: book_2
       size: [0.26, 0.1807, 0.0513]
       mass: 0.617
-      friction: 0.383
-      stiffness: 2720.8
+      friction: 0.3509
+      stiffness: 3796.4
     - name: book_3
       size: [0.2077, 0.3, 0.0482]
       mass: 1.043
-      friction: 0.4652
-      stiffness: 11397.2
+      friction: 0.4312
+      stiffness: 32488.1
     - name: book_4
       size: [0.1863, 0.2467, 0.0244]
       mass: 0.612
-      friction: 0.4454
-      stiffness: 19597.5
+      friction: 0.4119
+      stiffness: 32145.0
     - name: book_5
       size: [0.18, 0.1279, 0.0111]
       mass: 0.265
-      friction: 0.3622
+      friction: 0.3305
       stiffness: 31950.2
     - name: book_6
       size: [0.2047, 0.2867, 0.0365]
       mass: 0.896
-      friction: 0.3781
-      stiffness: 3299.9
+      friction: 0.3461
+      stiffness: 5070.1
     - name: book_7
       size: [0.1397, 0.2067, 0.0145]
       mass: 0.465
-      friction: 0.3955
+      friction: 0.3632
       stiffness: 31874.3
     - name: book_8
       size: [0.1454, 0.1933, 0.0209]
       mass: 0.317
-      friction: 0.4589
-      stiffness: 6823.7
+      friction: 0.4251
+      stiffness: 25030.1
     - name: book_9
       size: [0.1935, 0.2733, 0.0264]
       mass: 0.686
-      friction: 0.4622
+      friction: 0.4283
       stiffness: 31913.4
     - name: book_10
       size: [0.1616, 0.22, 0.0557]
       mass: 0.501
-      friction: 0.4733
-      stiffness: 2687.8
+      friction: 0.4391
+      stiffness: 3754.5
   bowl:
     shape: round_vessel
     color: [0.95, 0.95, 0.9]
@@ -127,8 +127,8 @@ classes:
     - name: bowl_1
       size: [0.1756, 0.1756, 0.0786]
       mass: 0.264
-      friction: 0.3575
-      stiffness: 2767.8
+      friction: 0.3259
+      stiffness: 3902.6
       wall: 0.004
       floor: 0.0089
       bottom_ratio: 0.55
@@ -136,8 +136,8 @@ classes:
     - name: bowl_2
       size: [0.1978, 0.1978, 0.0922]
       mass: 0.343
-      friction: 0.3768
-      stiffness: 4016.7
+      friction: 0.3449
+      stiffness: 6933.0
       wall: 0.004
       floor: 0.0039
       bottom_ratio: 0.55
@@ -145,8 +145,8 @@ classes:
     - name: bowl_3
       size: [0.1533, 0.1533, 0.0804]
       mass: 0.222
-      friction: 0.3768
-      stiffness: 3200.9
+      friction: 0.3448
+      stiffness: 4827.9
       wall: 0.004
       floor: 0.0161
       bottom_ratio: 0.55
@@ -154,8 +154,8 @@ classes:
     - name: bowl_4
       size: [0.1867, 0.1867, 0.1061]
       mass: 0.282
-      friction: 0.3381
-      stiffness: 4316.8
+      friction: 0.3069
+      stiffness: 7863.1
       wall: 0.004
       floor: 0.0075
       bottom_ratio: 0.55
@@ -163,8 +163,8 @@ classes:
     - name: bowl_5
       size: [0.1311, 0.1311, 0.0562]
       mass: 0.035
-      friction: 0.4954
-      stiffness: 6921.2
+      friction: 0.4607
+      stiffness: 26205.5
       wall: 0.004
       floor: 0.0129
       bottom_ratio: 0.55
@@ -172,8 +172,8 @@ classes:
     - name: bowl_6
       size: [0.1422, 0.1422, 0.0724]
       mass: 0.05
-      friction: 0.4442
-      stiffness: 3954.2
+      friction: 0.4107
+      stiffness: 6799.0
       wall: 0.004
       floor: 0.0105
       bottom_ratio: 0.55
@@ -181,8 +181,8 @@ classes:
     - name: bowl_7
       size: [0.12, 0.12, 0.0877]
       mass: 0.028
-      friction: 0.4747
-      stiffness: 3921.6
+      friction: 0.4405
+      stiffness: 6681.9
       wall: 0.004
       floor: 0.0056
       bottom_ratio: 0.55
@@ -190,8 +190,8 @@ classes:
     - name: bowl_8
       size: [0.1644, 0.1644, 0.0715]
       mass: 0.244
-      friction: 0.318
-      stiffness: 2124.1
+      friction: 0.2872
+      stiffness: 2741.0
       wall: 0.004
       floor: 0.0056
       bottom_ratio: 0.55
@@ -199,8 +199,8 @@ classes:
     - name: bowl_9
       size: [0.22, 0.22, 0.1303]
       mass: 0.548
-      friction: 0.3664
-      stiffness: 5953.3
+      friction: 0.3347
+      stiffness: 15603.0
       wall: 0.004
       floor: 0.009
       bottom_ratio: 0.55
@@ -208,8 +208,8 @@ classes:
     - name: bowl_10
       size: [0.2089, 0.2089, 0.1065]
       mass: 0.505
-      friction: 0.4182
-      stiffness: 5011.6
+      friction: 0.3854
+      stiffness: 10564.4
       wall: 0.004
       floor: 0.0319
       bottom_ratio: 0.55
@@ -221,8 +221,8 @@ classes:
     - name: cup_1
       size: [0.075, 0.103, 0.1167]
       mass: 0.218
-      friction: 0.475
-      stiffness: 17990.5
+      friction: 0.4408
+      stiffness: 32513.6
       wall: 0.005
       floor: 0.012
       bottom_ratio: 0.9
@@ -230,8 +230,8 @@ classes:
     - name: cup_2
       size: [0.0853, 0.1133, 0.0759]
       mass: 0.201
-      friction: 0.4386
-      stiffness: 11034.0
+      friction: 0.4053
+      stiffness: 32054.6
       wall: 0.005
       floor: 0.003
       bottom_ratio: 0.9
@@ -239,7 +239,7 @@ classes:
     - name: cup_3
       size: [0.075, 0.103, 0.1033]
       mass: 0.099
-      friction: 0.4267
+      friction: 0.3936
       stiffness: 32345.6
       wall: 0.005
       floor: 0.008
@@ -248,8 +248,8 @@ classes:
     - name: cup_4
       size: [0.075, 0.103, 0.1067]
       mass: 0.13
-      friction: 0.3624
-      stiffness: 15363.1
+      friction: 0.3307
+      stiffness: 32371.3
       wall: 0.005
       floor: 0.1027
       bottom_ratio: 0.9
@@ -257,8 +257,8 @@ classes:
     - name: cup_5
       size: [0.0987, 0.1267, 0.1066]
       mass: 0.318
-      friction: 0.4148
-      stiffness: 2692.7
+      friction: 0.382
+      stiffness: 3755.1
       wall: 0.005
       floor: 0.003
       bottom_ratio: 0.9
@@ -266,8 +266,8 @@ classes:
     - name: cup_6
       size: [0.0787, 0.1067, 0.1233]
       mass: 0.302
-      friction: 0.356
-      stiffness: 5680.0
+      friction: 0.3245
+      stiffness: 13973.3
       wall: 0.005
       floor: 0.0126
       bottom_ratio: 0.9
@@ -275,7 +275,7 @@ classes:
     - name: cup_7
       size: [0.075, 0.103, 0.12]
       mass: 0.239
-      friction: 0.3184
+      friction: 0.2876
       stiffness: 32484.9
       wall: 0.005
       floor: 0.003
@@ -284,7 +284,7 @@ classes:
     - name: cup_8
       size: [0.075, 0.103, 0.11]
       mass: 0.166
-      friction: 0.3937
+      friction: 0.3614
       stiffness: 32361.4
       wall: 0.005
       floor: 0.0041
@@ -293,8 +293,8 @@ classes:
     - name: cup_9
       size: [0.102, 0.13, 0.1005]
       mass: 0.324
-      friction: 0.4549
-      stiffness: 10364.9
+      friction: 0.4212
+      stiffness: 32252.6
       wall: 0.005
       floor: 0.011
       bottom_ratio: 0.9
@@ -302,8 +302,8 @@ classes:
     - name: cup_10
       size: [0.075, 0.103, 0.0742]
       mass: 0.058
-      friction: 0.4785
-      stiffness: 31820.7
+      friction: 0.4442
+      stiffness: 31981.7
       wall: 0.005
       floor: 0.0085
       bottom_ratio: 0.9
@@ -315,53 +315,53 @@ classes:
     - name: metal_box_1
       size: [0.0936, 0.1, 0.0787]
       mass: 0.041
-      friction: 0.3517
-      stiffness: 3341.6
+      friction: 0.3202
+      stiffness: 5177.8
     - name: metal_box_2
       size: [0.1562, 0.1667, 0.1174]
       mass: 0.098
-      friction: 0.45
-      stiffness: 1196.3
+      friction: 0.4164
+      stiffness: 1367.6
     - name: metal_box_3
       size: [0.1914, 0.2, 0.0668]
       mass: 0.146
-      friction: 0.4156
-      stiffness: 5243.2
+      friction: 0.3828
+      stiffness: 11876.8
     - name: metal_box_4
       size: [0.1441, 0.15, 0.0588]
       mass: 0.085
-      friction: 0.3543
-      stiffness: 10008.3
+      friction: 0.3228
+      stiffness: 31854.0
     - name: metal_box_5
       size: [0.25, 0.1895, 0.0959]
       mass: 0.232
-      friction: 0.3834
-      stiffness: 1913.8
+      friction: 0.3513
+      stiffness: 2397.7
     - name: metal_box_6
       size: [0.2088, 0.2167, 0.0488]
       mass: 0.152
-      friction: 0.4832
-      stiffness: 2001.8
+      friction: 0.4488
+      stiffness: 2547.5
     - name: metal_box_7
       size: [0.1048, 0.0915, 0.1333]
       mass: 0.076
-      friction: 0.4083
-      stiffness: 14762.7
+      friction: 0.3757
+      stiffness: 32677.9
     - name: metal_box_8
       size: [0.1684, 0.1833, 0.0827]
       mass: 0.101
-      friction: 0.3747
-      stiffness: 1989.7
+      friction: 0.3427
+      stiffness: 2521.1
     - name: metal_box_9
       size: [0.1471, 0.2333, 0.0735]
       mass: 0.167
-      friction: 0.3978
-      stiffness: 8015.3
+      friction: 0.3654
+      stiffness: 32005.4
     - name: metal_box_10
       size: [0.1094, 0.1167, 0.0351]
       mass: 0.058
-      friction: 0.4873
-      stiffness: 16232.4
+      friction: 0.4528
+      stiffness: 31653.6
   paper_box:
     shape: box
     color: [0.75, 0.6, 0.4]
@@ -369,53 +369,53 @@ classes:
     - name: paper_box_1
       size: [0.1, 0.0772, 0.0261]
       mass: 0.011
-      friction: 0.4527
-      stiffness: 2912.2
+      friction: 0.419
+      stiffness: 4241.2
     - name: paper_box_2
       size: [0.0719, 0.1878, 0.2778]
       mass: 0.054
-      friction: 0.4034
+      friction: 0.3709
       stiffness: 34620.4
     - name: paper_box_3
       size: [0.0799, 0.1222, 0.0347]
       mass: 0.015
-      friction: 0.5349
-      stiffness: 13707.5
+      friction: 0.4991
+      stiffness: 31591.1
     - name: paper_box_4
       size: [0.1838, 0.2333, 0.0427]
       mass: 0.044
-      friction: 0.4667
-      stiffness: 27700.9
+      friction: 0.4327
+      stiffness: 31693.7
     - name: paper_box_5
       size: [0.0861, 0.1667, 0.0969]
       mass: 0.017
-      friction: 0.3909
-      stiffness: 1437.4
+      friction: 0.3586
+      stiffness: 1694.2
     - name: paper_box_6
       size: [0.0785, 0.1444, 0.0376]
       mass: 0.015
-      friction: 0.3983
-      stiffness: 4675.9
+      friction: 0.3659
+      stiffness: 9390.2
     - name: paper_box_7
       size: [0.1393, 0.2556, 0.031]
       mass: 0.044
-      friction: 0.4695
-      stiffness: 4129.5
+      friction: 0.4355
+      stiffness: 7425.4
     - name: paper_box_8
       size: [0.0731, 0.2111, 0.0511]
       mass: 0.02
-      friction: 0.2482
-      stiffness: 2488.8
+      friction: 0.2184
+      stiffness: 3389.9
     - name: paper_box_9
       size: [0.1026, 0.2041, 0.3]
       mass: 0.674
-      friction: 0.3533
+      friction: 0.3218
       stiffness: 34931.2
     - name: paper_box_10
       size: [0.1712, 0.1889, 0.0953]
       mass: 0.02
-      friction: 0.3991
-      stiffness: 1314.9
+      friction: 0.3666
+      stiffness: 1527.0
   plastic_box:
     shape: box
     color: [0.3, 0.7, 0.4]
@@ -423,53 +423,53 @@ classes:
     - name: plastic_box_1
       size: [0.1667, 0.1664, 0.1018]
       mass: 0.048
-      friction: 0.4882
-      stiffness: 5942.4
+      friction: 0.4537
+      stiffness: 15910.4
     - name: plastic_box_2
       size: [0.0789, 0.1, 0.0487]
       mass: 0.012
-      friction: 0.4551
-      stiffness: 5103.6
+      friction: 0.4214
+      stiffness: 11265.5
     - name: plastic_box_3
       size: [0.0935, 0.1647, 0.2333]
       mass: 0.101
-      friction: 0.3602
-      stiffness: 19089.0
+      friction: 0.3286
+      stiffness: 33902.7
     - name: plastic_box_4
       size: [0.1346, 0.1387, 0.15]
       mass: 0.026
-      friction: 0.3685
-      stiffness: 1034.1
+      friction: 0.3367
+      stiffness: 1158.4
     - name: plastic_box_5
       size: [0.1167, 0.1017, 0.0403]
       mass: 0.022
-      friction: 0.4401
+      friction: 0.4068
       stiffness: 31599.9
     - name: plastic_box_6
       size: [0.1833, 0.1747, 0.0739]
       mass: 0.055
-      friction: 0.4912
-      stiffness: 3107.9
+      friction: 0.4566
+      stiffness: 4643.9
     - name: plastic_box_7
       size: [0.2041, 0.2154, 0.25]
       mass: 0.109
-      friction: 0.3967
-      stiffness: 1331.6
+      friction: 0.3643
+      stiffness: 1535.5
     - name: plastic_box_8
       size: [0.1517, 0.2167, 0.0815]
       mass: 0.092
-      friction: 0.4741
-      stiffness: 1956.7
+      friction: 0.4399
+      stiffness: 2470.9
     - name: plastic_box_9
       size: [0.1776, 0.2, 0.1115]
       mass: 0.072
-      friction: 0.4675
-      stiffness: 1393.6
+      friction: 0.4335
+      stiffness: 1633.2
     - name: plastic_box_10
       size: [0.1038, 0.1333, 0.0527]
       mass: 0.026
-      friction: 0.455
-      stiffness: 1013.3
+      friction: 0.4213
+      stiffness: 1136.8
   plate:
     shape: round_vessel
     color: [0.96, 0.96, 0.96]
@@ -477,8 +477,8 @@ classes:
     - name: plate_1
       size: [0.1911, 0.1911, 0.0233]
       mass: 0.17
-      friction: 0.3555
-      stiffness: 3141.2
+      friction: 0.324
+      stiffness: 4753.1
       wall: 0.004
       floor: 0.0037
       bottom_ratio: 0.6
@@ -486,8 +486,8 @@ classes:
     - name: plate_2
       size: [0.2133, 0.2133, 0.0272]
       mass: 0.331
-      friction: 0.3749
-      stiffness: 9816.8
+      friction: 0.343
+      stiffness: 31563.2
       wall: 0.004
       floor: 0.007
       bottom_ratio: 0.6
@@ -495,8 +495,8 @@ classes:
     - name: plate_3
       size: [0.28, 0.28, 0.0287]
       mass: 0.656
-      friction: 0.3453
-      stiffness: 4031.4
+      friction: 0.3139
+      stiffness: 7118.7
       wall: 0.004
       floor: 0.0072
       bottom_ratio: 0.6
@@ -504,8 +504,8 @@ classes:
     - name: plate_4
       size: [0.2244, 0.2244, 0.0331]
       mass: 0.343
-      friction: 0.363
-      stiffness: 5188.2
+      friction: 0.3313
+      stiffness: 11711.9
       wall: 0.004
       floor: 0.0066
       bottom_ratio: 0.6
@@ -513,8 +513,8 @@ classes:
     - name: plate_5
       size: [0.2467, 0.2467, 0.0247]
       mass: 0.436
-      friction: 0.3371
-      stiffness: 4735.0
+      friction: 0.3059
+      stiffness: 9648.1
       wall: 0.004
       floor: 0.0048
       bottom_ratio: 0.6
@@ -522,8 +522,8 @@ classes:
     - name: plate_6
       size: [0.2689, 0.2689, 0.0289]
       mass: 0.61
-      friction: 0.4362
-      stiffness: 10748.8
+      friction: 0.403
+      stiffness: 31669.4
       wall: 0.004
       floor: 0.0123
       bottom_ratio: 0.6
@@ -531,8 +531,8 @@ classes:
     - name: plate_7
       size: [0.18, 0.18, 0.0182]
       mass: 0.019
-      friction: 0.607
-      stiffness: 4128.1
+      friction: 0.569
+      stiffness: 7428.4
       wall: 0.004
       floor: 0.0065
       bottom_ratio: 0.6
@@ -540,8 +540,8 @@ classes:
     - name: plate_8
       size: [0.2578, 0.2578, 0.053]
       mass: 0.543
-      friction: 0.4306
-      stiffness: 3342.1
+      friction: 0.3975
+      stiffness: 5189.6
       wall: 0.004
       floor: 0.0065
       bottom_ratio: 0.6
@@ -549,8 +549,8 @@ classes:
     - name: plate_9
       size: [0.2022, 0.2022, 0.0367]
       mass: 0.177
-      friction: 0.4368
-      stiffness: 17501.6
+      friction: 0.4035
+      stiffness: 31766.4
       wall: 0.004
       floor: 0.003
       bottom_ratio: 0.6
@@ -558,8 +558,8 @@ classes:
     - name: plate_10
       size: [0.2356, 0.2356, 0.0265]
       mass: 0.389
-      friction: 0.3544
-      stiffness: 16812.5
+      friction: 0.3229
+      stiffness: 31682.2
       wall: 0.004
       floor: 0.0034
       bottom_ratio: 0.6
@@ -571,53 +571,53 @@ classes:
     - name: sponge_1
       size: [0.0584, 0.0867, 0.0214]
       mass: 0.005
-      friction: 0.6108
-      stiffness: 1737.7
+      friction: 0.5726
+      stiffness: 2136.5
     - name: sponge_2
       size: [0.0751, 0.1333, 0.0277]
       mass: 0.012
-      friction: 0.8246
-      stiffness: 3730.3
+      friction: 0.7782
+      stiffness: 6216.5
     - name: sponge_3
       size: [0.1, 0.0852, 0.0292]
       mass: 0.007
-      friction: 1.1802
-      stiffness: 2014.0
+      friction: 1.1147
+      stiffness: 2568.2
     - name: sponge_4
       size: [0.0667, 0.08, 0.0255]
       mass: 0.003
-      friction: 1.1361
-      stiffness: 2574.4
+      friction: 1.0733
+      stiffness: 3556.2
     - name: sponge_5
       size: [0.0854, 0.0933, 0.0332]
       mass: 0.005
-      friction: 0.6572
-      stiffness: 1283.5
+      friction: 0.6174
+      stiffness: 1487.8
     - name: sponge_6
       size: [0.0745, 0.1067, 0.0458]
       mass: 0.008
-      friction: 0.638
+      friction: 0.5989
       stiffness: 696.1
     - name: sponge_7
       size: [0.0905, 0.12, 0.0489]
       mass: 0.011
-      friction: 0.4609
+      friction: 0.4271
       stiffness: 652.7
     - name: sponge_8
       size: [0.0403, 0.1133, 0.0203]
       mass: 0.008
-      friction: 0.6576
+      friction: 0.6178
       stiffness: 31653.8
     - name: sponge_9
       size: [0.0842, 0.14, 0.0427]
       mass: 0.013
-      friction: 0.7269
-      stiffness: 2525.8
+      friction: 0.6846
+      stiffness: 3457.9
     - name: sponge_10
       size: [0.114, 0.1267, 0.0181]
       mass: 0.012
-      friction: 0.5866
-      stiffness: 1844.2
+      friction: 0.5492
+      stiffness: 2300.1
   to_go_cup:
     shape: round_vessel
     color: [0.9, 0.9, 0.85]
@@ -625,7 +625,7 @@ classes:
     - name: to_go_cup_1
       size: [0.075, 0.075, 0.1056]
       mass: 0.013
-      friction: 0.475
+      friction: 0.4408
       stiffness: 32512.9
       wall: 0.002
       floor: 0.0109
@@ -634,7 +634,7 @@ classes:
     - name: to_go_cup_2
       size: [0.0934, 0.0934, 0.1133]
       mass: 0.014
-      friction: 0.4965
+      friction: 0.4617
       stiffness: 32566.3
       wall: 0.002
       floor: 0.0134
@@ -643,8 +643,8 @@ classes:
     - name: to_go_cup_3
       size: [0.1313, 0.1313, 0.1522]
       mass: 0.046
-      friction: 0.4267
-      stiffness: 9698.3
+      friction: 0.3936
+      stiffness: 32998.9
       wall: 0.002
       floor: 0.0118
       bottom_ratio: 0.78
@@ -652,7 +652,7 @@ classes:
     - name: to_go_cup_4
       size: [0.075, 0.075, 0.0978]
       mass: 0.01
-      friction: 0.3784
+      friction: 0.3464
       stiffness: 32313.9
       wall: 0.002
       floor: 0.0938
@@ -661,8 +661,8 @@ classes:
     - name: to_go_cup_5
       size: [0.09, 0.09, 0.0757]
       mass: 0.007
-      friction: 0.5542
-      stiffness: 6534.6
+      friction: 0.5179
+      stiffness: 21271.5
       wall: 0.002
       floor: 0.003
       bottom_ratio: 0.78
@@ -670,8 +670,8 @@ classes:
     - name: to_go_cup_6
       size: [0.1048, 0.1048, 0.1211]
       mass: 0.019
-      friction: 0.356
-      stiffness: 6049.6
+      friction: 0.3245
+      stiffness: 16426.4
       wall: 0.002
       floor: 0.0124
       bottom_ratio: 0.78
@@ -679,7 +679,7 @@ classes:
     - name: to_go_cup_7
       size: [0.1051, 0.1051, 0.1367]
       mass: 0.032
-      friction: 0.4032
+      friction: 0.3706
       stiffness: 32720.2
       wall: 0.002
       floor: 0.003
@@ -688,7 +688,7 @@ classes:
     - name: to_go_cup_8
       size: [0.0761, 0.0761, 0.1289]
       mass: 0.03
-      friction: 0.4365
+      friction: 0.4033
       stiffness: 32602.3
       wall: 0.002
       floor: 0.0047
@@ -697,8 +697,8 @@ classes:
     - name: to_go_cup_9
       size: [0.0897, 0.0897, 0.1444]
       mass: 0.037
-      friction: 0.4549
-      stiffness: 6934.9
+      friction: 0.4212
+      stiffness: 24729.0
       wall: 0.002
       floor: 0.003
       bottom_ratio: 0.78
@@ -706,8 +706,8 @@ classes:
     - name: to_go_cup_10
       size: [0.1439, 0.1439, 0.16]
       mass: 0.059
-      friction: 0.3978
-      stiffness: 1761.0
+      friction: 0.3655
+      stiffness: 2152.4
       wall: 0.002
       floor: 0.033
       bottom_ratio: 0.78
@@ -719,70 +719,70 @@ classes:
     - name: tray_1
       size: [0.4167, 0.4156, 0.043]
       mass: 0.446
-      friction: 0.4745
-      stiffness: 1824.2
+      friction: 0.4403
+      stiffness: 2268.8
       wall: 0.004
       floor: 0.037
     - name: tray_2
       size: [0.4411, 0.45, 0.044]
       mass: 0.554
-      friction: 0.4357
-      stiffness: 1654.6
+      friction: 0.4025
+      stiffness: 2011.7
       wall: 0.004
       floor: 0.038
     - name: tray_3
       size: [0.413, 0.4333, 0.0379]
       mass: 0.489
-      friction: 0.4933
-      stiffness: 4181.5
+      friction: 0.4586
+      stiffness: 7588.6
       wall: 0.004
       floor: 0.0319
     - name: tray_4
       size: [0.2353, 0.35, 0.0435]
       mass: 0.168
-      friction: 0.3642
-      stiffness: 1786.3
+      friction: 0.3324
+      stiffness: 2209.0
       wall: 0.004
       floor: 0.0375
     - name: tray_5
       size: [0.2359, 0.3333, 0.0383]
       mass: 0.167
-      friction: 0.3818
-      stiffness: 2469.2
+      friction: 0.3497
+      stiffness: 3358.3
       wall: 0.004
       floor: 0.0323
     - name: tray_6
       size: [0.3307, 0.4, 0.0338]
       mass: 0.312
-      friction: 0.6543
-      stiffness: 2232.0
+      friction: 0.6146
+      stiffness: 2934.8
       wall: 0.004
       floor: 0.0278
     - name: tray_7
       size: [0.171, 0.3, 0.0244]
       mass: 0.022
-      friction: 0.3642
-      stiffness: 10149.2
+      friction: 0.3324
+      stiffness: 31621.5
       wall: 0.004
       floor: 0.0184
     - name: tray_8
       size: [0.3115, 0.3167, 0.0381]
       mass: 0.072
-      friction: 0.6306
-      stiffness: 1611.3
+      friction: 0.5918
+      stiffness: 1947.1
       wall: 0.004
       floor: 0.0321
     - name: tray_9
       size: [0.2222, 0.3833, 0.0486]
       mass: 0.245
-      friction: 0.3935
-      stiffness: 1724.4
+      friction: 0.3612
+      stiffness: 2113.2
       wall: 0.004
       floor: 0.0426
     - name: tray_10
       size: [0.2283, 0.3667, 0.0349]
       mass: 0.187
-      friction: 0.4346
-      stiffness: 15679.1
+      friction: 0.4014
+      stiffness: 31741.5
       wall: 0.004
       floor: 0.0289

@@ -92,10 +92,14 @@ def test_box_starts_sliding_within_two_degrees_of_atan_mu(twin):
     mu = twin.catalog.instance(instance)[2].friction
     obs = ex.roughness(twin, instance, "plastic_box", 1, 3, CFG.experiments)
     assert obs.status == "ok", obs.reason
+    # The box starts to slide (its first 2 mm on the ramp) within 2 degrees of atan(mu) ...
+    assert abs(twin.ground_truth()["onset_angle"] - math.atan(mu)) < math.radians(2.0)
+    # ... and the camera sees the marker under it soon after: the box has to slide off the
+    # marker first (half its footprint and half the marker), a lag the extractor inherits.
     seen = [i for i, f in enumerate(obs.data.frames) if ex._marker_seen(f, obs.data.marker)]
     onset = obs.data.ramp_angle[seen[0]]
-    assert abs(onset - math.atan(mu)) < math.radians(2.0)
-    assert abs(twin.ground_truth()["onset_angle"] - math.atan(mu)) < math.radians(2.0)
+    assert 0.0 < onset - twin.ground_truth()["onset_angle"] < math.radians(2.0)
+    assert not any(ex._marker_seen(f, obs.data.marker) for f in obs.data.frames[: seen[0]])
     assert twin.ground_truth()["onset_mode"] == 0.0  # slides, does not tip
 
 
