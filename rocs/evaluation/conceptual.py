@@ -1,4 +1,4 @@
-"""Conceptual knowledge (paper section 4.4, Fig. 8 a-b): class x quality memberships."""
+"""Conceptual knowledge (paper section 4.4, the ERSATZ figure, panels a and b): class x quality memberships."""
 
 from __future__ import annotations
 

@@ -140,7 +140,7 @@ def pyramid_figure(p: Pyramid, class_names: list[str], colors: dict[str, tuple],
 
 
 def membership_heatmap(table: Table, path: Path, title: str) -> Path:
-    """Classes on x, qualities on y as in the paper's Fig. 8 (a, b); colour = membership."""
+    """Classes on x, qualities on y as in the paper's ERSATZ figure (a, b); colour = membership."""
     values = table.values.T
     fig = Figure(figsize=(0.55 * len(table.rows) + 2.2, 0.28 * len(table.columns) + 1.8))
     ax = fig.subplots()

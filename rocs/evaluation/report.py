@@ -89,15 +89,15 @@ INTRO = {
     "stability": "Paper section 4.2.1 and Table 2. For every instance and physical property, the sample variance "
     "(n - 1) of its repetitions; per class, the mean over its instances; class_mean is the mean of a row, prop_mean "
     "the mean over the classes.",
-    "coverage": "Paper section 4.2.2, Fig. 6. The spread of the per-instance means (over repetitions) within each class.",
+    "coverage": "Paper section 4.2.2, the coverage box plots. The spread of the per-instance means (over repetitions) within each class.",
     "correlation": "Paper section 4.2.3 and Table 3. Pearson's r between the physical properties over the per-instance "
     "means; the paper prints the lower triangle.",
-    "semantics": "Paper section 4.3, Fig. 7. k-means with k = 2..11 over each property set, one row per k, each concept a "
+    "semantics": "Paper section 4.3, the pyramid figure. k-means with k = 2..11 over each property set, one row per k, each concept a "
     "pie of the classes of its instances. The clustering is the knowledge generator's sub-categorizer (same restarts "
     "and scaling as the knowledge base), seeded from the evaluation configuration.",
-    "conceptual": "Paper section 4.4, Fig. 8 (a, b). The run's knowledge base: the proportion of each class's instances "
+    "conceptual": "Paper section 4.4, the ERSATZ figure (a, b). The run's knowledge base: the proportion of each class's instances "
     "holding each quality.",
-    "substitution": "Paper section 4.4, Fig. 8 (d). One scenario per class as the missing tool, with randomly drawn "
+    "substitution": "Paper section 4.4, the ERSATZ figure (d). One scenario per class as the missing tool, with randomly drawn "
     "available classes (seeded), answered by the ERSATZ-style reasoning layer without a task. The paper compares with "
     "21 human experts; their answers are not public, so only the reasoner's side is shown.",
     "accuracy": "Extracted values against the twin's ground truth, per class and property (issue 4). Only a run "

@@ -1,4 +1,4 @@
-"""Tool substitution (paper section 4.4, Fig. 8 c-d): one scenario per class as the missing
+"""Tool substitution (paper section 4.4, the ERSATZ figure, panels c and d): one scenario per class as the missing
 tool, with randomly drawn available classes, answered by the reasoning layer.
 
 The scenarios are drawn here (seeded); the answers come from
