@@ -234,12 +234,20 @@ def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: fl
     try:
         with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
             held = {c.topic: c.msgtype for c in reader.connections}
-            _check_topics(path, experiment, topics, held, map_path)
-            wanted = {t.topic for t in topics.experiment_topics(experiment).values()} | {topics.session.topic}
-            conns = [c for c in reader.connections if c.topic in wanted and held[c.topic] == (topics.session.type if c.topic == topics.session.topic else c.msgtype)]
             by_topic: dict[str, list] = {}
-            for conn, t, raw in reader.messages(connections=conns):
+            session_conns = [c for c in reader.connections if c.topic == topics.session.topic]
+            if session_conns and held[topics.session.topic] != topics.session.type:
+                raise RocsError(f"{path}: session topic {topics.session.topic} carries {held[topics.session.topic]}, the map says {topics.session.type}")
+            # rosbags reads every connection when given none: ask only for what is there.
+            for conn, t, raw in reader.messages(connections=session_conns) if session_conns else ():
                 by_topic.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+            failed = _failed_session(path, by_topic.get(topics.session.topic, []))
+            if not failed:  # a failed experiment was recorded with its verdict only
+                _check_topics(path, experiment, topics, held, map_path)
+                wanted = {t.topic for t in topics.experiment_topics(experiment).values()}
+                conns = [c for c in reader.connections if c.topic in wanted]
+                for conn, t, raw in reader.messages(connections=conns) if conns else ():
+                    by_topic.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
     except RocsError:
         raise
     except _READ_ERRORS as exc:
@@ -247,6 +255,15 @@ def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: fl
     except (ValueError, IndexError, KeyError, OSError, EOFError) as exc:
         raise RocsError(f"{path}: unreadable bag (truncated or corrupt message?): {type(exc).__name__}: {exc}") from None
     return _observation(path, instance, repetition, experiment, topics, by_topic, effort_limit, ramp_rate)
+
+
+def _failed_session(path: Path, sessions: list) -> bool:
+    if not sessions:
+        return False
+    try:
+        return json.loads(str(sessions[0][1].data)).get("status") == "failed"
+    except (ValueError, AttributeError):
+        return False  # _observation reports the unreadable session
 
 
 def _observation(path, instance, repetition, experiment, topics: TopicMap, by_topic, effort_limit, ramp_rate) -> Observation:
@@ -257,6 +274,8 @@ def _observation(path, instance, repetition, experiment, topics: TopicMap, by_to
             session = json.loads(str(sessions[0][1].data))
         except ValueError as exc:
             raise RocsError(f"{path}: session message on {topics.session.topic} is not JSON ({exc})") from None
+        if not isinstance(session, dict):
+            raise RocsError(f"{path}: session message on {topics.session.topic} is JSON but not an object: {str(sessions[0][1].data)[:80]}")
         for key, value in (("instance", instance), ("repetition", repetition), ("experiment", experiment)):
             if key in session and session[key] != value:
                 raise RocsError(f"{path}: the bag's name says {key} {value!r}, its session message says {session[key]!r}")

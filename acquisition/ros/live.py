@@ -191,7 +191,9 @@ class LiveBackend:
         to have one (the operator request has none until a robot-side helper listens)."""
         deadline = _time.monotonic() + self.live.connect_timeout
         while True:
-            subs = [s.name for s in self._subs if s.get_num_connections() == 0 and s.name != self.live.operator_done]
+            # A person may answer placements instead of a helper; a lock-step robot must.
+            optional = self.live.operator_done if self.live.clock == "wall" else None
+            subs = [s.name for s in self._subs if s.get_num_connections() == 0 and s.name != optional]
             pubs = [name for name, p in self._pubs.items() if p.get_num_connections() == 0 and name != self.live.operator_request]
             if not subs and not pubs:
                 return

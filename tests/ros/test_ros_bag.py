@@ -167,3 +167,32 @@ def test_ros_session_disagreeing_with_the_name_is_refused(two_repetitions, tmp_p
     bags, _ = two_repetitions
     shutil.copy(bag_path(bags, "cup_1", 1, "weight"), bag_path(bags, "cup_1", 2, "weight"))
     _refused(bags, tmp_path / "run", "the bag's name says repetition 2, its session message says 1")
+
+
+def test_ros_hand_recorded_bag_without_session_uses_name_and_config(twin_session, tmp_path):
+    """A bag recorded on a robot (no RoCS session message, a scale publishing whole grams
+    as Int32) reads with the class from the instance name and the parameters from config."""
+    topics = load_topic_map(TOPICS)
+    grams = topics.scale.model_copy(update={"unit": "g", "weight": topics.scale.weight.model_copy(update={"type": "std_msgs/msg/Int32"})})
+    robot = topics.model_copy(update={"scale": grams})
+    recorder = robot.model_copy(update={"session": robot.session.model_copy(update={"topic": "/not_recorded"})})
+    obs = _observations(twin_session)[3]
+    path = write_bag(tmp_path / "cup_1" / "r1_weight.bag", obs, recorder)
+    with AnyReader([path]) as reader:
+        assert {c.topic for c in reader.connections} == {"/scale/weight", "/not_recorded"}
+    back = read_bag(path, robot, effort_limit=8.0, ramp_rate=0.05)
+    assert (back.instance, back.class_name, back.repetition, back.seed, back.status) == ("cup_1", "cup", 1, None, "ok")
+    assert np.array_equal(back.data.readings, obs.data.readings) and back.data.resolution == robot.scale.resolution
+    rigidity = _observations(twin_session)[1]
+    path = write_bag(tmp_path / "cup_1" / "r1_rigidity.bag", rigidity, recorder)
+    trace = read_bag(path, robot, effort_limit=7.5, ramp_rate=0.05).data
+    assert trace.effort_limit == 7.5 and np.array_equal(trace.trace.tool_z, rigidity.data.trace.tool_z)
+    assert np.allclose(trace.trace.t, rigidity.data.trace.t, atol=1e-9, rtol=0)
+
+
+def test_ros_failed_experiment_replays_as_failed_with_its_reason(twin_session, tmp_path):
+    topics = load_topic_map(TOPICS)
+    obs = dataclasses.replace(_observations(twin_session)[2], data=None, status="failed", reason="the ramp marker was never seen up to 1.200 rad")
+    path = write_bag(tmp_path / "cup_1" / "r1_roughness.bag", obs, topics)
+    back = read_bag(path, topics, effort_limit=8.0, ramp_rate=0.05)
+    assert (back.status, back.reason, back.data) == ("failed", obs.reason, None)

@@ -1,0 +1,119 @@
+"""ROS backends: bag write/read cost per experiment (ROS 1 and ROS 2) and the live
+lock-step path's overhead over a direct twin run (one cup, one repetition).
+
+Prints `name: value unit` lines; wall and CPU seconds (the machine may be shared).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import xmlrpc.client
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from acquisition import experiments as ex  # noqa: E402
+from acquisition.ros.bag import bag_path, read_bag, write_bag  # noqa: E402
+from acquisition.ros.config import load_topic_map  # noqa: E402
+from rocs.config import load_config  # noqa: E402
+from rocs.pipeline import make_backend  # noqa: E402
+
+CONFIG = ROOT / "config" / "rocs.yaml"
+TOPICS = ROOT / "config" / "ros.yaml"
+CATALOG = ROOT / "config" / "catalog" / "household.yaml"
+
+
+def _size(path: Path) -> int:
+    return sum(p.stat().st_size for p in path.rglob("*")) if path.is_dir() else path.stat().st_size
+
+
+def bags(tmp: Path) -> None:
+    cfg = load_config(CONFIG)
+    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": CATALOG})})
+    topics = load_topic_map(TOPICS)
+    twin = make_backend("twin", cfg)
+    context: dict = {}
+    observations = []
+    for e in ex.EXPERIMENTS:
+        obs = ex.run(twin, e, "cup_1", "cup", 1, ex.seed_for(0, "cup_1", 1, e), cfg.acquisition.experiments, height_hint=context.get("height"))
+        if e == "visual":
+            from rocs.extraction import extract
+
+            context = dict(extract(obs, cfg.extraction).context)
+        observations.append(obs)
+    twin.close()
+    for fmt in ("ros1", "ros2"):
+        for obs in observations:
+            path = bag_path(tmp / fmt, obs.instance, 1, obs.experiment, fmt)
+            w0, c0 = time.perf_counter(), time.process_time()
+            write_bag(path, obs, topics, fmt)
+            w1, c1 = time.perf_counter(), time.process_time()
+            read_bag(path, topics, effort_limit=8.0, ramp_rate=0.05)
+            w2, c2 = time.perf_counter(), time.process_time()
+            name = f"ros_bag_{fmt}_{obs.experiment}"
+            print(f"{name}_write: {w1 - w0:.3f} s (cpu {c1 - c0:.3f} s)")
+            print(f"{name}_read: {w2 - w1:.3f} s (cpu {c2 - c1:.3f} s)")
+            print(f"{name}_size: {_size(path) / 1e6:.2f} MB")
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+
+
+def live(tmp: Path) -> None:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = {**os.environ, "ROS_HOME": str(tmp / "ros_home"), "ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_IP": "127.0.0.1"}
+    core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    robot = None
+    try:
+        master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        while True:
+            try:
+                master.getSystemState("/bench")
+                break
+            except OSError:
+                time.sleep(0.2)
+        robot = subprocess.Popen([sys.executable, "-m", "acquisition.ros.twin_robot", "--catalog", str(CATALOG), "--topics", str(TOPICS)],
+                                 cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        for line in robot.stderr:
+            if "ready" in line:
+                break
+        common = ["--classes", "cup", "--instances", "1", "--repetitions", "1", "--catalog", str(CATALOG), "--json"]
+        for backend in ("twin", "ros"):
+            cmd = [sys.executable, "-m", "rocs", "acquire", "--out", str(tmp / backend), "--backend", backend, *common]
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, cwd=ROOT, env=env, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+            if done.returncode != 0:
+                raise SystemExit(done.stderr)
+            import json
+
+            report = json.loads(done.stdout)
+            print(f"ros_live_{backend}_acquire: {report['wall_seconds']:.2f} s (process {time.perf_counter() - t0:.2f} s)")
+    finally:
+        if robot is not None:
+            _stop(robot)
+        _stop(core)
+
+
+def main() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        bags(Path(d))
+        live(Path(d))
+
+
+if __name__ == "__main__":
+    main()
