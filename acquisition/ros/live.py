@@ -98,7 +98,9 @@ class _Inbox:
 
     def __init__(self):
         self.cond = threading.Condition()
-        self.items: deque = deque(maxlen=64)
+        # A short history: enough to pair a depth image with a colour image that came a
+        # few frames earlier, small enough that camera streams do not pile up.
+        self.items: deque = deque(maxlen=8)
         self.latest = None
 
     def put(self, msg) -> None:
@@ -116,6 +118,13 @@ class _Inbox:
             if not self.cond.wait_for(lambda: self.items, timeout=timeout):
                 raise RocsError(f"no {what} within {timeout:.0f} s")
             return self.items.popleft()
+
+    def recent(self, enough, timeout: float, what: str) -> list:
+        """The messages held once ``enough(messages)`` is true."""
+        with self.cond:
+            if not self.cond.wait_for(lambda: enough(list(self.items)), timeout=timeout):
+                raise RocsError(f"no {what} within {timeout:.0f} s")
+            return list(self.items)
 
     def current(self, timeout: float, what: str):
         with self.cond:
@@ -281,14 +290,19 @@ class LiveBackend:
         if camera not in self.topics.cameras:
             raise RocsError(f"the topic map has no camera {camera!r}; it maps {', '.join(self.topics.cameras)}")
         c = self.topics.cameras[camera]
-        fresh = [c.rgb.topic, c.depth.topic] + ([c.camera_info.topic, c.pose.topic] if c.trigger else [])
-        got = self._ask(c.trigger, fresh, f"{camera} camera frame")
-        rgb, depth = got[0], got[1]
         if c.trigger:
-            info, pose = got[2], got[3]
-        else:  # calibration topics are often latched or slow: the latest will do
-            info = self._inbox[c.camera_info.topic].current(self.live.message_timeout, f"camera_info on {c.camera_info.topic}")
-            pose = self._inbox[c.pose.topic].current(self.live.message_timeout, f"pose on {c.pose.topic}")
+            rgb, depth, info, pose = self._ask(c.trigger, [c.rgb.topic, c.depth.topic, c.camera_info.topic, c.pose.topic], f"{camera} camera frame")
+        else:
+            timeout = self.live.message_timeout
+            (depth,) = self._ask(None, [c.depth.topic], f"{camera} depth image")
+            stamp = m.stamp_ns(depth.header.stamp)
+            # Colour and depth are separate streams: wait until a colour image at or after
+            # the depth image's stamp is there, then take the one nearest to it.
+            seen = self._inbox[c.rgb.topic].recent(lambda items: any(m.stamp_ns(x.header.stamp) >= stamp for x in items), timeout, f"{camera} colour image on {c.rgb.topic}")
+            rgb = min(seen, key=lambda x: abs(m.stamp_ns(x.header.stamp) - stamp))
+            # Calibration topics are often latched or slow: the latest will do.
+            info = self._inbox[c.camera_info.topic].current(timeout, f"camera_info on {c.camera_info.topic}")
+            pose = self._inbox[c.pose.topic].current(timeout, f"pose on {c.pose.topic}")
         stamp = m.stamp_ns(depth.header.stamp)
         return m.decode_frame(camera, rgb, depth, c.depth.type, info, pose, self._seconds(stamp), f"{camera} camera")
 

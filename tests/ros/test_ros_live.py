@@ -4,6 +4,7 @@ ros`` driving it; its values equal a direct twin run's."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import socket
@@ -95,9 +96,11 @@ def twin_robot(ros_env):
 
 @pytest.fixture(scope="module")
 def direct_twin(tmp_path_factory) -> Path:
+    """A direct twin run of one cup, its bags under RUN/bags."""
     cfg = load_config(DEFAULT_CONFIG)
-    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": CATALOG})})
     run = tmp_path_factory.mktemp("direct")
+    ros = cfg.acquisition.ros.model_copy(update={"record_bags": run / "bags", "topics": TOPICS})
+    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": CATALOG, "ros": ros})})
     acquire(cfg, run, classes=["cup"], instances=1, repetitions=1)
     return run
 
@@ -137,3 +140,76 @@ def test_ros_live_without_a_robot_names_the_silent_topics(ros_env, tmp_path):
     assert done.returncode == 2
     assert "the robot did not connect within 1 s" in done.stderr
     assert "nobody publishes /nobody/tool_height" in done.stderr and "/nobody/tool_command" in done.stderr
+
+
+STREAMING_DRIVER = r"""
+import json, sys
+from pathlib import Path
+import numpy as np
+from acquisition.ros.bag import read_bag
+from acquisition.ros.config import load_topic_map
+from acquisition.ros.live import LiveBackend
+
+topics, bags = load_topic_map(sys.argv[1]), Path(sys.argv[2])
+def recorded(experiment):
+    return read_bag(bags / f"r1_{experiment}.bag", topics, effort_limit=8.0, ramp_rate=0.05).data
+be = LiveBackend(topics)
+out = {}
+side, ref = be.capture("side"), recorded("visual").side
+out["side"] = bool(np.array_equal(side.rgb, ref.rgb) and np.array_equal(side.depth, ref.depth)
+                   and np.array_equal(side.camera.world_from_camera, ref.camera.world_from_camera) and side.camera.fx == ref.camera.fx)
+trace = recorded("rigidity").trace
+names, q, effort = be.joint_state()
+out["joints"] = names == trace.names and any(np.array_equal(q, trace.position[i]) and np.array_equal(effort, trace.effort[i]) for i in range(len(trace.t)))
+out["tool"] = be.tool_height() in trace.tool_z.tolist()
+rough = recorded("roughness")
+out["angle"] = be.ramp_angle() in rough.ramp_angle.tolist()
+ramp = be.capture("ramp")
+out["ramp_frame"] = any(np.array_equal(ramp.rgb, f.rgb) and np.array_equal(ramp.depth, f.depth) for f in rough.frames)
+out["scale"] = be.read_scale() in recorded("weight").readings.tolist()
+t0 = be.time()
+be.move_tool(0.321, 0.2)
+be.set_ramp(0.123, 0.2)
+be.wait(0.3)
+out["elapsed"] = be.time() - t0
+be.close()
+print(json.dumps(out))
+"""
+
+
+def test_ros_live_wall_clock_over_a_streaming_robot(ros_env, direct_twin, tmp_path):
+    """A streaming robot (wall clock, no triggers): ROS's own `rosbag play` publishes the
+    twin's bags in a loop, `rostopic echo` listens for the commands, the live backend reads
+    the sensors and sends the commands."""
+    data = yaml.safe_load(TOPICS.read_text())
+    for cam in data["cameras"].values():
+        cam.pop("trigger")
+    for key, group in (("joint_states_trigger", "arm"), ("tool_height_trigger", "arm"), ("joint_states_trigger", "ramp"), ("weight_trigger", "scale")):
+        data[group].pop(key)
+    data["live"].update(clock="wall", done=None, hold=None, operator_done=None)
+    topics = tmp_path / "ros.yaml"
+    topics.write_text(yaml.safe_dump(data))
+    bags = direct_twin / "bags" / "cup_1"
+    started = []
+    try:
+        play = subprocess.Popen(["rosbag", "play", "--loop", "-q", *sorted(str(p) for p in bags.glob("*.bag"))], env=ros_env,
+                                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        started.append(play)
+        echoes = {}
+        for topic in ("/arm/tool_command", "/ramp/command"):
+            echoes[topic] = subprocess.Popen(["rostopic", "echo", "-n", "1", topic], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                             text=True, start_new_session=True)
+            started.append(echoes[topic])
+        done = subprocess.run([sys.executable, "-c", STREAMING_DRIVER, str(topics), str(bags)], cwd=ROOT, env=ros_env,
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        out = json.loads(done.stdout.strip().splitlines()[-1])
+        assert {k: v for k, v in out.items() if k != "elapsed"} == {"side": True, "joints": True, "tool": True, "angle": True, "ramp_frame": True, "scale": True}
+        assert out["elapsed"] >= 0.7  # commands take their duration in real time
+        tool = echoes["/arm/tool_command"].communicate(timeout=30)[0]
+        ramp = echoes["/ramp/command"].communicate(timeout=30)[0]
+        assert "- tool_z" in tool and "positions: [0.321]" in tool and "nsecs: 200000000" in tool
+        assert "- ramp_joint" in ramp and "positions: [0.123]" in ramp
+    finally:
+        for proc in started:
+            _stop(proc)
