@@ -6,9 +6,10 @@ A class's distribution is learned from the instances the catalog lists for it:
   are different shapes), and a group is drawn with its frequency in the class;
 - the continuous parameters of the group follow a multivariate normal, in log space for
   parameters that are positive in every listed instance (sizes, masses, stiffnesses span
-  decades and are never negative), with the Ledoit-Wolf shrunk covariance, so that what
-  goes together (a bigger box is heavier) stays together even with ten instances (a group
-  of two has independent parameters);
+  decades and are never negative), with each parameter's listed spread and the listed
+  correlations (shrunk by 5 % toward independence, so that a class with fewer instances
+  than parameters still has a proper distribution): what goes together in the listed
+  instances (a bigger box is heavier) goes together in the drawn ones;
 - parameters equal in every listed instance stay equal (a ball's length, width and height
   are its diameter), constants stay constant;
 - a draw is kept only within the listed range widened by a quarter of its width on each
@@ -29,7 +30,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 from pydantic import ValidationError
-from sklearn.covariance import LedoitWolf
 
 from acquisition.twin.catalog import Catalog, ClassSpec, InstanceSpec, load_catalog
 from rocs.errors import RocsError
@@ -40,6 +40,8 @@ RANGE_MARGIN = 0.25
 # class's listed instances do not describe a distribution (say, contradictory parameters).
 MAX_DRAWS = 1000
 SIGNIFICANT_DIGITS = 6
+# Share of each listed correlation given up for independence (see _fit_group).
+CORRELATION_SHRINKAGE = 0.05
 
 
 @dataclass(frozen=True)
@@ -113,11 +115,12 @@ def _fit_group(members: list[InstanceSpec], pool: list[InstanceSpec], discrete: 
     log = np.all(x > 0, axis=0) if sampled else np.zeros(0, dtype=bool)
     z = np.where(log, np.log(np.where(x > 0, x, 1.0)), x)
     if sampled:
-        mean, cov = z.mean(axis=0), LedoitWolf().fit(z).covariance_
-        if np.linalg.eigvalsh(cov).min() <= 0:
-            # Two instances give Ledoit-Wolf nothing to shrink with: draw the columns
-            # independently, each with its own sample variance.
-            cov = np.diag(z.var(axis=0, ddof=1))
+        sd = z.std(axis=0, ddof=1)
+        corr = np.corrcoef(z, rowvar=False) if len(sampled) > 1 else np.ones((1, 1))
+        # A little shrinkage toward independence keeps the correlation matrix invertible
+        # when a class lists fewer instances than it has parameters; the variances stay.
+        corr = (1 - CORRELATION_SHRINKAGE) * corr + CORRELATION_SHRINKAGE * np.eye(len(sampled))
+        mean, cov = z.mean(axis=0), corr * np.outer(sd, sd)
         lo, hi = z.min(axis=0), z.max(axis=0)
     else:
         mean, cov, lo, hi = np.zeros(0), np.zeros((0, 0)), np.zeros(0), np.zeros(0)

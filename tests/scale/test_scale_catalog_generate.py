@@ -94,7 +94,7 @@ def test_scale_draws_follow_the_class_distribution(household):
     listed_r = np.corrcoef(listed_area, listed_log_mass)[0, 1]
     drawn_r = np.corrcoef(drawn_area, drawn_log_mass)[0, 1]
     assert abs(listed_r) > 0.3, "the test needs a class whose area and mass correlate"
-    assert np.sign(drawn_r) == np.sign(listed_r) and abs(drawn_r) > 0.5 * abs(listed_r)
+    assert np.sign(drawn_r) == np.sign(listed_r) and abs(drawn_r) > 0.8 * abs(listed_r)
 
 
 def test_scale_two_instances_that_differ_only_in_mass_give_only_masses_between(household):
