@@ -106,7 +106,7 @@ def direct_twin(tmp_path_factory) -> Path:
 
 
 def test_ros_live_robot_gives_the_direct_twin_values_and_records_them(ros_env, twin_robot, direct_twin, tmp_path):
-    done = _rocs(ros_env, "--out", str(tmp_path / "live"), "--backend", "ros", "--topics", str(TOPICS), "--record-bags", str(tmp_path / "bags"), *SELECT)
+    done = _rocs(ros_env, "--out", str(tmp_path / "live"), "--backend", "ros", "--topics", str(TOPICS), "--record-bags", str(tmp_path / "bags"), "--bag-format", "ros2", *SELECT)
     assert done.returncode == 0, done.stderr
     # The operator was asked for each placement; the twin robot answered.
     assert done.stderr.count("then press Enter") == 4 and "put cup_1 on the scale" in done.stderr
@@ -114,7 +114,8 @@ def test_ros_live_robot_gives_the_direct_twin_values_and_records_them(ros_env, t
     assert len(direct) == 11 and live == direct
     with Store(tmp_path / "live") as store:
         assert {o["backend"] for o in store.observations()} == {"ros"}
-    # What the live backend saw, replayed from its bags, is the same again.
+    # What the live backend saw, replayed from its (ROS 2) bags, is the same again.
+    assert (tmp_path / "bags" / "cup_1" / "r1_rigidity" / "metadata.yaml").is_file()
     replay = _rocs(ros_env, "--out", str(tmp_path / "replay"), "--backend", "rosbag", "--bags", str(tmp_path / "bags"), "--topics", str(TOPICS))
     assert replay.returncode == 0, replay.stderr
     assert _values(tmp_path / "replay") == direct
