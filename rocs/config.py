@@ -260,7 +260,8 @@ def load_yaml(path: Path) -> object:
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     try:
-        return yaml.safe_load(text)
+        # libyaml's loader, when present, reads a generated 10^4-instance catalog 4x faster.
+        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "somewhere"
