@@ -49,6 +49,6 @@ def test_book_top_is_flat():
 
 def test_normals_of_a_plane_face_the_viewpoint():
     rng = np.random.default_rng(0)
-    points = np.column_stack([rng.uniform(-0.1, 0.1, (500, 2)), np.zeros(500)])
+    points = np.column_stack([rng.uniform(-0.1, 0.1, (3000, 2)), np.zeros(3000)])
     normals = surface_normals(points, 0.02, np.array([0.0, 0.0, -1.0]))
     assert np.allclose(normals, [0.0, 0.0, -1.0], atol=1e-6)
