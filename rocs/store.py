@@ -133,7 +133,7 @@ ground_truth_table = sa.Table(
     metadata_obj,
     sa.Column("instance", name_type(255), primary_key=True),
     sa.Column("repetition", sa.Integer, primary_key=True),
-    sa.Column("quantity", sa.String(64), primary_key=True),
+    sa.Column("quantity", name_type(64), primary_key=True),
     sa.Column("value", sa.Float, nullable=False),
 )
 
