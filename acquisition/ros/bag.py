@@ -31,7 +31,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from acquisition.backend import JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
 from acquisition.ros import messages as m
-from acquisition.ros.config import CLOUD, NUMBERS, Topic, TopicMap
+from acquisition.ros.config import CLOUD, Topic, TopicMap
 from rocs.errors import RocsError
 
 EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")

@@ -48,7 +48,8 @@ PROMPTS = {
 def load_rospy():
     """Import rospy (Debian's python3-rospy), or say how to install it."""
     try:
-        import rospy  # noqa: F401
+        import rospy
+        return rospy
     except ImportError:
         if DEBIAN_DIST_PACKAGES.is_dir() and str(DEBIAN_DIST_PACKAGES) not in sys.path:
             sys.path.append(str(DEBIAN_DIST_PACKAGES))
