@@ -10,15 +10,19 @@ A job's numbers depend only on its seeds (:func:`acquisition.experiments.seed_fo
 on which actor ran it or after which other job, so the store ends with the same values as
 a local run; only the order of completion differs.
 
-Every node of a cluster needs the same RoCS installed (``pip install 'rocs[ray]'``) and
-the catalog at the configured path. Raw data and previews (``keep_raw``, ``preview``) are
-written by the node that ran the job, so give a run directory on a shared filesystem.
+Every node of a cluster needs the same RoCS installed (``pip install 'rocs[ray]'``); the
+catalog is sent to the workers with the configuration. Raw data and previews
+(``keep_raw``, ``preview``) are written by the node that ran the job, so give a run
+directory on a shared filesystem (recordings for the rosbag backend, too).
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
+import os
 import socket
+import tempfile
 from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
@@ -44,10 +48,20 @@ def _ray():
 class _Worker:
     """One backend on one Ray worker process; runs (instance, repetition) jobs."""
 
-    def __init__(self, cfg_json: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
+    def __init__(self, cfg_json: str, catalog_text: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
         from rocs.pipeline import make_backend
 
-        self.cfg = RocsConfig.model_validate_json(cfg_json)
+        cfg = RocsConfig.model_validate_json(cfg_json)
+        # The catalog travels with the job: a worker's node need not have the driver's
+        # file, nor its working directory (a relative catalog path would miss).
+        # Named by content, so the actors of a node share one file and runs add none.
+        digest = hashlib.sha256(catalog_text.encode()).hexdigest()[:16]
+        catalog = Path(tempfile.gettempdir()) / f"rocs-catalog-{digest}.yaml"
+        if not catalog.exists():
+            partial = catalog.with_suffix(f".{os.getpid()}.part")
+            partial.write_text(catalog_text, encoding="utf-8")
+            os.replace(partial, catalog)
+        self.cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
         self.backend = make_backend(backend_name, self.cfg)
         self.run_dir = Path(run_dir)
         self.keep_raw, self.preview = keep_raw, preview
@@ -125,6 +139,10 @@ def ray_stream(
     jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
     if not jobs:
         return
+    try:
+        catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
     ray, started_here = connect(address, workers)
     actors = []
     try:
@@ -133,7 +151,9 @@ def ray_stream(
             raise RocsError(f"--workers {workers}: the Ray cluster has {cpus} CPUs; ask for at most {cpus}")
         actor_cls = ray.remote(num_cpus=1)(_Worker)
         n = min(workers, len(jobs))
-        actors = [actor_cls.remote(cfg.model_dump_json(), backend_name, str(run_dir), keep_raw, preview) for _ in range(n)]
+        catalog_ref = ray.put(catalog_text)  # once, however many actors read it
+        run_dir_text = str(Path(run_dir).resolve())
+        actors = [actor_cls.remote(cfg.model_dump_json(), catalog_ref, backend_name, run_dir_text, keep_raw, preview) for _ in range(n)]
         in_flight: dict = {}
 
         def submit(actor) -> None:

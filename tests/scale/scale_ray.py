@@ -40,7 +40,11 @@ class RayCluster:
                 "--temp-dir", str(self.temp), "--block"]
         # --block keeps `ray start` in the foreground as the parent of the cluster's
         # processes; its own process group lets the fixture stop exactly those.
-        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        # Started elsewhere than the tests' working directory, as on another machine: a
+        # path relative to the driver's directory means nothing to its workers.
+        workdir = self.temp / "node" / "home" / "cwd"
+        workdir.mkdir(parents=True)
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, cwd=workdir)
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:

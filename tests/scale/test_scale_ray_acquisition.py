@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -31,7 +32,8 @@ def _config(tmp_path: Path) -> RocsConfig:
     catalog = tmp_path / "generated.yaml"
     write_catalog(generate_catalog(load_catalog(ROOT / "config" / "catalog" / "household.yaml"), classes=2, instances=2, seed=4), catalog)
     data = load_config(ROOT / "config" / "rocs.yaml").model_dump(mode="json")
-    data["acquisition"]["catalog"] = str(catalog)
+    # Relative, as config/rocs.yaml gives it: the Ray workers get the catalog itself.
+    data["acquisition"]["catalog"] = os.path.relpath(catalog)
     data["acquisition"]["twin"] = {"width": 320, "height": 240, "ramp_width": 120, "ramp_height": 90}
     data["extraction"]["ransac_iterations"] = 500
     return RocsConfig.model_validate(data)
