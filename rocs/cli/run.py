@@ -20,8 +20,11 @@ def run_command(
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
-    """The main job: acquisition on the twin, extraction, knowledge, every export, the
-    substitution experiment and the report."""
+    """The main job: twin acquisition, extraction, knowledge, every export and the report.
+
+    The report includes the substitution experiment. A run directory that exists is
+    resumed: finished observations are not acquired again.
+    """
     cfg = config(config_file)
     run_dir = out or default_run_dir(profile)
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
