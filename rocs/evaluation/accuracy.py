@@ -276,7 +276,7 @@ def _csv(summaries: list[Summary]) -> str:
 
 
 def _markdown(summaries: list[Summary], failures: dict[str, int], notes: list[str], run: str) -> str:
-    lines = [f"# Extraction accuracy against the twin's ground truth", "", f"Run: `{run}`", "", "## Overall", ""]
+    lines = ["# Extraction accuracy against the twin's ground truth", "", f"Run: `{run}`", "", "## Overall", ""]
     lines += ["| quantity | unit | n | MAE | bias | worst | worst instance | target | within target |", "|---|---|---:|---:|---:|---:|---|---|---:|"]
     for s in summaries:
         if s.class_name != "all":

@@ -207,7 +207,7 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
         wrong = "; ".join(f"{a}-{b} ({'y' if t else 'n'}/{'y' if r else 'n'})" for a, b, t, r in kb_disagreements[prop][:6])
         more = f" and {len(kb_disagreements[prop]) - 6} more" if len(kb_disagreements[prop]) > 6 else ""
         lines.append(f"| {prop} | {value:.0%} | {wrong}{more} |")
-    lines += ["", f"## Correlation signs", "", f"Signs agree on {agree} of {signed} column pairs with |r| >= {_NO_SIGN} in both runs ({sign_agreement:.0%}).", ""]
+    lines += ["", "## Correlation signs", "", f"Signs agree on {agree} of {signed} column pairs with |r| >= {_NO_SIGN} in both runs ({sign_agreement:.0%}).", ""]
     lines += ["| pair | r twin | r real |", "|---|---:|---:|"] + [f"| {a} / {b} | {rt:+.2f} | {rr:+.2f} |" for a, b, rt, rr in pairs] + [""]
     lines += ["## Class means and spreads", ""]
     lines += _matrix_md("Difference of class means (twin - real) of the per-instance means", common, mean_diff)

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from acquisition.backend import CameraModel
 from rocs.features import Cloud, MeasurementError, bounding_box, depth_to_cloud, find_table, object_points, ransac_plane
 from rocs_test_scene import Box, Scene, Sphere, camera, render
 
@@ -89,4 +88,3 @@ def test_camera_straight_above_has_no_view_direction():
     table = find_table(cloud, MARKER, **GEOMETRY)
     with pytest.raises(MeasurementError, match="straight down"):
         bounding_box(object_points(cloud, table, MARKER, **ROI), table)
-    assert isinstance(cam, CameraModel)
