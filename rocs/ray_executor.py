@@ -33,6 +33,8 @@ from rocs.errors import RocsError
 # Jobs queued on each actor beyond the running one: the next job is already there when
 # one finishes, so an actor does not idle for a driver round trip between jobs.
 PREFETCH = 1
+# Times a dead worker is restarted (and its jobs resent) before the run fails.
+ACTOR_RESTARTS = 3
 # Seconds to wait for a Ray head node to accept a connection before calling it absent.
 CONNECT_TIMEOUT = 3.0
 
@@ -48,13 +50,19 @@ def _ray():
 class _Worker:
     """One backend on one Ray worker process; runs (instance, repetition) jobs."""
 
-    def __init__(self, cfg_json: str, catalog_text: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
+    def __init__(self, cfg_json: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
+        self.cfg_json, self.backend_name = cfg_json, backend_name
+        self.backend = None
+        self.run_dir = Path(run_dir)
+        self.keep_raw, self.preview = keep_raw, preview
+
+    def _start(self, catalog_text: str) -> None:
         from rocs.pipeline import make_backend
 
-        cfg = RocsConfig.model_validate_json(cfg_json)
+        cfg = RocsConfig.model_validate_json(self.cfg_json)
         # The catalog travels with the job: a worker's node need not have the driver's
-        # file, nor its working directory (a relative catalog path would miss).
-        # Named by content, so the actors of a node share one file and runs add none.
+        # file, nor its working directory (a relative catalog path would miss). The copy
+        # is named by content, so the actors of a node share one file and runs add none.
         digest = hashlib.sha256(catalog_text.encode()).hexdigest()[:16]
         catalog = Path(tempfile.gettempdir()) / f"rocs-catalog-{digest}.yaml"
         if not catalog.exists():
@@ -62,17 +70,16 @@ class _Worker:
             partial.write_text(catalog_text, encoding="utf-8")
             os.replace(partial, catalog)
         self.cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
-        self.backend = make_backend(backend_name, self.cfg)
-        self.run_dir = Path(run_dir)
-        self.keep_raw, self.preview = keep_raw, preview
+        self.backend = make_backend(self.backend_name, self.cfg)
 
-    def run(self, instance: str, cls: str, repetition: int):
+    def run(self, catalog_text: str, instance: str, cls: str, repetition: int):
+        """One job; the first builds the backend (the catalog comes with every job, by
+        reference, so that a restarted worker has it too)."""
         from rocs.pipeline import run_repetition
 
+        if self.backend is None:
+            self._start(catalog_text)
         return run_repetition(self.backend, self.cfg, instance, cls, repetition, run_dir=self.run_dir, keep_raw=self.keep_raw, preview=self.preview)
-
-    def close(self) -> None:
-        self.backend.close()
 
 
 def _check_reachable(address: str) -> None:
@@ -149,16 +156,19 @@ def ray_stream(
         cpus = int(ray.cluster_resources().get("CPU", 0))
         if workers > cpus:
             raise RocsError(f"--workers {workers}: the Ray cluster has {cpus} CPUs; ask for at most {cpus}")
-        actor_cls = ray.remote(num_cpus=1)(_Worker)
+        # A worker that dies (a node lost, a crashed PyBullet) is started again and its
+        # jobs are sent again: a job's result depends only on its seeds, and the writer
+        # skips what is already stored. A job that raises is not retried: it would again.
+        actor_cls = ray.remote(num_cpus=1, max_restarts=ACTOR_RESTARTS, max_task_retries=ACTOR_RESTARTS)(_Worker)
         n = min(workers, len(jobs))
         catalog_ref = ray.put(catalog_text)  # once, however many actors read it
         run_dir_text = str(Path(run_dir).resolve())
-        actors = [actor_cls.remote(cfg.model_dump_json(), catalog_ref, backend_name, run_dir_text, keep_raw, preview) for _ in range(n)]
+        actors = [actor_cls.remote(cfg.model_dump_json(), backend_name, run_dir_text, keep_raw, preview) for _ in range(n)]
         in_flight: dict = {}
 
         def submit(actor) -> None:
             instance, cls, rep = jobs.popleft()
-            in_flight[actor.run.remote(instance, cls, rep)] = (actor, instance, rep)
+            in_flight[actor.run.remote(catalog_ref, instance, cls, rep)] = (actor, instance, rep)
 
         for actor in actors:
             for _ in range(1 + PREFETCH):

@@ -57,6 +57,28 @@ class RayCluster:
         self.stop()
         raise RuntimeError("the Ray head node did not come up in 90 s")
 
+    def processes(self, title: str) -> list[int]:
+        """Pids of this cluster's processes (descendants of its `ray start`) whose title
+        contains ``title``; Ray workers run as ``ray::<Class>.<method>``."""
+        children: dict[int, list[int]] = {}
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            try:
+                ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(stat.parent.name))
+        found, todo = [], list(children.get(self.proc.pid, []))
+        while todo:
+            pid = todo.pop()
+            todo += children.get(pid, [])
+            try:
+                cmdline = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if title in cmdline:
+                found.append(pid)
+        return found
+
     def stop(self) -> None:
         if self.proc is not None and self.proc.poll() is None:
             # `ray start --block` stops the processes it started on SIGTERM; whatever of

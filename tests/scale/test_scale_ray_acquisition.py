@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -37,6 +39,17 @@ def _config(tmp_path: Path) -> RocsConfig:
     data["acquisition"]["twin"] = {"width": 320, "height": 240, "ramp_width": 120, "ramp_height": 90}
     data["extraction"]["ransac_iterations"] = 500
     return RocsConfig.model_validate(data)
+
+
+def _kill_one_worker(cluster, killed: list[int], timeout: float = 120) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        running = cluster.processes("ray::_Worker.run")
+        if running:
+            os.kill(running[0], signal.SIGKILL)
+            killed.append(running[0])
+            return
+        time.sleep(0.05)
 
 
 def _stored_instances(url: str) -> set[str]:
@@ -85,10 +98,18 @@ def test_scale_ray_and_a_killed_local_robot_share_a_postgres_store_with_the_loca
     robot = _robot(cfg_file, tmp_path / "robot", second_class, pg_url)
     cfg_yaml = tmp_path / "rocs.yaml"
     cfg_yaml.write_text(yaml.safe_dump(cfg.model_dump(mode="json")))
+    # And one Ray worker is SIGKILLed in the middle of a job: Ray starts it again and
+    # sends its jobs again.
+    killed: list[int] = []
+    watcher = threading.Thread(target=_kill_one_worker, args=(ray_cluster, killed), daemon=True)
+    watcher.start()
     result = CliRunner().invoke(app, ["acquire", "--out", str(tmp_path / "ray"), "--repetitions", "1", "--workers", "2", "--executor", "ray",
                                       "--address", ray_cluster.address, "--store", pg_url, "--config", str(cfg_yaml), "--json"])
     assert result.exit_code == 0, result.output
-    remote = json.loads(result.output)
+    # Ray's driver prints the cluster's notice of the killed worker on stdout first.
+    remote = json.loads(result.stdout[result.stdout.index("{\n"):])
+    watcher.join()
+    assert len(killed) == 1, "no Ray worker was caught running a job"
     assert robot.wait(timeout=120) == 0, robot.stderr.read()
     # The Ray run planned what the robot had not stored yet, and stored all it planned.
     assert 2 <= remote["planned"] <= 3 and remote["stored"] == remote["planned"]
