@@ -199,7 +199,12 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
     path.write_text("property,class_pairs_agreeing\n" + "".join(f"{p},{v!r}\n" for p, v in kb_agreement.items()), encoding="utf-8")
     paths.append(path)
 
-    stab = [stability_table(s) for s in samples]
+    stab = []
+    for s in samples:
+        try:
+            stab.append(stability_table(s))
+        except RocsError as exc:  # one repetition per instance has no variance
+            stab.append(str(exc))
     lines = ["# Twin fidelity", "", f"Twin run: `{stores[0].location}`; real run: `{stores[1].location}`; classes compared: {len(common)}.", ""]
     lines += ["## Knowledge agreement", "", "Share of class pairs on which both KBs agree whether the two classes share their dominant quality:", ""]
     lines += ["| property | agreement | pairs that disagree (twin shares / real shares) |", "|---|---:|---|"]
@@ -214,7 +219,7 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
     lines += _matrix_md("Difference of class spreads (twin - real), standard deviation over instances", common, spread_diff)
     lines += ["## Stability (paper Table 2), twin beside real", ""]
     for label, table in zip(("twin", "real"), stab):
-        lines += [f"*{label}*", "", table.to_markdown()]
+        lines += [f"*{label}*", "", table if isinstance(table, str) else table.to_markdown(), ""]
     md = out / "fidelity.md"
     md.write_text("\n".join(lines) + "\n", encoding="utf-8")
     paths.insert(0, md)

@@ -102,3 +102,18 @@ def test_fidelity_of_a_run_with_itself_is_perfect(tmp_path):
     assert report.sign_agreement == 1.0
     assert set(report.kb_agreement.values()) == {1.0}
     assert (tmp_path / "fid" / "fidelity.md").read_text().startswith("# Twin fidelity")
+
+
+def test_fidelity_with_one_repetition_notes_that_stability_needs_more(tmp_path):
+    from rocs.synthetic import generate_values, write_rocs_layout
+
+    one = write_rocs_layout(tmp_path / "one", generate_values(["cup", "box", "ball"], instances=3, repetitions=1, seed=2))
+    many = write_rocs_layout(tmp_path / "many", generate_values(["cup", "box", "ball"], instances=3, repetitions=3, seed=3))
+    for src, name in ((one, "a"), (many, "b")):
+        assert CliRunner().invoke(app, ["import-rocs", str(src), str(tmp_path / name)]).exit_code == 0
+    result = CliRunner().invoke(app, ["evaluate", "fidelity", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(tmp_path / "fid")])
+    assert result.exit_code == 0, result.output
+    text = (tmp_path / "fid" / "fidelity.md").read_text()
+    assert "stability needs repetitions" in text  # the twin side, one repetition
+    assert "**Mean variance" in text  # the real side's table
+    assert "KB agreement" in result.output
