@@ -10,7 +10,6 @@ import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 import xmlrpc.client
 from pathlib import Path
@@ -80,17 +79,19 @@ def ros_env(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def twin_robot(ros_env):
+def twin_robot(ros_env, tmp_path_factory):
+    """The twin as a lock-step ROS robot; yields its log file (read it when a test fails)."""
+    log = tmp_path_factory.mktemp("twin_robot") / "stderr.log"
     cmd = [sys.executable, "-m", "acquisition.ros.twin_robot", "--config", str(DEFAULT_CONFIG), "--catalog", str(CATALOG), "--topics", str(TOPICS)]
-    proc = subprocess.Popen(cmd, cwd=ROOT, env=ros_env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    for line in proc.stderr:
-        if "twin robot ready" in line:
-            break
-    else:
-        pytest.fail(f"the twin robot did not start (exit code {proc.wait()})")
-    # Keep reading its log, or a full pipe would block the robot mid-experiment.
-    threading.Thread(target=proc.stderr.read, daemon=True).start()
-    yield proc
+    with open(log, "w") as sink:
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=ros_env, stdout=subprocess.DEVNULL, stderr=sink, start_new_session=True)
+    deadline = time.monotonic() + 180
+    while "twin robot ready" not in log.read_text():
+        if proc.poll() is not None or time.monotonic() > deadline:
+            _stop(proc)
+            pytest.fail(f"the twin robot did not start (exit code {proc.poll()}): {log.read_text()[-2000:]}")
+        time.sleep(0.2)
+    yield log
     _stop(proc)
 
 
@@ -106,12 +107,18 @@ def direct_twin(tmp_path_factory) -> Path:
 
 
 def test_ros_live_robot_gives_the_direct_twin_values_and_records_them(ros_env, twin_robot, direct_twin, tmp_path):
-    done = _rocs(ros_env, "--out", str(tmp_path / "live"), "--backend", "ros", "--topics", str(TOPICS), "--record-bags", str(tmp_path / "bags"), "--bag-format", "ros2", *SELECT)
-    assert done.returncode == 0, done.stderr
+    # A loaded machine is slow, not wrong: generous timeouts, the values must still be equal.
+    data = yaml.safe_load(TOPICS.read_text())
+    data["live"].update(connect_timeout=120.0, message_timeout=120.0)
+    topics = tmp_path / "ros.yaml"
+    topics.write_text(yaml.safe_dump(data))
+    done = _rocs(ros_env, "--out", str(tmp_path / "live"), "--backend", "ros", "--topics", str(topics), "--record-bags", str(tmp_path / "bags"), "--bag-format", "ros2", *SELECT)
+    assert done.returncode == 0, done.stdout + done.stderr + "\ntwin robot: " + twin_robot.read_text()[-2000:]
     # The operator was asked for each placement; the twin robot answered.
     assert done.stderr.count("then press Enter") == 4 and "put cup_1 on the scale" in done.stderr
     direct, live = _values(direct_twin), _values(tmp_path / "live")
-    assert len(direct) == 11 and live == direct
+    assert len(direct) == 11
+    assert live == direct, {k: (direct.get(k), live.get(k)) for k in set(direct) | set(live) if direct.get(k) != live.get(k)}
     with Store(tmp_path / "live") as store:
         assert {o["backend"] for o in store.observations()} == {"ros"}
     # What the live backend saw, replayed from its (ROS 2) bags, is the same again.
