@@ -117,3 +117,20 @@ def test_scale_concurrent_writers_killed_and_restarted_end_with_exact_observatio
     assert sequences == list(range(1, len(runs) + 1))
     finished = sum(len(out.splitlines()) for out, _ in outputs.values())
     assert len(runs) >= finished >= WRITERS * 3
+
+
+def test_scale_concurrent_writers_on_one_sqlite_store_wait_their_turn(tmp_path):
+    # The embedded store takes the same write lock (SQLite's own, before the first read),
+    # so writers of one run directory queue instead of failing with "database is locked".
+    datasets, _ = _datasets(tmp_path)
+    expected = read_rocs_dir(tmp_path / "universe").records
+    run_dir = tmp_path / "run"
+    procs = [subprocess.Popen([sys.executable, "-c", WRITER, str(run_dir), *map(str, datasets[2 * w : 2 * w + 3])], stderr=subprocess.PIPE, text=True) for w in range(WRITERS)]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+    with Store(run_dir) as store:
+        keys = [(o["instance"], o["repetition"], o["experiment"]) for o in store.observations()]
+        runs = store.runs()
+    assert sorted(keys) == sorted((r.instance, r.repetition, r.experiment) for r in expected)
+    assert sorted(int(r.id.split("-", 1)[0]) for r in runs) == list(range(1, len(runs) + 1))
