@@ -56,10 +56,14 @@ class _Worker:
         self.run_dir = Path(run_dir)
         self.keep_raw, self.preview = keep_raw, preview
 
-    def _start(self, catalog_text: str) -> None:
+    def _start(self, catalog_text: str | None) -> None:
         from rocs.pipeline import make_backend
 
         cfg = RocsConfig.model_validate_json(self.cfg_json)
+        if catalog_text is None:
+            self.cfg = cfg
+            self.backend = make_backend(self.backend_name, cfg)
+            return
         # The catalog travels with the job: a worker's node need not have the driver's
         # file, nor its working directory (a relative catalog path would miss). The copy
         # is named by content, so the actors of a node share one file and runs add none.
@@ -72,7 +76,7 @@ class _Worker:
         self.cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
         self.backend = make_backend(self.backend_name, self.cfg)
 
-    def run(self, catalog_text: str, instance: str, cls: str, repetition: int):
+    def run(self, catalog_text: str | None, instance: str, cls: str, repetition: int):
         """One job; the first builds the backend (the catalog comes with every job, by
         reference, so that a restarted worker has it too)."""
         from rocs.pipeline import run_repetition
@@ -146,10 +150,12 @@ def ray_stream(
     jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
     if not jobs:
         return
-    try:
-        catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
+    catalog_text = None  # recordings (rosbag) and robots (ros) need no catalog file
+    if backend_name == "twin":
+        try:
+            catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
     ray, started_here = connect(address, workers)
     actors = []
     try:
