@@ -12,6 +12,7 @@ Prints ``name: value unit`` lines.
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -64,11 +65,19 @@ def _visual_stages(obs, params) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run_dir", type=Path, help="run directory acquired with --keep-raw")
+    parser.add_argument("run_dir", type=Path, nargs="?", help="run directory acquired with --keep-raw (default: acquire one instance per class now)")
     parser.add_argument("--config", type=Path, default=Path("config/rocs.yaml"))
     parser.add_argument("--limit", type=int, default=0, help="observations per experiment (0: all)")
     args = parser.parse_args()
-    params = load_config(args.config).extraction
+    cfg = load_config(args.config)
+    params = cfg.extraction
+    if args.run_dir is None:
+        # Self-contained for `make bench`: one instance of every class, one repetition.
+        from rocs.pipeline import acquire
+
+        args.run_dir = Path(tempfile.mkdtemp(prefix="bench-extraction-"))
+        acquire(cfg, args.run_dir, instances=1, repetitions=1, keep_raw=True)
+        print(f"acquired a sample into {args.run_dir}")
     files = sorted((args.run_dir / "raw").glob("*/r*_*.npz"))
     if not files:
         raise SystemExit(f"{args.run_dir}/raw holds no raw observations (acquire with --keep-raw)")
@@ -88,10 +97,11 @@ def main() -> None:
                     stages[name].append(value)
         by_experiment[obs.experiment].append(_best(lambda: extract(obs, params, context.get(key))))
     for experiment, times in by_experiment.items():
-        print(f"extract_{experiment}_ms_per_observation ({PROPERTIES[experiment]}, n={len(times)}): {1000 * np.mean(times):.1f} ms")
-        print(f"extract_{experiment}_ms_max: {1000 * np.max(times):.1f} ms")
+        print(f"{experiment} observations yield {PROPERTIES[experiment]}; n = {len(times)}")
+        print(f"extract_{experiment}_ms_per_observation: {1000 * np.mean(times):.3f} ms")
+        print(f"extract_{experiment}_ms_max: {1000 * np.max(times):.3f} ms")
     for name, times in stages.items():
-        print(f"visual_stage_{name}_ms: {1000 * np.mean(times):.1f} ms")
+        print(f"visual_stage_{name}_ms: {1000 * np.mean(times):.3f} ms")
 
 
 if __name__ == "__main__":
