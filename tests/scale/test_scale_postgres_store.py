@@ -39,14 +39,14 @@ def test_scale_real_dataset_on_postgres_gives_the_sqlite_knowledge_byte_for_byte
         assert [{k: v for k, v in o.items() if k != "run_id"} for o in pg.observations()] == [
             {k: v for k, v in o.items() if k != "run_id"} for o in lite.observations()
         ]
-        assert pg.qualities() == [{**q, "run_id": q["run_id"]} for q in lite.qualities()]
+        # Same run ids too: the same steps with the same configuration, in any store.
+        assert pg.qualities() == lite.qualities()
         assert pg.memberships() == lite.memberships()
         assert pg.holds() == lite.holds()
 
     for fmt, name in (("asp", "kb.lp"), ("tuples", "tuples.csv"), ("ttl", "kb.ttl")):
-        for where, source in (("lite", ["", str(real_run)]), ("pg", ["--store", pg_url])):
-            args = ["export", fmt, *[a for a in source if a], "-o", str(tmp_path / where / name)]
-            result = _rocs(*args)
+        for where, source in (("lite", [str(real_run)]), ("pg", ["--store", pg_url])):
+            result = _rocs("export", fmt, *source, "-o", str(tmp_path / where / name))
             assert result.exit_code == 0, result.output
         assert filecmp.cmp(tmp_path / "lite" / name, tmp_path / "pg" / name, shallow=False), f"{fmt} export differs"
 
