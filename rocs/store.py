@@ -210,7 +210,7 @@ class Store:
             sa.event.listen(self.engine, "connect", _sqlite_pragmas)
             # pysqlite commits DDL implicitly; take transactions over so that creating the
             # schema is as atomic as every other write (a kill mid-creation leaves nothing).
-            sa.event.listen(self.engine, "begin", lambda conn: conn.exec_driver_sql("BEGIN"))
+            sa.event.listen(self.engine, "begin", _sqlite_begin)
         else:
             self.engine = _server_engine(url)
         self._check_or_create_schema(create)
@@ -228,7 +228,7 @@ class Store:
         if not tables:
             if not create:
                 raise RocsError(f"{self.location}: empty database, not a RoCS store")
-            with self.engine.begin() as conn:
+            with self._write_transaction() as conn:
                 # Several writers may find a shared database empty at once: the first to
                 # get the lock creates the schema, the others find it made.
                 take_write_lock(conn)
@@ -264,9 +264,19 @@ class Store:
         On a shared server store the transaction holds the database's write lock, so
         concurrent writers commit one after another, each seeing all that came before.
         """
-        with self.engine.begin() as conn:
+        with self._write_transaction() as conn:
             take_write_lock(conn)
             yield conn
+
+    @contextmanager
+    def _write_transaction(self) -> Iterator[sa.Connection]:
+        # Marked as a writer, an SQLite transaction begins IMMEDIATE: it holds the write
+        # lock before it reads, so concurrent writers queue (busy timeout) instead of one
+        # failing with "database is locked" when another committed after it read.
+        with self.engine.connect() as conn:
+            conn.execution_options(rocs_writer=True)
+            with conn.begin():
+                yield conn
 
     def close(self) -> None:
         self.engine.dispose()
@@ -535,6 +545,10 @@ def _same_values(a: dict, b: dict) -> bool:
         if va is not None and va != vb:
             return False
     return True
+
+
+def _sqlite_begin(conn: sa.Connection) -> None:
+    conn.exec_driver_sql("BEGIN IMMEDIATE" if conn.get_execution_options().get("rocs_writer") else "BEGIN")
 
 
 def _sqlite_pragmas(dbapi_conn, _record) -> None:

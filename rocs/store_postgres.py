@@ -7,7 +7,7 @@ holds the few things only a server shared by several robots needs:
 - names compare byte-wise, as in SQLite, so both backends list rows in the same order;
 - one write lock per database, so concurrent writers commit one after another and every
   writer sees everything committed before it (no duplicate observation, no run-id clash);
-  on SQLite the same, with SQLite's own lock.
+  SQLite has its own (a write transaction begins IMMEDIATE).
 """
 
 from __future__ import annotations
@@ -66,19 +66,8 @@ def take_write_lock(conn: sa.Connection) -> None:
     """Wait for the database's write lock; it is released when the transaction ends.
 
     Re-entrant within a transaction. A writer killed while holding the lock loses its
-    connection, and the server rolls its transaction back and releases the lock.
-
-    On SQLite the lock is SQLite's own write lock, taken by a write that changes nothing,
-    now rather than at the transaction's first real write: a transaction that has read
-    and then finds another writer committed in between fails at once ("database is
-    locked") instead of waiting its turn.
+    connection, and the server rolls its transaction back and releases the lock. On
+    SQLite, :meth:`rocs.store.Store.transaction` begins IMMEDIATE, which is the same lock.
     """
     if conn.dialect.name == "postgresql":
         conn.execute(sa.text("SELECT pg_advisory_xact_lock(:key)"), {"key": WRITE_LOCK_KEY})
-    elif conn.dialect.name == "sqlite":
-        try:
-            conn.exec_driver_sql("UPDATE meta SET value = value WHERE key = 'schema_version'")
-        except sa.exc.OperationalError as exc:
-            # The schema is being created in this transaction: its first CREATE locks.
-            if "no such table: meta" not in str(exc.orig):
-                raise
