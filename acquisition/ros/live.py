@@ -155,6 +155,12 @@ class LiveBackend:
 
         if not rosgraph.is_master_online():
             raise RocsError(f"no ROS master at {rosgraph.get_master_uri()} (start roscore, or set ROS_MASTER_URI)")
+        # Two commanders would interleave their motions on one robot (a second run, or
+        # --workers > 1): refuse while another node publishes the arm's commands.
+        state = rosgraph.Master("/rocs_acquire_check").getSystemState()
+        others = [nodes for topic, nodes in state[0] if topic == topics.arm.command.topic]
+        if others and others[0]:
+            raise RocsError(f"{', '.join(others[0])} already command(s) {topics.arm.command.topic}: one RoCS run per robot (and --workers 1 with --backend ros)")
         rospy.init_node(node_name, anonymous=True, disable_signals=True)
         self._inbox: dict[str, _Inbox] = {}
         self._subs = []
@@ -223,12 +229,21 @@ class LiveBackend:
             self._pubs[trigger].publish(m.header(self.b, self._now_ns, f"rocs-{self._request}"))
         return [self._inbox[t].next(self.live.message_timeout, f"{what} on {t}") for t in topics]
 
-    def _command(self, topic: str, msg, duration: float, what: str) -> None:
+    def _command(self, topic: str, make, duration: float, what: str) -> None:
+        """Publish the command ``make(id)`` and wait until it is done: its acknowledgement
+        (robot clock) or its duration (wall clock)."""
+        self._request += 1
+        ident = f"rocs-{self._request}"
+        msg = make(ident)
         if self.live.clock == "robot":
             done = self._inbox[self.live.done]
             done.clear()
             self._pubs[topic].publish(msg)
-            ack = done.next(self.live.message_timeout + duration, f"acknowledgement of {what} on {self.live.done}")
+            deadline = _time.monotonic() + self.live.message_timeout + duration
+            while True:
+                ack = done.next(max(0.0, deadline - _time.monotonic()), f"acknowledgement of {what} on {self.live.done}")
+                if ack.frame_id == ident:  # anything else answers a command that was not ours
+                    break
             self._now_ns = m.stamp_ns(ack.stamp)
         else:
             self._pubs[topic].publish(msg)
@@ -327,19 +342,19 @@ class LiveBackend:
 
     def move_tool(self, z: float, duration: float) -> None:
         arm = self.topics.arm
-        msg = m.trajectory(self.b, [arm.tool_joint], [z], duration, self._now_ns)
-        self._command(arm.command.topic, msg, duration, f"the tool move to {z:.4f} m")
+        make = lambda ident: m.trajectory(self.b, [arm.tool_joint], [z], duration, self._now_ns, ident)
+        self._command(arm.command.topic, make, duration, f"the tool move to {z:.4f} m")
 
     def set_ramp(self, angle: float, duration: float) -> None:
         ramp = self.topics.ramp
-        msg = m.trajectory(self.b, [ramp.joint], [angle], duration, self._now_ns)
-        self._command(ramp.command.topic, msg, duration, f"the ramp move to {angle:.4f} rad")
+        make = lambda ident: m.trajectory(self.b, [ramp.joint], [angle], duration, self._now_ns, ident)
+        self._command(ramp.command.topic, make, duration, f"the ramp move to {angle:.4f} rad")
 
     def wait(self, duration: float) -> None:
         if duration <= 0:
             return
         if self.live.clock == "robot":
-            self._command(self.live.hold, m.trajectory(self.b, [], [], duration, self._now_ns), duration, f"a {duration:.3f} s hold")
+            self._command(self.live.hold, lambda ident: m.trajectory(self.b, [], [], duration, self._now_ns, ident), duration, f"a {duration:.3f} s hold")
         else:
             _time.sleep(duration)
 

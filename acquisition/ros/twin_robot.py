@@ -19,6 +19,7 @@ import argparse
 import json
 import queue
 import sys
+import time
 
 from acquisition.ros import messages as m
 from acquisition.ros.config import DEFAULT_TOPIC_MAP, HEADER, STRING, TRAJECTORY, load_topic_map
@@ -70,6 +71,15 @@ class TwinRobot:
         sub(live.hold, TRAJECTORY, ("hold",))
         sub(live.operator_request, STRING, ("place",))
 
+    def _send(self, pub, msg) -> None:
+        """Publish once the subscriber is connected on this side too: a subscriber counts
+        its connection a moment before the publisher does, and a message sent in that
+        moment is lost, which in lock-step would leave the backend waiting."""
+        deadline = time.monotonic() + 60.0
+        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.005)
+        pub.publish(msg)
+
     def _ns(self) -> int:
         return m.ORIGIN_NS + m.seconds_to_ns(self.twin.time())
 
@@ -88,37 +98,44 @@ class TwinRobot:
             req = json.loads(msg.data)
             tw.place(req["instance"], int(req["repetition"]), int(req["seed"]), req["experiment"])
             if self.operator_done is not None:
-                self.operator_done.publish(m.header(b, self._ns(), req["id"]))
+                self._send(self.operator_done, m.header(b, self._ns(), req["id"]))
         elif kind[0] == "camera":
             c = topics.cameras[kind[1]]
             frame = tw.capture(kind[1])
             ns, optical = self._ns(), f"{kind[1]}_optical"
-            self.pubs[c.pose.topic].publish(m.pose(b, frame.camera.world_from_camera, ns, c.pose.type))
-            self.pubs[c.camera_info.topic].publish(m.camera_info(b, frame.camera, ns, optical))
+            self._send(self.pubs[c.pose.topic], m.pose(b, frame.camera.world_from_camera, ns, c.pose.type))
+            self._send(self.pubs[c.camera_info.topic], m.camera_info(b, frame.camera, ns, optical))
             depth = m.depth_cloud(b, frame, ns, optical) if c.depth.type.endswith("PointCloud2") else m.depth_image(b, frame.depth, ns, optical)
-            self.pubs[c.depth.topic].publish(depth)
-            self.pubs[c.rgb.topic].publish(m.rgb_image(b, frame.rgb, ns, optical))
+            self._send(self.pubs[c.depth.topic], depth)
+            self._send(self.pubs[c.rgb.topic], m.rgb_image(b, frame.rgb, ns, optical))
         elif kind[0] == "joints":
             names, q, effort = tw.joint_state()
-            self.pubs[topics.arm.joint_states.topic].publish(m.joint_state(b, names, q, effort, self._ns()))
+            self._send(self.pubs[topics.arm.joint_states.topic], m.joint_state(b, names, q, effort, self._ns()))
         elif kind[0] == "tool":
-            self.pubs[topics.arm.tool_height.topic].publish(m.number(b, tw.tool_height(), topics.arm.tool_height.type))
+            self._send(self.pubs[topics.arm.tool_height.topic], m.number(b, tw.tool_height(), topics.arm.tool_height.type))
         elif kind[0] == "ramp":
-            self.pubs[topics.ramp.joint_states.topic].publish(m.joint_state(b, [topics.ramp.joint], [tw.ramp_angle()], [0.0], self._ns()))
+            self._send(self.pubs[topics.ramp.joint_states.topic], m.joint_state(b, [topics.ramp.joint], [tw.ramp_angle()], [0.0], self._ns()))
         elif kind[0] == "scale":
             value = tw.read_scale() * (1000.0 if topics.scale.unit == "g" else 1.0)
             kind_name = topics.scale.weight.type
-            self.pubs[topics.scale.weight.topic].publish(m.number(b, int(round(value)) if "Int" in kind_name else value, kind_name))
+            self._send(self.pubs[topics.scale.weight.topic], m.number(b, int(round(value)) if "Int" in kind_name else value, kind_name))
         else:
-            point = msg.points[-1] if msg.points else None
-            duration = m.stamp_ns(point.time_from_start) / 1e9 if point is not None else 0.0
+            joint = {"move_tool": topics.arm.tool_joint, "set_ramp": topics.ramp.joint}.get(kind[0])
+            names = list(msg.joint_names)
+            if len(msg.points) != 1 or (joint is not None and joint not in names) or (joint is None and names):
+                # Someone else's message on a command topic: not ours to execute or acknowledge.
+                print(f"twin robot: ignored a {kind[0]} command with joints {names} and {len(msg.points)} points", file=sys.stderr, flush=True)
+                return
+            point = msg.points[0]
+            duration = m.stamp_ns(point.time_from_start) / 1e9
             if kind[0] == "move_tool":
-                tw.move_tool(float(point.positions[list(msg.joint_names).index(topics.arm.tool_joint)]), duration)
+                tw.move_tool(float(point.positions[names.index(joint)]), duration)
             elif kind[0] == "set_ramp":
-                tw.set_ramp(float(point.positions[list(msg.joint_names).index(topics.ramp.joint)]), duration)
+                tw.set_ramp(float(point.positions[names.index(joint)]), duration)
             else:
                 tw.wait(duration)
-            self.done.publish(m.header(b, self._ns(), kind[0]))
+            # The acknowledgement names the command it answers (the backend matches them).
+            self._send(self.done, m.header(b, self._ns(), msg.header.frame_id))
 
     def close(self) -> None:
         self.twin.close()

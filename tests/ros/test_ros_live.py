@@ -221,3 +221,20 @@ def test_ros_live_wall_clock_over_a_streaming_robot(ros_env, direct_twin, tmp_pa
     finally:
         for proc in started:
             _stop(proc)
+
+
+def test_ros_live_refuses_a_second_commander(ros_env, tmp_path):
+    """While another node publishes the arm's commands, a live run does not start."""
+    other = subprocess.Popen(["rostopic", "pub", "/arm/tool_command", "trajectory_msgs/JointTrajectory", "{}"], env=ros_env,
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        master = xmlrpc.client.ServerProxy(ros_env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + 60
+        while not any(t == "/arm/tool_command" and nodes for t, nodes in master.getSystemState("/rocs_test")[2][0]):
+            assert time.monotonic() < deadline, "rostopic pub did not register"
+            time.sleep(0.2)
+        done = _rocs(ros_env, "--out", str(tmp_path / "run"), "--backend", "ros", "--topics", str(TOPICS), *SELECT, timeout=120)
+        assert done.returncode == 2
+        assert "already command(s) /arm/tool_command: one RoCS run per robot" in done.stderr
+    finally:
+        _stop(other)
