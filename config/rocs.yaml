@@ -61,7 +61,9 @@ acquisition:
     depth_noise: {a: 0.0012, b: 0.0019, z0: 0.4, baseline: 0.075, subpixel: 8}
     placement_sigma: 0.003   # m, putting the object back between repetitions
     effort_noise: 0.08       # N m
-    pad_stiffness: 2500.0    # N/m, the rubber pad under the press plate
+    # N/m, the plate's facing: a stiff aluminium plate with a thin hard-rubber sheet compresses
+    # ~0.02 mm at the effort limit's ~20 N, so the tool's travel is the object's deformation.
+    pad_stiffness: 1000000.0
 
 evaluation:
   # The paper's section 4: k = 2..11 for the semantics pyramid (11 = the number of classes),

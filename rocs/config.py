@@ -149,7 +149,7 @@ class TwinConfig(_Strict):
     placement_sigma: float = Field(0.003, ge=0, description="error of putting an object back, metres (per axis)")
     placement_yaw_sigma: float = Field(0.03, ge=0, description="yaw error of putting an object back, radians")
     effort_noise: float = Field(0.08, ge=0, description="joint effort sensor noise, newton-metres")
-    pad_stiffness: float = Field(2500.0, gt=0, description="stiffness of the rubber pad under the end-effector plate, N/m")
+    pad_stiffness: float = Field(1.0e6, gt=0, description="stiffness of the end-effector plate's facing (in series with the object), N/m; a stiff plate, so that the tool's travel after contact is the object's deformation")
     contact_damping_time: float = Field(0.004, gt=0, description="contact damping / stiffness of compliant contacts, seconds")
 
 

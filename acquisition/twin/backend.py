@@ -23,7 +23,7 @@ from acquisition.twin import scene as rig_mod
 from acquisition.twin.catalog import Catalog
 from acquisition.twin.scene import Scene
 from acquisition.twin.sensors import degrade_depth, degrade_rgb, quantise_mass
-from acquisition.twin.shapes import ObjectModel, build_object, com_offset
+from acquisition.twin.shapes import ObjectModel, build_object, com_offset, rendered_extent
 from rocs.config import TwinConfig
 from rocs.errors import RocsError
 
@@ -34,7 +34,11 @@ ONSET_DISPLACEMENT = 0.002  # m an object must move on the ramp to count as movi
 ONSET_MODES = {"slide": 0.0, "roll": 1.0, "tip": 2.0}
 TIP_ROTATION = 0.05  # rad of rotation relative to the ramp that marks tipping
 SLIP_DISPLACEMENT = 0.0005  # m on the ramp after which friction is kinetic
-MARKER_LIFT = 0.002  # m
+# m: the cavity marker is a printed sticker on the surface under it. Objects settle to
+# within 0.02 mm of where they are placed, so a sticker's own thickness keeps it in front
+# of that surface in the depth buffer; a thicker card would stand between the measured
+# marker height and the cavity floor (2 mm was 0.05 of a plate's hollowness).
+MARKER_LIFT = 0.0002
 IK_STEPS = 3  # physics steps between inverse-kinematics solutions of a tool motion
 
 
@@ -131,8 +135,11 @@ class TwinBackend:
             self._hold_constraint = p.createConstraint(obj.body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, childFrameOrientation=orn)
         if experiment == "visual":
             l, w, h = obj.extent
-            self._truth.update({"length": l, "width": w, "height": h, "yaw": yaw, "cavity_depth": obj.cavity_depth, "mass": obj.spec.mass})
-            # The marker is a card 2 mm above the floor (clear of the settling contact margin).
+            along, across, _ = rendered_extent(obj.shape, obj.spec, yaw)
+            self._truth.update(
+                {"length": l, "width": w, "height": h, "yaw": yaw, "extent_along": along, "extent_across": across,
+                 "cavity_depth": obj.cavity_depth, "mass": obj.spec.mass}
+            )
             marker_at = base + np.array([0, 0, obj.marker_height + MARKER_LIFT])
             p.resetBasePositionAndOrientation(rig.cavity_marker, marker_at.tolist(), _quat_yaw(yaw))
 
@@ -235,7 +242,9 @@ class TwinBackend:
         rgb, depth, seg = self.scene.render(cam, segmentation=oracle)
         self.render_seconds += _time.perf_counter() - t0
         if oracle:
-            self._truth["oracle_flatness"] = oracle_flatness(depth, seg == self.obj.body, cam)
+            # A marker lying on the object is part of what the top camera sees of it.
+            seen = (seg == self.obj.body) | (seg == self.rig.cavity_marker)
+            self._truth["oracle_flatness"] = oracle_flatness(depth, seen, cam)
         noise = self.cfg.depth_noise
         return RGBDFrame(cam, degrade_rgb(rgb, noise, self._rng), degrade_depth(depth, cam.fx, noise, self._rng), self._t)
 
@@ -258,7 +267,7 @@ class TwinBackend:
 
     def tool_height(self) -> float:
         """Height of the plate's face by forward kinematics of the measured joints, metres
-        (the rubber pad's compression is invisible to it, as on a real arm)."""
+        (the plate facing's compression is invisible to it, as on a real arm)."""
         p, rig = self.p, self.rig
         pos, orn = p.getLinkState(rig.arm, rig.plate_link, computeForwardKinematics=True)[4:6]
         R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
@@ -318,8 +327,10 @@ class TwinBackend:
     def ground_truth(self) -> dict[str, float]:
         """What the last experiment's extractor should find, by quantity name.
 
-        visual: length, width, height (m, object frame; length along the side camera's
-        view when yaw = 0), yaw (rad, about z, relative to that pose), cavity_depth (m),
+        visual: length, width, height (m, of the rendered body, object frame; length along
+        the side camera's view when yaw = 0), yaw (rad, about z, relative to that pose),
+        extent_along, extent_across (m, the rendered body's extent along and across the side
+        camera's view in its placed pose, yaw included), cavity_depth (m),
         mass (kg), oracle_flatness; rigidity: deformation (m, the object's own, at the
         stop), pad_compression (m), press_force (N), contact_tool_z (m, plate height at
         first contact); roughness: onset_angle (rad, ramp angle when the object first
@@ -370,13 +381,47 @@ class TwinBackend:
         self.scene.close()
 
 
-def oracle_flatness(depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02, max_tilt_deg: float = 10.0, agreement: float = 0.95) -> float:
-    """Flatness from a noise-free labelled top view.
+def _one_sided(pts: np.ndarray, mask: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per pixel, the difference to the neighbour along ``axis`` (forward or backward) on
+    the same surface: of the two neighbours on the object, the one nearer in height.
 
-    The object's points are the labelled pixels; the top region is the points within
-    ``band`` metres below the highest one. When at least ``agreement`` of the top region's
-    normals are within ``max_tilt_deg`` of vertical, the flatness is the top region's share
-    of the object's points, else 0 (the paper's rule for a non-planar top).
+    A central difference across a depth edge (a tray's rim standing above its floor) joins
+    two surfaces and tilts the normal of pixels whose own surface is level; at the finest
+    scale of a noise-free render the nearer neighbour lies on the pixel's own surface.
+
+    Returns:
+        ``(difference, defined)``: shape (h, w, 3) and (h, w) bool.
+    """
+    fwd = np.zeros_like(pts)
+    bwd = np.zeros_like(pts)
+    ok_f = np.zeros(mask.shape, dtype=bool)
+    ok_b = np.zeros(mask.shape, dtype=bool)
+    if axis == 1:
+        fwd[:, :-1] = pts[:, 1:] - pts[:, :-1]
+        ok_f[:, :-1] = mask[:, 1:] & mask[:, :-1]
+        bwd[:, 1:] = pts[:, 1:] - pts[:, :-1]
+        ok_b[:, 1:] = mask[:, 1:] & mask[:, :-1]
+    else:
+        fwd[:-1] = pts[1:] - pts[:-1]
+        ok_f[:-1] = mask[1:] & mask[:-1]
+        bwd[1:] = pts[1:] - pts[:-1]
+        ok_b[1:] = mask[1:] & mask[:-1]
+    use_f = ok_f & (~ok_b | (np.abs(fwd[..., 2]) <= np.abs(bwd[..., 2])))
+    return np.where(use_f[..., None], fwd, bwd), ok_f | ok_b
+
+
+def oracle_flatness(
+    depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02, max_tilt_deg: float = 10.0, agreement: float = 0.95
+) -> float:
+    """Flatness from a noise-free labelled top view: the paper's ``|plane points| / |object
+    points|``, 0 when fewer than ``agreement`` of the plane points' normals agree.
+
+    The object's points are the labelled pixels (what the top camera sees of the object,
+    including a marker lying on it); the plane's points are those within ``band`` metres
+    below the highest one (the top level, as the extractor's RANSAC band finds it), every
+    one of them counted. Normals are per pixel from one-sided differences on the pixel's
+    own surface (see :func:`_one_sided`); pixels without an object neighbour in a direction
+    have no normal and are left out of the agreement test only.
 
     Args:
         depth: noise-free depth, shape (h, w), metres along the optical axis.
@@ -389,30 +434,22 @@ def oracle_flatness(depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02
     r0, r1 = max(rows.min() - 1, 0), min(rows.max() + 2, mask.shape[0])
     c0, c1 = max(cols.min() - 1, 0), min(cols.max() + 2, mask.shape[1])
     depth, mask = depth[r0:r1, c0:c1], mask[r0:r1, c0:c1]
-    h, w = depth.shape
     v, u = np.mgrid[r0:r1, c0:c1]
     x = (u - cam.cx) / cam.fx * depth
     y = (v - cam.cy) / cam.fy * depth
     T = cam.world_from_camera
     pts = np.stack([x, y, depth], axis=-1) @ T[:3, :3].T + T[:3, 3]
-    inner = mask.copy()
-    inner[1:-1, 1:-1] &= mask[:-2, 1:-1] & mask[2:, 1:-1] & mask[1:-1, :-2] & mask[1:-1, 2:]
-    inner[[0, -1], :] = False
-    inner[:, [0, -1]] = False
-    if mask.sum() < 10 or inner.sum() < 5:
-        return 0.0
-    du = np.zeros_like(pts)
-    dv = np.zeros_like(pts)
-    du[:, 1:-1] = pts[:, 2:] - pts[:, :-2]
-    dv[1:-1] = pts[2:] - pts[:-2]
+    du, ok_u = _one_sided(pts, mask, axis=1)
+    dv, ok_v = _one_sided(pts, mask, axis=0)
     n = np.cross(du, dv)
     n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
     z = pts[..., 2]
     top = z[mask].max()
-    region = inner & (z >= top - band)
-    if region.sum() == 0:
+    region = mask & (z >= top - band)
+    tested = region & ok_u & ok_v
+    if tested.sum() == 0:
         return 0.0
-    level = np.abs(n[region][:, 2]) >= math.cos(math.radians(max_tilt_deg))
+    level = np.abs(n[tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
     if level.mean() < agreement:
         return 0.0
     return float(region.sum() / mask.sum())

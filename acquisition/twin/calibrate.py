@@ -21,7 +21,7 @@ repetitions, through the physics of each experiment, never by copying a property
   a = ro * pi / 2 less the twin rig's detection lag (see ``ROUGHNESS_LAG``); a ball's
   rolling resistance is r tan(a) instead.
 * rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
-  reaches the effort limit, less the compression of the plate's rubber pad under that
+  reaches the effort limit, less the compression of the plate's facing under that
   force and the twin rig's contact-detection travel (``RIGIDITY_LAG``), gives the object's
   stiffness F / def (at least 0.5 mm of the object's own, at most half its height).
 """

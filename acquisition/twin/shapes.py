@@ -24,6 +24,10 @@ WALL_SEGMENTS = 12  # PyBullet takes at most 16 visual shapes per link: floor + 
 CAP_HALF_THICKNESS = 0.05  # m: thicker than any press goes deep, so the contact normal stays vertical
 CAP_CONTACT_POINTS = 4  # a box-on-box manifold: the stiffness is shared by its points
 CAP_PROUD = 0.0005  # m the cap stands above the body, so that the plate meets it first
+# m a visual cylinder's rendered caps stand beyond its nominal length, at each end (PyBullet
+# builds its mesh from the convex hull of a shape with a collision margin; measured 0.91-0.92
+# mm for radii 2-10 cm and lengths 4-50 mm, checked by tests/twin)
+RENDERED_CYLINDER_GROWTH = 0.00092
 
 
 @dataclass(frozen=True)
@@ -35,12 +39,13 @@ class ObjectModel:
         cap_link: link index of the cap.
         spec: the catalog entry.
         shape: the class's shape.
-        top: height of the object's top above its footprint, metres.
+        top: height of the object's rendered top above its footprint, metres.
         press_height: height of the cap's face, where the plate meets the object, metres.
         marker_height: where the cavity marker lies: the inner floor of a vessel, the top of
             a closed object, metres above the footprint.
-        cavity_depth: top minus inner floor for vessels, 0 for closed objects, metres.
-        extent: true (length, width, height) in the object frame, metres.
+        cavity_depth: rendered top minus inner floor for vessels, 0 for closed objects, metres.
+        extent: (length, width, height) of the rendered body in the object frame, metres
+            (see :func:`rendered_extent`).
     """
 
     body: int
@@ -90,7 +95,12 @@ def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[f
         lift = 0.003 + t / 2 * math.sin(tilt)
         half_len = (h - lift) / (2 * math.cos(tilt))
         r_floor = rb + (rt - rb) * s.floor / h - t / 2
-        body.append({"type": "cylinder", "radius": r_floor, "length": s.floor, "pos": (0, 0, s.floor / 2), "orn": ident, "only": "visual"})
+        # TinyRenderer draws a cylinder's caps RENDERED_CYLINDER_GROWTH beyond its length: the
+        # drawn floor is shortened by that much so that its top is the floor the cavity
+        # marker lies on and the collision floor's top.
+        body.append(
+            {"type": "cylinder", "radius": r_floor, "length": s.floor - 2 * RENDERED_CYLINDER_GROWTH, "pos": (0, 0, s.floor / 2), "orn": ident, "only": "visual"}
+        )
         # Bullet's cylinder-on-box contacts hold on far past the friction angle; the floor
         # collides as an octagon of two boxes instead.
         half = r_floor / math.sqrt(2)
@@ -163,8 +173,8 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
         p: the PyBullet client.
         cls: the object's class (shape, colour).
         spec: the instance.
-        pad_stiffness: stiffness of the press plate's rubber pad, N/m; it acts in series
-            with the object's own stiffness at the cap contact.
+        pad_stiffness: stiffness of the press plate's facing, N/m; it acts in series with
+            the object's own stiffness at the cap contact.
         damping_time: contact damping divided by contact stiffness, seconds.
     """
     body_parts, cap_parts, com = _parts(cls.shape, spec)
@@ -196,21 +206,65 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
     k = 1.0 / (1.0 / spec.stiffness + 1.0 / pad_stiffness) / CAP_CONTACT_POINTS
     p.changeDynamics(body, 0, lateralFriction=0.5, contactStiffness=k, contactDamping=k * damping_time)
     l, w, h = spec.size
+    top = rendered_extent(cls.shape, spec)[2]
     if cls.shape in ("round_vessel", "rect_vessel"):
-        marker_height, cavity = spec.floor, h - spec.floor
+        marker_height, cavity = spec.floor, top - spec.floor
     else:
-        marker_height, cavity = h + CAP_PROUD, 0.0
+        # On the visible top: the cap standing CAP_PROUD above it is not drawn.
+        marker_height, cavity = top, 0.0
     return ObjectModel(
         body=body,
         cap_link=0,
         spec=spec,
         shape=cls.shape,
-        top=h,
+        top=top,
         press_height=(spec.floor if cls.shape == "rect_vessel" else h) + CAP_PROUD,
         marker_height=marker_height,
         cavity_depth=cavity,
-        extent=(l, w, h),
+        extent=rendered_extent(cls.shape, spec),
     )
+
+
+def _rotation(q) -> np.ndarray:
+    x, y, z, w = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _support(part: dict, d: np.ndarray) -> float:
+    """The largest projection of a part's points on the direction ``d`` (object frame)."""
+    c = float(np.dot(part["pos"], d))
+    if part["type"] == "box":
+        local = _rotation(part["orn"]).T @ d
+        return c + float(np.dot(np.abs(local), part["half"]))
+    if part["type"] == "sphere":
+        return c + part["radius"] * float(np.linalg.norm(d))
+    # cylinders are built upright (identity orientation): axis along z
+    return c + part["radius"] * float(np.hypot(d[0], d[1])) + (part["length"] / 2 + RENDERED_CYLINDER_GROWTH) * abs(float(d[2]))
+
+
+def rendered_extent(shape: str, spec: InstanceSpec, yaw: float = 0.0) -> tuple[float, float, float]:
+    """Extent of the body the cameras see, turned by ``yaw`` about z: (along world x, the
+    side camera's view; across it, world y; height above the footprint), metres.
+
+    This, not the catalog's nominal size, is what a box fitted to the rendered body finds:
+    a round vessel is a polygon of ``WALL_SEGMENTS`` tilted wall boxes, narrower across its
+    flats than the nominal diameter and wider across its corners, and its tilted walls'
+    outer top edges stand a little above the nominal height."""
+    parts = [part for part in _parts(shape, spec)[0] if part.get("only") != "collision"]
+    c, s = math.cos(yaw), math.sin(yaw)
+    out = []
+    # World x and y seen from the object frame (the object is turned by yaw).
+    for d in (np.array([c, -s, 0.0]), np.array([s, c, 0.0])):
+        out.append(max(_support(part, d) for part in parts) + max(_support(part, -d) for part in parts))
+    up = np.array([0.0, 0.0, 1.0])
+    out.append(max(_support(part, up) for part in parts))
+    return out[0], out[1], out[2]
 
 
 def com_offset(model: ObjectModel) -> np.ndarray:

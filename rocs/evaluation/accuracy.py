@@ -14,8 +14,9 @@ report says so and measures them:
   compared with both the object's own deformation and the tool travel (object + pad).
 
 Truths, per observation (``Store.ground_truth()`` rows):
-    extent: length/width/height of the object, turned by the placement yaw into the side
-        camera's axes (a box's footprint grows with yaw, a round object's does not);
+    extent: ``extent_along``/``extent_across``/``height`` of the rendered body in its placed
+        pose when the run recorded them, else length/width/height turned by the placement yaw
+        into the side camera's axes (a box's footprint grows with yaw, a round object's does not);
     weight: ``mass``; hollowness: ``cavity_depth / height``, 0 when the cavity is shallower
         than the sanitizing rule's 1 cm; rigidity: ``deformation / height``;
     roughness: ``onset_angle / (pi / 2)``, by ``onset_mode`` (slide, roll, tip);
@@ -168,7 +169,12 @@ def comparisons(store: Store, shapes: dict[str, str]) -> tuple[list[Comparison],
         add("heaviness", m.get(("heaviness", "weight")), t.get("mass"))
         height = t.get("height")
         if {"length", "width", "height"} <= t.keys():
-            along, across = _footprint(t["length"], t["width"], t.get("yaw", 0.0), shape)
+            if {"extent_along", "extent_across"} <= t.keys():
+                # The twin's own extent of the rendered body in its placed pose (a polygon's
+                # extent depends on its yaw, which turning the nominal size cannot tell).
+                along, across = t["extent_along"], t["extent_across"]
+            else:
+                along, across = _footprint(t["length"], t["width"], t.get("yaw", 0.0), shape)
             true_extent = {"length": along, "width": across, "height": height}
             largest = max(true_extent.values())
             for dim, value in true_extent.items():

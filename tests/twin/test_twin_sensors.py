@@ -114,19 +114,24 @@ def _press(twin, instance):
 def test_soft_object_deforms_more_than_rigid_under_the_same_limit(twin):
     sponges = twin.catalog.classes["sponge"].instances
     softest = min(sponges, key=lambda i: i.stiffness).name
+    stiffest = max((i for c in twin.catalog.classes.values() for i in c.instances), key=lambda i: i.stiffness).name
     soft, soft_truth = _press(twin, softest)
-    rigid, rigid_truth = _press(twin, "cup_2")
+    rigid, rigid_truth = _press(twin, stiffest)
     for obs in (soft, rigid):
         assert np.abs(obs.data.trace.effort[-1]).max() > CFG.experiments.effort_limit
         assert np.abs(obs.data.trace.effort[:-1]).max() <= CFG.experiments.effort_limit
     # Travel of the plate from first contact to the stop, as the arm's kinematics saw it.
     travel = {name: truth["contact_tool_z"] - obs.data.trace.tool_z[-1] for name, obs, truth in (("soft", soft, soft_truth), ("rigid", rigid, rigid_truth))}
-    # Both include the plate's rubber pad (in series, the same under the same force).
     assert travel["soft"] > travel["rigid"] + 0.005
     assert soft_truth["deformation"] > 5 * rigid_truth["deformation"]
     # Deformation follows from the force through the stiffness (F / k).
     k = twin.catalog.instance(softest)[2].stiffness
     assert soft_truth["deformation"] == pytest.approx(soft_truth["press_force"] / k)
+    # The plate is stiff: its facing gives less than 0.1 mm at the limit, so the tool's
+    # travel is the object's own deformation (to the last physics step's motion).
+    for name, truth in (("soft", soft_truth), ("rigid", rigid_truth)):
+        assert truth["pad_compression"] < 1e-4
+        assert travel[name] == pytest.approx(truth["deformation"], abs=5e-4)
 
 
 def test_same_seed_same_observation_other_seed_other_noise(twin):
