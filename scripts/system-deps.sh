@@ -2,7 +2,9 @@
 # Installs the Debian packages RoCS needs that PyPI cannot provide:
 #   - libusb/libgl/libegl/libgomp: Open3D's wheel links against them (import fails without);
 #   - default-jre-headless: owlready2 runs the HermiT reasoner on Java;
-#   - swi-prolog-nox: the semweb/rdf_db test loads our Turtle as KnowRob would.
+#   - swi-prolog-nox: the semweb/rdf_db test loads our Turtle as KnowRob would;
+#   - postgresql: the shared-store tests start their own server;
+#   - ros-core and the rospy message packages: the live ROS backend and its test (roscore).
 #   - postgresql: the shared-store tests start a throwaway server (initdb, pg_ctl).
 #   - ros-core + python3-*-msgs: the live ROS backend (rospy) and its test's roscore.
 # As root it installs what is missing; otherwise it prints the exact apt line and fails,
