@@ -65,7 +65,7 @@ class ExtractionConfig(_Strict):
     roi_height: float = Field(0.6, gt=0, description="object ROI: top above the table, metres")
     cluster_distance: float = Field(0.01, gt=0, description="object points closer than this are one piece, metres")
     edge_correction: bool = Field(True, description="add half a pixel at each silhouette edge of the bounding box")
-    normal_radius: float = Field(0.02, gt=0, description="neighbourhood radius of surface normals for flatness, metres")
+    normal_radius: float = Field(0.03, gt=0, description="neighbourhood radius of surface normals for flatness, metres (3 cm: at 2 cm the normals of a level tray floor beside its 6 mm rim step tilt past the tolerance)")
     normal_angle: float = Field(0.26, gt=0, lt=1.5708, description="a normal agrees with the plane within this angle, radians (15 deg: 10 deg rejects flat box tops at the Xtion's depth noise)")
     contact_sigma: float = Field(6.0, gt=0, description="contact: effort deviation in noise levels that counts as contact")
     contact_window: int = Field(20, ge=3, description="contact: free-motion samples at the trace start that the effort baseline is learned from")

@@ -13,6 +13,7 @@ scatter by more than the tolerance on a perfectly flat face.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,7 +51,9 @@ class TopPlane:
     top: float
 
 
-def surface_normals(points: np.ndarray, radius: float, towards: np.ndarray, *, at: np.ndarray | None = None) -> np.ndarray:
+def surface_normals(
+    points: np.ndarray, radius: float, towards: np.ndarray, *, at: np.ndarray | None = None, queries: np.ndarray | None = None
+) -> np.ndarray:
     """Unit surface normals by local PCA, oriented towards a viewpoint.
 
     The neighbourhood of a point is its nearest neighbours (at most 100) within
@@ -64,15 +67,19 @@ def surface_normals(points: np.ndarray, radius: float, towards: np.ndarray, *, a
         radius: neighbourhood radius, metres.
         towards: the viewpoint, shape (3,), metres.
         at: indices of the points whose normals are wanted (default: all).
+        queries: instead of ``at``, positions (m, 3) whose normals the surface sampled by
+            ``points`` is wanted at.
 
     Returns:
-        Shape (len(at), 3) (or (n, 3)).
+        Shape (len(at), 3) (or (m, 3), or (n, 3)).
     """
     points = np.asarray(points, dtype=np.float64)
-    at = np.arange(len(points)) if at is None else np.asarray(at)
+    if queries is None:
+        queries = points[np.arange(len(points)) if at is None else np.asarray(at)]
+    queries = np.asarray(queries, dtype=np.float64).reshape(-1, 3)
     k = min(_MAX_NEIGHBOURS, len(points))
-    dist, idx = cKDTree(points).query(points[at], k=k, distance_upper_bound=radius)
-    dist, idx = dist.reshape(len(at), k), idx.reshape(len(at), k)
+    dist, idx = cKDTree(points).query(queries, k=k, distance_upper_bound=radius)
+    dist, idx = dist.reshape(len(queries), k), idx.reshape(len(queries), k)
     valid = np.isfinite(dist)
     neighbours = points[np.where(valid, idx, 0)]
     weight = valid[..., None].astype(np.float64)
@@ -83,7 +90,7 @@ def surface_normals(points: np.ndarray, radius: float, towards: np.ndarray, *, a
     normals = np.linalg.eigh(scatter)[1][:, :, 0]
     # A point alone in its neighbourhood has no surface direction: leave it facing the viewer.
     lonely = count[:, 0] < 3
-    view = np.asarray(towards, dtype=np.float64)[None] - points[at]
+    view = np.asarray(towards, dtype=np.float64)[None] - queries
     normals[lonely] = view[lonely] / np.linalg.norm(view[lonely], axis=1, keepdims=True)
     flip = np.einsum("ij,ij->i", normals, view) < 0
     normals[flip] *= -1
@@ -134,7 +141,11 @@ def top_level_plane(
         tested = np.sort(np.random.default_rng(seed).choice(tested, _NORMALS_SAMPLED, replace=False))
     share = 0.0
     if len(tested):
-        normals = surface_normals(voxels, normal_radius, obj.camera_centre, at=tested)
+        # At most _MAX_NEIGHBOURS neighbours cover the radius only on a grid that coarse;
+        # on the fine grid they would reach a fraction of it (2.5 mm voxels: 1.4 cm of 3).
+        support_leaf = max(leaf, normal_radius * math.sqrt(math.pi / _MAX_NEIGHBOURS))
+        support = voxel_grid(obj.points, support_leaf).points if support_leaf > leaf else voxels
+        normals = surface_normals(support, normal_radius, obj.camera_centre, queries=voxels[tested])
         agrees = np.abs(normals @ plane.normal) >= np.cos(normal_angle)
         # Weighted by depth pixels, as a noise-free labelled render counts them.
         share = float(np.average(agrees, weights=grid.counts[tested]))

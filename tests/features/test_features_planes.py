@@ -52,3 +52,22 @@ def test_normals_of_a_plane_face_the_viewpoint():
     points = np.column_stack([rng.uniform(-0.1, 0.1, (3000, 2)), np.zeros(3000)])
     normals = surface_normals(points, 0.02, np.array([0.0, 0.0, -1.0]))
     assert np.allclose(normals, [0.0, 0.0, -1.0], atol=1e-6)
+
+
+def test_tray_with_a_low_rim_is_one_level_top():
+    """A tray's rim stands 6 mm above its floor, within the plane's 2 cm inlier band: the
+    rim and the floor are one top-level plane, and both are level. Normals over the default
+    neighbourhood must not tilt where it straddles the rim's step."""
+    from rocs.config import ExtractionConfig
+
+    cfg = ExtractionConfig()
+    tray = Scene(boxes=open_box((0.0, 0.0), (0.36, 0.30), 0.040, 0.004, 0.034))
+    cloud = depth_to_cloud(render(tray, TOP, supersample=1, noise=0.0015, seed=3))
+    table = find_table(cloud, MARKER, **GEOMETRY)
+    obj = object_points(cloud, table, MARKER, radius=0.65, max_height=0.6, cluster_distance=0.01)
+    plane = top_level_plane(obj, table, **{**PLANE, "normal_radius": cfg.normal_radius})
+    assert plane.accepted, plane.agreement
+    assert plane.plane_points / plane.object_points > 0.9
+    # The step is what a smaller neighbourhood trips on (its normals cross the rim).
+    small = top_level_plane(obj, table, **{**PLANE, "normal_radius": 0.012})
+    assert small.agreement < plane.agreement
