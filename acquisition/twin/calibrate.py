@@ -75,8 +75,12 @@ MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on 
 # once the object has moved off it; its rigidity exceeded the real one by about 1.7 mm of
 # travel. The real values contain the real rig's lags too, so the object parameters are
 # identified from the real values less the twin rig's own lag.
+# With the stiff press plate (pad 1e6 N/m, 14 Dec 18:03 UTC) the contact force rises within a
+# step of the first contact, and on the whole catalog the extracted travel exceeded the true
+# deformation by a median 0.01 mm (mean 0.07 mm): the 1.7 mm was the soft pad's slow force
+# build-up before the contact detector fires, and the twin rig has no rigidity lag now.
 ROUGHNESS_LAG = {"slide": 0.018, "roll": 0.041}  # in units of roughness (pi/2 rad)
-RIGIDITY_LAG = 0.0017  # m of plate travel
+RIGIDITY_LAG = 0.0  # m of plate travel
 MAX_STRAIN = 0.5  # the most an object's height is compressed under the press
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
