@@ -21,8 +21,9 @@ repetitions, through the physics of each experiment, never by copying a property
   a = ro * pi / 2 less the twin rig's detection lag (see ``ROUGHNESS_LAG``); a ball's
   rolling resistance is r tan(a) instead.
 * rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
-  reaches the effort limit, less the compression of the plate's facing under that
-  force and the twin rig's contact-detection travel (``RIGIDITY_LAG``), gives the object's
+  reaches the effort limit (times the twin's ``STOP_FORCE_RATIO``), less the compression of
+  the plate's facing under that force and the twin rig's contact-detection travel
+  (``RIGIDITY_LAG``), gives the object's
   stiffness F / def (at least 0.5 mm of the object's own, at most half its height).
 """
 
@@ -75,12 +76,16 @@ MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on 
 # once the object has moved off it; its rigidity exceeded the real one by about 1.7 mm of
 # travel. The real values contain the real rig's lags too, so the object parameters are
 # identified from the real values less the twin rig's own lag.
-# With the stiff press plate (pad 1e6 N/m, 14 Dec 18:03 UTC) the contact force rises within a
-# step of the first contact, and on the whole catalog the extracted travel exceeded the true
-# deformation by a median 0.01 mm (mean 0.07 mm): the 1.7 mm was the soft pad's slow force
-# build-up before the contact detector fires, and the twin rig has no rigidity lag now.
+# Third step (14 Dec 18:07 UTC, whole catalog, stiff press plate, 1 repetition): the
+# extracted travel equals the true deformation (median difference 0.01 mm), so the twin
+# rig has no contact-detection lag; the true deformation exceeded F / k with F from the
+# arm's Jacobian at the effort limit by a median 1.7 mm because the plate stops at 1.16
+# times that force (0.99-1.28: the stopping joint's effort includes the arm's dynamics and
+# the last control step's overshoot). The 1.7 mm of travel seen in the second step was that
+# force excess, which scales with the object's compliance rather than adding to it.
 ROUGHNESS_LAG = {"slide": 0.018, "roll": 0.041}  # in units of roughness (pi/2 rad)
 RIGIDITY_LAG = 0.0  # m of plate travel
+STOP_FORCE_RATIO = 1.16  # the twin's press force at the stop over the Jacobian's estimate
 MAX_STRAIN = 0.5  # the most an object's height is compressed under the press
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
@@ -175,7 +180,7 @@ def calibrate(dataset: Path) -> dict:
                 entry["rolling_friction"] = round(h / 2 * math.tan(angle), 5)
             else:
                 entry["friction"] = round(min(1.5, max(0.05, math.tan(angle))), 4)
-            force = press_force_limit(h, limit)
+            force = STOP_FORCE_RATIO * press_force_limit(h, limit)
             # A real object compresses to a fraction of its height; larger real values are
             # contact-detection noise of the real arm, not deformation.
             own = min(max(m["rigidity"][0] * h - force / k_pad - RIGIDITY_LAG, 0.0005), MAX_STRAIN * h)
