@@ -86,7 +86,10 @@ MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on 
 ROUGHNESS_LAG = {"slide": 0.018, "roll": 0.041}  # in units of roughness (pi/2 rad)
 RIGIDITY_LAG = 0.0  # m of plate travel
 STOP_FORCE_RATIO = 1.16  # the twin's press force at the stop over the Jacobian's estimate
-MAX_STRAIN = 0.5  # the most an object's height is compressed under the press
+# The most an object's height is compressed under the press. With the soft pad, 0.5 of the
+# object plus the pad let the tool travel up to ~0.8 h; with the stiff plate the object's
+# own 0.5 h capped 7 of 110 instances (sponges down to 0.48 against their real 0.57).
+MAX_STRAIN = 0.75
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
 

@@ -94,7 +94,7 @@ classes:
       size: [0.18, 0.1279, 0.0111]
       mass: 0.265
       friction: 0.3305
-      stiffness: 3345.6
+      stiffness: 2775.1
     - name: book_6
       size: [0.2047, 0.2867, 0.0365]
       mass: 0.896
@@ -532,7 +532,7 @@ classes:
       size: [0.18, 0.18, 0.0182]
       mass: 0.019
       friction: 0.569
-      stiffness: 2008.5
+      stiffness: 1809.4
       wall: 0.004
       floor: 0.0065
       bottom_ratio: 0.6
@@ -572,7 +572,7 @@ classes:
       size: [0.0584, 0.0867, 0.0214]
       mass: 0.005
       friction: 0.5726
-      stiffness: 1717.7
+      stiffness: 1190.6
     - name: sponge_2
       size: [0.0751, 0.1333, 0.0277]
       mass: 0.012
@@ -592,17 +592,17 @@ classes:
       size: [0.0854, 0.0933, 0.0332]
       mass: 0.005
       friction: 0.6174
-      stiffness: 1109.8
+      stiffness: 984.7
     - name: sponge_6
       size: [0.0745, 0.1067, 0.0458]
       mass: 0.008
       friction: 0.5989
-      stiffness: 807.4
+      stiffness: 538.3
     - name: sponge_7
       size: [0.0905, 0.12, 0.0489]
       mass: 0.011
       friction: 0.4271
-      stiffness: 757.1
+      stiffness: 565.5
     - name: sponge_8
       size: [0.0403, 0.1133, 0.0203]
       mass: 0.008
@@ -617,7 +617,7 @@ classes:
       size: [0.114, 0.1267, 0.0181]
       mass: 0.012
       friction: 0.5492
-      stiffness: 2031.7
+      stiffness: 1354.5
   to_go_cup:
     shape: round_vessel
     color: [0.9, 0.9, 0.85]
