@@ -93,7 +93,11 @@ def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[f
         # Walls start above the table by their tilted thickness and 3 mm more: the vessel
         # stands on its floor, never on a wall edge (edges dig into the ramp and stick).
         lift = 0.003 + t / 2 * math.sin(tilt)
-        half_len = (h - lift) / (2 * math.cos(tilt))
+        # ... and end so that their tilted top edges are at the rim's height h, where the
+        # plate meets the cap: a plate's walls lean by 60 degrees and would stand 1.7 mm
+        # above it, taller than the object the press measures.
+        crown = h - t / 2 * math.sin(tilt)
+        half_len = (crown - lift) / (2 * math.cos(tilt))
         r_floor = rb + (rt - rb) * s.floor / h - t / 2
         # TinyRenderer draws a cylinder's caps RENDERED_CYLINDER_GROWTH beyond its length: the
         # drawn floor is shortened by that much so that its top is the floor the cavity
@@ -112,7 +116,7 @@ def _parts(shape: str, s: InstanceSpec) -> tuple[list[dict], list[dict], tuple[f
                 {
                     "type": "box",
                     "half": (t / 2, seg / 2, half_len),
-                    "pos": (r_mid * math.cos(a), r_mid * math.sin(a), lift + (h - lift) / 2),
+                    "pos": (r_mid * math.cos(a), r_mid * math.sin(a), (lift + crown) / 2),
                     "orn": _quat_zy(a, tilt),
                 }
             )
@@ -254,8 +258,8 @@ def rendered_extent(shape: str, spec: InstanceSpec, yaw: float = 0.0) -> tuple[f
 
     This, not the catalog's nominal size, is what a box fitted to the rendered body finds:
     a round vessel is a polygon of ``WALL_SEGMENTS`` tilted wall boxes, narrower across its
-    flats than the nominal diameter and wider across its corners, and its tilted walls'
-    outer top edges stand a little above the nominal height."""
+    flats than the nominal diameter (a plate's leaning walls by 5-6 %) and wider across its
+    corners."""
     parts = [part for part in _parts(shape, spec)[0] if part.get("only") != "collision"]
     c, s = math.cos(yaw), math.sin(yaw)
     out = []

@@ -50,8 +50,8 @@ def test_round_vessel_truth_is_the_drawn_polygon_not_the_nominal_diameter(twin):
     along, across, top = rendered_extent(cls.shape, spec)
     # The 12 tilted wall boxes span less than the nominal diameter across their flats ...
     assert across < spec.size[1] - 0.005
-    # ... and their outer top edges stand above the nominal height.
-    assert top > spec.size[2]
+    # ... and their tilted top edges end at the rim's height, where the press plate meets it.
+    assert top == pytest.approx(spec.size[2], abs=1e-9)
     _, _, seg = _settled_top(twin, "plate_2")
     seen_x, seen_y = _silhouette_extent(twin, seg, twin.obj.body)
     truth = twin.ground_truth()
