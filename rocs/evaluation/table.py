@@ -76,11 +76,15 @@ class Table:
 
     def write(self, out_dir: Path) -> list[Path]:
         """Write ``<name>.csv`` and ``<name>.md`` into ``out_dir``; returns their paths."""
-        out_dir = Path(out_dir)
-        csv_path, md_path = out_dir / f"{self.name}.csv", out_dir / f"{self.name}.md"
-        csv_path.write_text(self.to_csv(), encoding="utf-8")
-        md_path.write_text(self.to_markdown(), encoding="utf-8")
-        return [csv_path, md_path]
+        return _write_copies(self, out_dir)
+
+
+def _write_copies(table: "Table | TextTable", out_dir: Path) -> list[Path]:
+    out_dir = Path(out_dir)
+    csv_path, md_path = out_dir / f"{table.name}.csv", out_dir / f"{table.name}.md"
+    csv_path.write_text(table.to_csv(), encoding="utf-8")
+    md_path.write_text(table.to_markdown(), encoding="utf-8")
+    return [csv_path, md_path]
 
 
 def read_csv(path: Path) -> tuple[str, list[str], dict[str, list[float]]]:
@@ -118,8 +122,5 @@ class TextTable:
         return "\n".join(lines) + "\n"
 
     def write(self, out_dir: Path) -> list[Path]:
-        out_dir = Path(out_dir)
-        csv_path, md_path = out_dir / f"{self.name}.csv", out_dir / f"{self.name}.md"
-        csv_path.write_text(self.to_csv(), encoding="utf-8")
-        md_path.write_text(self.to_markdown(), encoding="utf-8")
-        return [csv_path, md_path]
+        """Write ``<name>.csv`` and ``<name>.md`` into ``out_dir``; returns their paths."""
+        return _write_copies(self, out_dir)

@@ -3,27 +3,16 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
 from acquisition import experiments as ex
-from acquisition.twin.backend import TwinBackend
-from acquisition.twin.catalog import load_catalog
 from acquisition.twin.scene import CAVITY_MARKER, REFERENCE_MARKER
 from rocs.config import AcquisitionConfig
 
-CATALOG = Path(__file__).resolve().parents[2] / "config" / "catalog" / "household.yaml"
 CFG = AcquisitionConfig()
-
-
-@pytest.fixture(scope="module")
-def twin():
-    backend = TwinBackend(load_catalog(CATALOG), CFG.twin)
-    yield backend
-    backend.close()
 
 
 def _corners(frame, spec):

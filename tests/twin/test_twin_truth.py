@@ -4,29 +4,19 @@ nominal numbers: extents of the drawn polygon, the drawn cavity floor, the oracl
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from acquisition.backend import CameraModel
 from acquisition.twin import backend as twin_backend
-from acquisition.twin.backend import TwinBackend, oracle_flatness
-from acquisition.twin.catalog import load_catalog
+from acquisition.twin.backend import oracle_flatness
 from acquisition.twin.scene import CAVITY_MARKER, look_at
 from acquisition.twin.shapes import rendered_extent
 from rocs.config import AcquisitionConfig
 from rocs.features import find_marker
 
-CATALOG = Path(__file__).resolve().parents[2] / "config" / "catalog" / "household.yaml"
 CFG = AcquisitionConfig()
-
-
-@pytest.fixture(scope="module")
-def twin():
-    backend = TwinBackend(load_catalog(CATALOG), CFG.twin)
-    yield backend
-    backend.close()
 
 
 def _settled_top(twin, instance):
