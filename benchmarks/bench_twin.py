@@ -71,7 +71,7 @@ def twin_only(cfg) -> None:
     n = len(load_times)
     print(f"twin_scene_build_seconds_per_instance: {statistics.mean(load_times):.3f} s")
     print(f"twin_seconds_per_experiment_mean: {total_wall / (4 * n):.3f} s")
-    print(f"twin_seconds_per_experiment_target: 0.250 s")
+    print("twin_seconds_per_experiment_target: 0.250 s")
     print(f"twin_physics_share: {total_phys / total_wall:.3f} fraction")
     print(f"twin_render_share: {total_rend / total_wall:.3f} fraction")
     print(f"twin_only_full_protocol_estimate_1_worker: {(total_wall / n + statistics.mean(load_times) / 10) * FULL:.0f} s")
@@ -109,7 +109,7 @@ def pipeline_sample(cfg, repetitions: int) -> None:
     for workers, seconds in per_rep.items():
         print(f"full_protocol_estimate_{workers}_workers: {seconds * FULL:.0f} s")
     speedup = per_rep[1] / per_rep[2]
-    print(f"full_protocol_estimate_target_2_workers: 600 s")
+    print("full_protocol_estimate_target_2_workers: 600 s")
     print(f"parallel_speedup_2_workers: {speedup:.2f} x")
     # On an idle machine the wall time of one worker is its CPU time; two workers on two
     # cores at best halve it (the speed-up measured above is only meaningful when the

@@ -83,7 +83,6 @@ def press_event(trace: JointTrace, effort_limit: float, *, k: float, window: int
         The press event.
     """
     t, effort, z = _check(trace)
-    n = len(t)
     over = np.nonzero(np.any(np.abs(effort) > effort_limit, axis=1))[0]
     if len(over) == 0:
         raise MeasurementError(f"press: no joint effort exceeded {effort_limit} N m (the press never stopped on the object)")

@@ -101,7 +101,6 @@ def render(scene: Scene, cam: CameraModel, *, supersample: int = 3, noise: float
     on = (t > 0) & (np.abs(hit[..., 0]) < scene.table_half) & (np.abs(hit[..., 1]) < scene.table_half)
     t_best[on] = t[on]
     grey[on] = scene.table_grey
-    surfaces: list[tuple[np.ndarray, float]] = [(on, 0.0)]
     for box in scene.boxes:
         lo, hi = np.asarray(box.lo), np.asarray(box.hi)
         with np.errstate(divide="ignore", invalid="ignore"):
