@@ -17,7 +17,6 @@ extraction:
   ransac_threshold: 0.02     # m
   normal_agreement: 0.95     # flatness is 0 below this share of agreeing normals
   hollowness_min_depth: 0.01 # m; hollowness is 0 when h - b is below it
-  effort_limit: 8.0          # N m; the press stops beyond it
   seed: 0
 
 export:

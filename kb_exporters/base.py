@@ -7,6 +7,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Protocol
 
+from rocs.config import ExportConfig
 from rocs.knowledge import KnowledgeBase, load_kb
 from rocs.store import Store
 
@@ -26,7 +27,7 @@ class ExportOptions:
     instances: bool = True
     measurements: bool = False
     classes_only: bool = False
-    base_iri: str = "https://rocs.example.org/kb#"
+    base_iri: str = ExportConfig().base_iri
     fuzzy: bool = False
 
     @property

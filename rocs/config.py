@@ -58,7 +58,6 @@ class ExtractionConfig(_Strict):
     ransac_threshold: float = Field(0.02, gt=0, description="RANSAC inlier distance, metres")
     normal_agreement: float = Field(0.95, gt=0, le=1, description="share of plane points whose normals must agree for flatness")
     hollowness_min_depth: float = Field(0.01, ge=0, description="h - b below this (metres) sanitizes hollowness to 0")
-    effort_limit: float = Field(8.0, gt=0, description="press stops when any joint effort exceeds this, newton-metres")
     seed: int = Field(0, description="seed of RANSAC sampling")
     # Implementation parameters of rocs.features (not in the paper).
     roi_radius: float = Field(0.65, gt=0, description="object ROI: radius around the reference marker, metres")

@@ -93,9 +93,8 @@ def run_main_job(
         def export_all() -> dict:
             written = {}
             for name, target in EXPORT_TARGETS.items():
-                if name in EXPORTERS:
-                    EXPORTERS[name].export(source, exports_dir / target, options)
-                    written[name] = str(exports_dir / target)
+                EXPORTERS[name].export(source, exports_dir / target, options)
+                written[name] = str(exports_dir / target)
             return written
 
         exports = timed("exports", export_all)

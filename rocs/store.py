@@ -390,12 +390,6 @@ class Store:
         return len(pending), skipped
 
     @staticmethod
-    def _values_of(conn: sa.Connection, obs_id: int) -> dict[tuple[str, str], tuple[float | None, str, str]]:
-        m = measurements_table.c
-        rows = conn.execute(sa.select(m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id == obs_id))
-        return {(r.property, r.dimension): (r.value, r.status, r.reason) for r in rows}
-
-    @staticmethod
     def _values_of_many(conn: sa.Connection, obs_ids: list[int]) -> dict[int, dict[tuple[str, str], tuple[float | None, str, str]]]:
         m = measurements_table.c
         out: dict[int, dict] = {obs_id: {} for obs_id in obs_ids}
@@ -405,13 +399,6 @@ class Store:
             for r in rows:
                 out[r.observation_id][(r.property, r.dimension)] = (r.value, r.status, r.reason)
         return out
-
-    def has_observation(self, instance: str, repetition: int, experiment: str) -> bool:
-        o = observations_table.c
-        with self.engine.connect() as conn:
-            return conn.execute(
-                sa.select(o.id).where(o.instance == instance, o.repetition == repetition, o.experiment == experiment)
-            ).first() is not None
 
     def observation_keys(self) -> set[tuple[str, int, str]]:
         """``(instance, repetition, experiment)`` of every stored observation."""

@@ -121,7 +121,8 @@ def load_kb(store: Store) -> KnowledgeBase:
     memberships: dict[str, dict[str, Membership]] = {}
     for m in store.memberships():
         memberships.setdefault(m["class_name"], {})[m["quality"]] = Membership(m["class_name"], m["quality"], m["proportion"], m["count"], m["class_size"])
-    builds = store.runs("build-kb")
+    runs = store.runs()
+    builds = [r for r in runs if r.kind == "build-kb"]
     provenance = {}
     if builds:
         run = builds[-1]
@@ -132,7 +133,7 @@ def load_kb(store: Store) -> KnowledgeBase:
             "versions": run.versions,
             "seeds": run.seeds,
             "parameters": run.details.get("parameters", {}),
-            "source_runs": [r.id for r in store.runs() if r.kind in ("import-rocs", "acquire")],
+            "source_runs": [r.id for r in runs if r.kind in ("import-rocs", "acquire")],
         }
     instances = {i: c for i, c in store.instances().items() if i in holds}
     return KnowledgeBase(instances, qualities, holds, memberships, provenance)

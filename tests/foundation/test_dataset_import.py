@@ -82,7 +82,6 @@ def test_same_seed_gives_identical_exports(tmp_path):
     from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 
     src = generate_rocs_dataset(tmp_path / "src", ["bowl", "cup", "tray"], 5, 3, seed=7)
-    outputs = []
     for name in ("a", "b"):
         _import(src, tmp_path / name)
         with Store(tmp_path / name) as store:
@@ -90,7 +89,6 @@ def test_same_seed_gives_identical_exports(tmp_path):
             source = ExportSource(store)
             EXPORTERS["tuples"].export(source, tmp_path / f"{name}.csv", ExportOptions())
             EXPORTERS["rocs-json"].export(source, tmp_path / f"{name}_json", ExportOptions())
-        outputs.append(name)
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
     for f in ("object_concept_knowledge.json", "object_instance_knowledge.json", "provenance.json"):
         assert (tmp_path / "a_json" / f).read_bytes() == (tmp_path / "b_json" / f).read_bytes(), f
