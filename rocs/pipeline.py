@@ -24,6 +24,7 @@ from acquisition.raw import load_observation, raw_path, save_observation
 from rocs.config import RocsConfig
 from rocs.errors import RocsError
 from rocs.store import ObservationRecord, Store
+from rocs.threads import one_thread
 
 PREVIEW_DIR = "preview"
 
@@ -87,8 +88,14 @@ def run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetition
     """Run the four experiments of one (instance, repetition), visual first, and extract.
 
     The visual result's context (the object's height) goes to rigidity, both for
-    ``ri = def / h`` and as the arm's approach height.
+    ``ri = def / h`` and as the arm's approach height. Runs with one compute thread
+    (:func:`rocs.threads.one_thread`), whichever executor calls it.
     """
+    with one_thread():
+        return _run_repetition(backend, cfg, instance, cls, repetition, run_dir, keep_raw, preview)
+
+
+def _run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetition: int, run_dir: Path | None, keep_raw: bool, preview: bool) -> RepetitionResult:
     params = cfg.acquisition.experiments
     seed0 = cfg.acquisition.seed
     records, truth, timings = [], {}, {}
