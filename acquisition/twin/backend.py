@@ -39,7 +39,8 @@ SLIP_DISPLACEMENT = 0.0005  # m on the ramp after which friction is kinetic
 # of that surface in the depth buffer; a thicker card would stand between the measured
 # marker height and the cavity floor (2 mm was 0.05 of a plate's hollowness).
 MARKER_LIFT = 0.0002
-IK_STEPS = 3  # physics steps between inverse-kinematics solutions of a tool motion
+IK_STEPS = 3  # physics steps between joint targets of a tool motion
+PRESS_LINE_STEP = 0.001  # m between the solved heights of the press line
 
 
 def _quat_yaw(yaw: float) -> list[float]:
@@ -74,6 +75,7 @@ class TwinBackend:
         self._hold_constraint = None
         self._slipping = False
         self._scale_forces: list[float] = []
+        self._press_line: tuple[np.ndarray, np.ndarray] | None = None
         self.physics_seconds = 0.0  # wall time spent in stepSimulation, for benchmarks
         self.render_seconds = 0.0  # wall time spent rendering
 
@@ -90,8 +92,46 @@ class TwinBackend:
         p = self.p
         # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
         p.setJointMotorControl2(self.rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
+        if self._press_line is None:
+            self._press_line = self._solve_press_line()
         self._state = p.saveState()
         self.instance = instance
+
+    def _solve_press_line(self) -> tuple[np.ndarray, np.ndarray]:
+        """Joint angles that hold the plate level at heights along the vertical line over
+        the press station, every ``PRESS_LINE_STEP`` from the ready height down to the
+        station: ``(heights ascending, shape (n,); angles, shape (n, joints))``.
+
+        The arm and the line are the same in every world, so they are solved once per
+        backend rather than at every control step (that was 0.1 s of every rigidity
+        observation). Each height starts from the solution above it, so the table follows
+        one smooth branch of the redundant arm; linear interpolation between 1 mm steps
+        puts the plate within 1e-6 m of the line (``tests/twin``). Leaves the joints at 0,
+        as the URDF loads them.
+        """
+        p, rig = self.p, self.rig
+        x, y = rig_mod.PRESS_XY
+        n = int(round(rig_mod.READY_HEIGHT / PRESS_LINE_STEP))
+        heights = np.linspace(0.0, rig_mod.READY_HEIGHT, n + 1)
+        q = self._ik(np.array([x, y, rig_mod.READY_HEIGHT]), reset_iterations=30)
+        solutions = []
+        for z in heights[::-1]:
+            for _ in range(2):  # from the arm at the previous solution: the solver's start
+                for j, qj in zip(rig.arm_joints, q):
+                    p.resetJointState(rig.arm, j, qj, 0.0)
+                q = self._ik(np.array([x, y, z]))
+            solutions.append(q)
+        for j in rig.arm_joints:
+            p.resetJointState(rig.arm, j, 0.0, 0.0)
+        return heights, np.array(solutions[::-1])
+
+    def _press_joints(self, z: float) -> np.ndarray:
+        """Joint angles that put the plate's face level at height ``z`` over the press
+        station (interpolated on the solved press line)."""
+        heights, angles = self._press_line
+        if not heights[0] - 1e-9 <= z <= heights[-1] + 1e-9:
+            raise RocsError(f"the press reaches heights 0 to {heights[-1]:.3f} m over its station, not {z:.4f} m")
+        return np.array([np.interp(z, heights, angles[:, j]) for j in range(angles.shape[1])])
 
     def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
         """Put ``instance`` at the station of ``experiment`` with a seeded placement error."""
@@ -157,8 +197,7 @@ class TwinBackend:
     def _home_arm(self) -> None:
         """Put the arm in its ready pose: plate level, its face ``READY_HEIGHT`` above the
         press station, motors holding there."""
-        xy = rig_mod.PRESS_XY
-        q = self._ik(np.array([xy[0], xy[1], rig_mod.READY_HEIGHT]), reset_iterations=30)
+        q = self._press_joints(rig_mod.READY_HEIGHT)
         p, rig = self.p, self.rig
         for j, qj in zip(rig.arm_joints, q):
             p.resetJointState(rig.arm, j, qj, 0.0)
@@ -294,16 +333,16 @@ class TwinBackend:
 
     def move_tool(self, z: float, duration: float) -> None:
         """Move the plate face, level, to height ``z`` above the press station over
-        ``duration`` seconds along a straight vertical line (inverse kinematics every
-        ``IK_STEPS`` physics steps, joint targets interpolated between, PyBullet's
-        position control)."""
+        ``duration`` seconds along a straight vertical line (a joint target on the solved
+        press line every ``IK_STEPS`` physics steps, targets interpolated between,
+        PyBullet's position control)."""
         n = self._steps(duration)
         z0 = self._z_target
         done = 0
         while done < n:
             chunk = min(IK_STEPS, n - done)
             zk = z0 + (z - z0) * (done + chunk) / n
-            q = self._ik(np.array([rig_mod.PRESS_XY[0], rig_mod.PRESS_XY[1], zk]))
+            q = self._press_joints(zk)
             q0 = self._q_target
             for k in range(chunk):
                 self._hold(q0 + (q - q0) * (k + 1) / chunk)

@@ -139,6 +139,9 @@ class Rig:
     top: CameraModel
 
 
+_HIDDEN_VISUAL = '<visual><geometry><box size="0.001 0.001 0.001"/></geometry></visual>'
+
+
 class Scene:
     """A PyBullet client with the RoCS rig built in it.
 
@@ -202,9 +205,11 @@ class Scene:
         src = Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf"
         text = src.read_text()
         text = text.replace('filename="meshes/', f'filename="{src.parent / "meshes"}/')
-        # The arm stands outside every camera's view; without its meshes TinyRenderer does
-        # not transform 10^4 triangles per frame for nothing (its dynamics are unchanged).
-        text = re.sub(r"<visual>.*?</visual>", "", text, flags=re.DOTALL)
+        # The arm stands outside every camera's view, so TinyRenderer need not transform its
+        # 10^4 mesh triangles per frame. Each link keeps a 1 mm box as its visual: a link
+        # with no visual at all is drawn with its collision meshes instead, which cost half
+        # of every ramp frame (7.0 ms of 160x120 with them, 3.7 ms without).
+        text = re.sub(r"<visual>.*?</visual>", _HIDDEN_VISUAL, text, flags=re.DOTALL)
         h = PLATE_THICKNESS / 2
         plate = f"""
   <joint name="plate_mount" type="fixed">

@@ -148,3 +148,25 @@ def test_unknown_camera_and_experiment_are_clear_errors(twin):
         twin.place("cup_1", 1, 0, "juggle")
     with pytest.raises(RocsError, match="not in the catalog"):
         twin.place("teapot_1", 1, 0, "visual")
+
+
+def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
+    """The joint targets are interpolated on a table solved once: between its 1 mm steps
+    the plate face must still be on the line over the station and level."""
+    from acquisition.twin import scene as rig
+
+    twin.place("cup_1", 1, 0, "rigidity")
+    p, arm = twin.p, twin.rig
+    heights = np.random.default_rng(0).uniform(0.0, rig.READY_HEIGHT, 50)
+    for z in np.append(heights, [0.0, rig.READY_HEIGHT]):
+        for j, qj in zip(arm.arm_joints, twin._press_joints(float(z))):
+            p.resetJointState(arm.arm, j, qj, 0.0)
+        pos, orn = p.getLinkState(arm.arm, arm.plate_link, computeForwardKinematics=True)[4:6]
+        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        face = np.asarray(pos) + R[:, 2] * rig.PLATE_THICKNESS
+        assert np.linalg.norm(face - [*rig.PRESS_XY, z]) < 1e-6
+        assert abs(R[2, 2]) > math.cos(math.radians(0.01))
+    from rocs.errors import RocsError
+
+    with pytest.raises(RocsError, match="the press reaches heights 0 to 0.360 m"):
+        twin._press_joints(0.5)
