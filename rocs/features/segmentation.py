@@ -21,6 +21,10 @@ from rocs.features.errors import MeasurementError
 # RANSAC hypotheses scored together: one (n, batch) distance matrix at a time.
 _RANSAC_BATCH = 16
 _RANSAC_SCORED = 4000
+# Voxels the table plane is refined on: a seeded sample of this many fixes the plane of a
+# table with 2 mm depth noise to about 15 micrometres (2 mm / sqrt(n)), at a tenth of the
+# cost of refining on the 2x10^5 voxels of a 640x480 view.
+_REFINE_POINTS = 20_000
 # Fewest points a RANSAC plane needs to be taken for the table.
 _MIN_TABLE_POINTS = 50
 # Planes tried before giving up on finding one through the reference marker (the floor or
@@ -191,10 +195,17 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
         if abs(plane.distance(anchor[None])[0]) <= threshold:
             if plane.distance(cloud.camera_centre[None])[0] < 0:
                 plane = Plane(-plane.normal, -plane.offset)
-            plane, noise = refine_plane(voxels, plane, threshold)
+            plane, noise = refine_plane(_sample(voxels, _REFINE_POINTS, seed), plane, threshold)
             return Table(plane, noise, max(_MARGIN_SIGMAS * noise, _MIN_MARGIN))
         remaining = remaining[~inliers]
     raise MeasurementError(f"{cloud.camera.name} camera: no plane through the reference marker (table not found)")
+
+
+def _sample(points: np.ndarray, size: int, seed: int) -> np.ndarray:
+    """At most ``size`` of the points, a seeded sample kept in their order."""
+    if len(points) <= size:
+        return points
+    return points[np.sort(np.random.default_rng(seed).choice(len(points), size, replace=False))]
 
 
 def _plane_axes(normal: np.ndarray) -> np.ndarray:
@@ -241,10 +252,12 @@ def object_points(cloud: Cloud, table: Table, centre: np.ndarray, *, radius: flo
         resolution.
     """
     height = table.height(cloud.points)
-    offset = cloud.points - np.asarray(centre, dtype=np.float64)
+    # Most of a view is the table itself: the height test first leaves few points to test
+    # for the radius.
+    above = np.nonzero((height > table.margin) & (height < max_height))[0]
+    offset = cloud.points[above] - np.asarray(centre, dtype=np.float64)
     offset -= np.outer(offset @ table.plane.normal, table.plane.normal)
-    roi = (height > table.margin) & (height < max_height) & (np.linalg.norm(offset, axis=1) < radius)
-    candidates = cloud.subset(roi)
+    candidates = cloud.subset(above[np.linalg.norm(offset, axis=1) < radius])
     if len(candidates) == 0:
         raise MeasurementError(f"{cloud.camera.name} camera: no points above the table within {radius} m of the reference marker")
     # Connectivity is judged on the table: seen from above, a cup's rim and its cavity floor
