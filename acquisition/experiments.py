@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import time as _time
 import zlib
+from collections.abc import Callable
 
 import cv2
 import numpy as np
 
-from acquisition.backend import Backend, JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from acquisition.backend import Backend, JointTrace, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExperimentConfig
 from rocs.errors import RocsError
 
@@ -116,19 +117,38 @@ def _marker_seen(frame, marker) -> bool:
     return ids is not None and int(marker.marker_id) in ids.ravel().tolist()
 
 
+def _noted(backend: Backend, camera: str) -> Callable[[], RGBDFrame]:
+    """The frame ``camera`` sees now, as a function: imaged when called on a backend that
+    can defer it (the twin's :meth:`capture_later`), captured now on any other."""
+    if hasattr(backend, "capture_later"):
+        return backend.capture_later(camera)
+    frame = backend.capture(camera)
+    return lambda: frame
+
+
 def roughness(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
     """Tilt the ramp from 0 rad at ``params.ramp_rate`` until the marker under the object
-    is seen (plus a few frames), capturing the ramp camera every ``ramp_frame_period``."""
+    is seen (plus ``ramp_frames_after`` frames), taking the ramp camera every
+    ``ramp_frame_period``.
+
+    Like an operator glancing at a monitor, the controller looks for the marker in every
+    ``ramp_check_every``-th frame only; once it sees it, the frames since its last look
+    are kept too, so the first frame showing the marker is in the observation and the
+    onset is still resolved to one frame period. The observation holds the frames looked
+    at, those since the last look and those after: on the twin, only they are rendered.
+    """
     t0 = _time.perf_counter()
     backend.place(instance, repetition, seed, "roughness")
     backend.wait(params.settle_time)
     marker = backend.markers["ramp"]
+    every = params.ramp_check_every
     angles = [backend.ramp_angle()]
-    frames = [backend.capture("ramp")]
+    noted = [_noted(backend, "ramp")]
+    frames = {0: noted[0]()}
     seen = 0 if _marker_seen(frames[0], marker) else None
     k = 0
     reason = ""
-    while seen is None or len(frames) - 1 - seen < params.ramp_frames_after:
+    while seen is None or k - seen < params.ramp_frames_after:
         k += 1
         target = params.ramp_rate * params.ramp_frame_period * k
         if target > params.ramp_max_angle:
@@ -136,11 +156,20 @@ def roughness(backend: Backend, instance: str, class_name: str, repetition: int,
             break
         backend.set_ramp(target, params.ramp_frame_period)
         angles.append(backend.ramp_angle())
-        frames.append(backend.capture("ramp"))
-        if seen is None and _marker_seen(frames[-1], marker):
-            seen = len(frames) - 1
-    data = RoughnessData(np.asarray(angles), frames, marker, params.ramp_rate)
-    return _observation(backend, instance, class_name, repetition, "roughness", seed, data, reason, _time.perf_counter() - t0)
+        noted.append(_noted(backend, "ramp"))
+        if seen is None and k % every == 0:
+            frames[k] = noted[k]()
+            if _marker_seen(frames[k], marker):
+                seen = k
+    if seen is not None:
+        for i in range(max(1, seen - every + 1), len(noted)):
+            if i not in frames:
+                frames[i] = noted[i]()
+    kept = sorted(frames)
+    data = RoughnessData(np.asarray([angles[i] for i in kept]), [frames[i] for i in kept], marker, params.ramp_rate)
+    obs = _observation(backend, instance, class_name, repetition, "roughness", seed, data, reason, _time.perf_counter() - t0)
+    obs.meta["ramp_frames_taken"] = len(noted)
+    return obs
 
 
 def weight(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:

@@ -165,6 +165,7 @@ class ExperimentConfig(_Strict):
     ramp_frame_period: float = Field(0.2, gt=0, description="ramp camera period, seconds (0.01 rad at 0.05 rad/s)")
     ramp_max_angle: float = Field(1.2, gt=0, le=1.5708, description="the ramp gives up at this angle, radians")
     ramp_frames_after: int = Field(3, ge=0, description="frames kept after the marker is first seen")
+    ramp_check_every: int = Field(4, ge=1, description="the ramp controller looks for the marker in every n-th frame, then in the frames since its last look (1: every frame)")
     settle_time: float = Field(0.4, ge=0, description="time an object settles before a measurement, seconds")
     scale_readings: int = Field(6, ge=1)
     scale_period: float = Field(0.05, gt=0, description="seconds between scale readings")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -69,6 +70,8 @@ class TwinBackend:
         self._state = None
         self._rng = np.random.default_rng(0)
         self._t = 0.0
+        self._world_version = 0  # changes at every physics step and placement
+        self._placement = 0  # changes at every placement
         self._experiment = ""
         self._truth: dict[str, float] = {}
         self._ramp_ref = None
@@ -145,6 +148,8 @@ class TwinBackend:
         p.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
         self._rng = np.random.default_rng(seed)
         self._t = 0.0
+        self._world_version += 1
+        self._placement += 1
         self._experiment = experiment
         self._truth = {}
         self._ramp_ref = None
@@ -244,6 +249,7 @@ class TwinBackend:
         self.p.stepSimulation()
         self.physics_seconds += _time.perf_counter() - t0
         self._t += self.cfg.timestep
+        self._world_version += 1
         if self._experiment == "weight":
             self._scale_forces.append(sum(c[9] for c in self.p.getContactPoints(self.rig.scale, self.obj.body)))
         elif self._experiment == "roughness":
@@ -266,16 +272,20 @@ class TwinBackend:
 
     # -- sensors --------------------------------------------------------------------------
 
+    def _camera(self, camera: str):
+        if camera == "side":
+            return self.rig.side
+        if camera == "top":
+            return self.rig.top
+        if camera == "ramp":
+            return self.scene.ramp_camera()
+        raise RocsError(f"the twin has no camera {camera!r}; it has side, top and ramp")
+
     def capture(self, camera: str) -> RGBDFrame:
         """One RGB-D frame from ``"side"``, ``"top"`` or ``"ramp"``, with sensor noise."""
-        if camera == "side":
-            cam = self.rig.side
-        elif camera == "top":
-            cam = self.rig.top
-        elif camera == "ramp":
-            cam = self.scene.ramp_camera()
-        else:
-            raise RocsError(f"the twin has no camera {camera!r}; it has side, top and ramp")
+        return self._image(self._camera(camera), camera, self._rng, self._t)
+
+    def _image(self, cam, camera: str, rng: np.random.Generator, stamp: float) -> RGBDFrame:
         oracle = camera == "top" and self._experiment == "visual"
         t0 = _time.perf_counter()
         rgb, depth, seg = self.scene.render(cam, segmentation=oracle)
@@ -285,7 +295,52 @@ class TwinBackend:
             seen = (seg == self.obj.body) | (seg == self.rig.cavity_marker)
             self._truth["oracle_flatness"] = oracle_flatness(depth, seen, cam)
         noise = self.cfg.depth_noise
-        return RGBDFrame(cam, degrade_rgb(rgb, noise, self._rng), degrade_depth(depth, cam.fx, noise, self._rng), self._t)
+        return RGBDFrame(cam, degrade_rgb(rgb, noise, rng), degrade_depth(depth, cam.fx, noise, rng), stamp)
+
+    def capture_later(self, camera: str) -> Callable[[], RGBDFrame]:
+        """Note what ``camera`` sees now; return a function that images it when called.
+
+        Rendering is most of the twin's cost, and a controller that watches a stream
+        looks at few of its frames (:func:`acquisition.experiments.roughness`). The note
+        holds the poses of what moves (the object, the ramp, the arm), the camera's pose
+        and a seed for the sensor noise, so a frame imaged later is the render
+        :meth:`capture` would have made at the time, with its own noise draw. Imaging a
+        past frame puts the world back afterwards, to floating-point rounding (so a
+        controller images past frames once it has stopped moving things). Frames must be
+        imaged before the next placement.
+        """
+        cam = self._camera(camera)
+        noted = (self._world_version, self._placement, self._pose(), int(self._rng.integers(2**63)), self._t)
+
+        def image() -> RGBDFrame:
+            version, placement, pose, noise_seed, stamp = noted
+            if placement != self._placement:
+                raise RocsError("a noted twin frame must be imaged before the next placement")
+            rng = np.random.default_rng(noise_seed)
+            if version == self._world_version:
+                return self._image(cam, camera, rng, stamp)
+            now = self._pose()
+            self._set_pose(pose)
+            try:
+                return self._image(cam, camera, rng, stamp)
+            finally:
+                self._set_pose(now)
+
+        return image
+
+    def _pose(self) -> tuple:
+        """The state of what moves in an experiment: object base, ramp and arm joints."""
+        p, rig, body = self.p, self.rig, self.obj.body
+        joints = [(rig.ramp, 0)] + [(rig.arm, j) for j in rig.arm_joints]
+        return (p.getBasePositionAndOrientation(body), p.getBaseVelocity(body), [(b, j, p.getJointState(b, j)[:2]) for b, j in joints])
+
+    def _set_pose(self, pose: tuple) -> None:
+        p, body = self.p, self.obj.body
+        (pos, orn), (lin, ang), joints = pose
+        p.resetBasePositionAndOrientation(body, pos, orn)
+        p.resetBaseVelocity(body, lin, ang)
+        for b, j, (q, qd) in joints:
+            p.resetJointState(b, j, q, qd)
 
     def joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         """Arm joint names, positions (rad) and external efforts (N m).

@@ -37,8 +37,9 @@ class SlidingOnset:
 def sliding_onset(data: RoughnessData) -> SlidingOnset:
     """The first frame in which the marker under the object is seen.
 
-    Every frame is searched in order, so the answer is the first detection, not one that
-    a coarser search happened to land on.
+    Every frame of the observation is searched in order, so the answer is the first
+    detection among them. (The ramp controller keeps every frame since its last look
+    without the marker, so that first detection is the first frame showing it.)
 
     Raises:
         MeasurementError: when the marker is visible before the ramp moves (the object was

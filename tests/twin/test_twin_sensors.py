@@ -170,3 +170,57 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
 
     with pytest.raises(RocsError, match="the press reaches heights 0 to 0.360 m"):
         twin._press_joints(0.5)
+
+
+def test_a_noted_frame_is_the_render_of_its_moment():
+    """capture_later notes the scene; imaged after the ramp has moved on, the frame is the
+    one capture() gave at the noted moment, and the world is left as it was."""
+    from acquisition.twin.backend import TwinBackend
+    from acquisition.twin.catalog import load_catalog
+    from rocs.config import DepthNoiseConfig
+    from rocs.errors import RocsError
+
+    from tests.twin.conftest import CATALOG
+
+    quiet = CFG.twin.model_copy(update={"depth_noise": DepthNoiseConfig(a=0.0, b=0.0, rgb_sigma=0.0)})
+    twin = TwinBackend(load_catalog(CATALOG), quiet)
+    try:
+        twin.place("book_2", 1, 0, "roughness")
+        twin.set_ramp(0.3, 1.0)
+        now = twin.capture("ramp")
+        later = twin.capture_later("ramp")
+        twin.set_ramp(0.6, 2.0)  # the book slides off its marker
+        moved = twin.capture("ramp")
+        pose = twin.p.getBasePositionAndOrientation(twin.obj.body)
+        frame = later()
+        assert np.array_equal(frame.rgb, now.rgb) and np.array_equal(frame.depth, now.depth)
+        assert frame.stamp == now.stamp
+        assert not np.array_equal(moved.rgb, now.rgb)
+        assert np.allclose(np.concatenate(twin.p.getBasePositionAndOrientation(twin.obj.body)), np.concatenate(pose), atol=1e-12)
+        assert np.array_equal(twin.capture("ramp").rgb, moved.rgb)
+        twin.place("book_2", 2, 0, "roughness")
+        with pytest.raises(RocsError, match="before the next placement"):
+            later()
+    finally:
+        twin.close()
+
+
+@pytest.mark.parametrize("instance", ["plastic_box_4", "ball_3", "cup_6"])
+def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin, instance):
+    from rocs.features import sliding_onset
+
+    cls = instance.rsplit("_", 1)[0]
+    every_frame = CFG.experiments.model_copy(update={"ramp_check_every": 1})
+    full = ex.roughness(twin, instance, cls, 1, 5, every_frame)
+    truth = twin.ground_truth()
+    sparse = ex.roughness(twin, instance, cls, 1, 5, CFG.experiments)
+    assert twin.ground_truth() == truth  # imaging noted frames later leaves the physics alone
+    assert sliding_onset(sparse.data).angle == sliding_onset(full.data).angle
+    assert len(sparse.data.frames) < len(full.data.frames) / 2
+    # Seen up to three frames late, the ramp tilts up to three frames further.
+    assert 0 <= sparse.meta["ramp_frames_taken"] - len(full.data.frames) < CFG.experiments.ramp_check_every
+    # The frames since the last look are kept: the one before the first sighting is one
+    # frame period earlier, so the onset is resolved as finely as with every frame.
+    onset = sliding_onset(sparse.data).index
+    step = sparse.data.ramp_angle[onset] - sparse.data.ramp_angle[onset - 1]
+    assert step == pytest.approx(CFG.experiments.ramp_rate * CFG.experiments.ramp_frame_period, abs=1e-3)
