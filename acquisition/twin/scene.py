@@ -142,6 +142,22 @@ class Rig:
 _HIDDEN_VISUAL = '<visual><geometry><box size="0.001 0.001 0.001"/></geometry></visual>'
 
 
+class _Client(BulletClient):
+    """pybullet_utils' client, binding each pybullet function to the client once.
+
+    ``BulletClient`` builds a new ``functools.partial`` (and inspects the function) on
+    every attribute access; the twin makes about 2x10^4 calls per observation, where that
+    was 5 % of the time. Keeping the first binding in the instance makes later accesses
+    plain attribute lookups.
+    """
+
+    def __getattr__(self, name):
+        attribute = super().__getattr__(name)
+        if callable(attribute) and name != "disconnect":
+            self.__dict__[name] = attribute
+        return attribute
+
+
 class Scene:
     """A PyBullet client with the RoCS rig built in it.
 
@@ -152,7 +168,7 @@ class Scene:
     def __init__(self, cfg: TwinConfig):
         self.cfg = cfg
         with _quiet_stdout():
-            self.p = BulletClient(connection_mode=pybullet.DIRECT)
+            self.p = _Client(connection_mode=pybullet.DIRECT)
         self._tmp = tempfile.TemporaryDirectory(prefix="rocs-twin-")
         self._textures = {}
         self._arm_urdf = self._write_arm_urdf(Path(self._tmp.name))
