@@ -21,10 +21,11 @@ from rocs.features.errors import MeasurementError
 # RANSAC hypotheses scored together: one (n, batch) distance matrix at a time.
 _RANSAC_BATCH = 16
 _RANSAC_SCORED = 4000
-# Voxels the table plane is refined on: a seeded sample of this many fixes the plane of a
-# table with 2 mm depth noise to about 15 micrometres (2 mm / sqrt(n)), at a tenth of the
-# cost of refining on the 2x10^5 voxels of a 640x480 view.
-_REFINE_POINTS = 20_000
+# Voxels the table is searched and refined on: a seeded sample of this many fixes the
+# plane of a table with 2 mm depth noise to about 15 micrometres (2 mm / sqrt(n)), at a
+# tenth of the cost of the 2x10^5 voxels of a 640x480 view. (A table must then hold at
+# least _MIN_TABLE_POINTS of the sample, 0.25 % of the view.)
+_TABLE_POINTS = 20_000
 # Fewest points a RANSAC plane needs to be taken for the table.
 _MIN_TABLE_POINTS = 50
 # Planes tried before giving up on finding one through the reference marker (the floor or
@@ -184,7 +185,7 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
     anchor = np.asarray(anchor, dtype=np.float64)
     if anchor.shape != (3,):
         raise RocsError(f"table anchor must be a 3-vector, got shape {anchor.shape}")
-    voxels = voxel_grid(cloud.points, leaf).points
+    voxels = _sample(voxel_grid(cloud.points, leaf).points, _TABLE_POINTS, seed)
     remaining = voxels
     for attempt in range(_MAX_PLANES):
         if len(remaining) < _MIN_TABLE_POINTS:
@@ -195,7 +196,7 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
         if abs(plane.distance(anchor[None])[0]) <= threshold:
             if plane.distance(cloud.camera_centre[None])[0] < 0:
                 plane = Plane(-plane.normal, -plane.offset)
-            plane, noise = refine_plane(_sample(voxels, _REFINE_POINTS, seed), plane, threshold)
+            plane, noise = refine_plane(voxels, plane, threshold)
             return Table(plane, noise, max(_MARGIN_SIGMAS * noise, _MIN_MARGIN))
         remaining = remaining[~inliers]
     raise MeasurementError(f"{cloud.camera.name} camera: no plane through the reference marker (table not found)")
