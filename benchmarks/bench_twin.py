@@ -3,12 +3,14 @@
 1. Twin only: every experiment once for one instance of every class, timing wall, physics
    (``stepSimulation``) and rendering (``getCameraImage``) seconds; the rigidity press
    uses the catalog's true height as its approach hint (the pipeline uses the extracted
-   one).
-2. Pipeline sample: acquisition + extraction + store for one instance of every class and
-   ``--repetitions`` repetitions with 1 worker and with 2 workers; the full protocol
-   (110 x 10 x 4) is extrapolated from the per-repetition time of each (an estimate, said
-   as such in the figure names).
-3. ``--full``: also run the full protocol for real with ``--workers`` workers.
+   one). Physics plus rendering is the floor the twin cannot go below without simulating
+   or drawing less.
+2. Pipeline sample: acquisition + extraction + store for every catalog instance, one
+   repetition (110 repetitions: a tenth of the full protocol, with its mix of objects),
+   with 1 worker and with 2 workers; the full protocol is estimated as ten times each
+   (said as such in the figure names).
+3. ``--full``: also run the full protocol (110 x 10 x 4) for real with ``--workers``
+   workers (``make bench`` does, with 2).
 
 The machine's load average is printed first: on a shared machine wall times are higher
 than on an idle one. Run: ``.venv/bin/python benchmarks/bench_twin.py [--full]``.
@@ -31,6 +33,7 @@ from rocs.pipeline import acquire
 
 ROOT = Path(__file__).resolve().parents[1]
 FULL = 110 * 10  # instance x repetition of the full protocol
+TARGET = 600.0  # s: the full protocol with 2 workers (issue 9)
 
 
 def _cfg():
@@ -78,24 +81,26 @@ def twin_only(cfg) -> None:
     print(f"twin_cpu_seconds_per_experiment: {cpu / (4 * n):.3f} s")
     print(f"twin_only_full_protocol_estimate_idle_1_worker: {cpu / n * FULL:.0f} s")
     print(f"twin_only_full_protocol_estimate_idle_2_workers_ideal: {cpu / n * FULL / 2:.0f} s")
+    # The floor: stepping and drawing alone, shared perfectly by 2 workers.
+    floor = (total_phys + total_rend) / n * FULL / 2
+    print(f"twin_physics_seconds_per_repetition: {total_phys / n:.3f} s")
+    print(f"twin_render_seconds_per_repetition: {total_rend / n:.3f} s")
+    print(f"twin_floor_full_protocol_2_workers: {floor:.0f} s")
+    print(f"twin_floor_full_protocol_2_workers_to_target: {floor / TARGET:.2f} ratio")
 
 
-def pipeline_sample(cfg, repetitions: int) -> None:
+def pipeline_sample(cfg, instances: int | None = None) -> None:
     per_rep = {}
-    cpu_per_rep = 0.0
     for workers in (1, 2):
-        cpu0 = time.process_time()
+        cpu0, children0 = time.process_time(), _children_cpu()
         with tempfile.TemporaryDirectory(prefix="rocs-bench-") as run:
-            report = acquire(cfg, Path(run), instances=1, repetitions=repetitions, workers=workers)
-        cpu = time.process_time() - cpu0
+            report = acquire(cfg, Path(run), instances=instances, repetitions=1, workers=workers)
+        cpu = time.process_time() - cpu0 + _children_cpu() - children0
         reps = report["stored"]
-        if workers == 1:
-            # In-process, so this is the work itself, whatever else the machine runs.
-            cpu_per_rep = cpu / reps
-            print(f"pipeline_cpu_seconds_per_repetition: {cpu_per_rep:.3f} s")
         per_rep[workers] = report["wall_seconds"] / reps
         print(f"pipeline_sample_{workers}_workers_wall: {report['wall_seconds']:.1f} s")
         print(f"pipeline_sample_{workers}_workers_repetitions: {reps} count")
+        print(f"pipeline_sample_{workers}_workers_cpu_seconds_per_repetition: {cpu / reps:.3f} s")
         if workers == 1:
             timings = report["timings"]
             for experiment in ex.EXPERIMENTS:
@@ -108,36 +113,36 @@ def pipeline_sample(cfg, repetitions: int) -> None:
             print(f"pipeline_extraction_share: {ext_total / (acq_total + ext_total):.3f} fraction")
     for workers, seconds in per_rep.items():
         print(f"full_protocol_estimate_{workers}_workers: {seconds * FULL:.0f} s")
-    speedup = per_rep[1] / per_rep[2]
-    print("full_protocol_estimate_target_2_workers: 600 s")
-    print(f"parallel_speedup_2_workers: {speedup:.2f} x")
-    # On an idle machine the wall time of one worker is its CPU time; two workers on two
-    # cores at best halve it (the speed-up measured above is only meaningful when the
-    # machine is otherwise idle: compare the load average printed first).
-    print(f"full_protocol_estimate_idle_1_worker: {cpu_per_rep * FULL:.0f} s")
-    print(f"full_protocol_estimate_idle_2_workers_ideal: {cpu_per_rep * FULL / 2:.0f} s")
+        print(f"full_protocol_estimate_{workers}_workers_to_target: {seconds * FULL / TARGET:.2f} ratio")
+    print(f"parallel_speedup_2_workers: {per_rep[1] / per_rep[2]:.2f} x")
+
+
+def _children_cpu() -> float:
+    times = os.times()
+    return times.children_user + times.children_system
 
 
 def full(cfg, workers: int) -> None:
     with tempfile.TemporaryDirectory(prefix="rocs-full-") as run:
         report = acquire(cfg, Path(run), repetitions=10, workers=workers)
     print(f"full_protocol_measured_{workers}_workers: {report['wall_seconds']:.0f} s")
+    print(f"full_protocol_measured_{workers}_workers_to_target: {report['wall_seconds'] / TARGET:.2f} ratio")
     print(f"full_protocol_failed_observations: {report['failed_observations']} count")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repetitions", type=int, default=1, help="repetitions per instance in the pipeline sample")
     parser.add_argument("--full", action="store_true", help="also run the full protocol")
     parser.add_argument("--workers", type=int, default=2, help="workers of the full run")
     parser.add_argument("--skip-pipeline", action="store_true")
+    parser.add_argument("--instances", type=int, default=None, help="pipeline sample: the first N instances of each class (default: all 110)")
     args = parser.parse_args()
     print(f"load_average_1min: {os.getloadavg()[0]:.2f} processes")
     print(f"cpu_count: {os.cpu_count()} cores")
     cfg = _cfg()
     twin_only(cfg)
     if not args.skip_pipeline:
-        pipeline_sample(cfg, args.repetitions)
+        pipeline_sample(cfg, args.instances)
     if args.full:
         full(cfg, args.workers)
 

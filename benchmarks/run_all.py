@@ -12,6 +12,9 @@ import sys
 import time
 from pathlib import Path
 
+# The full protocol with 2 workers runs for real (about 5 minutes); with 1 worker it is
+# estimated from a tenth of it (bench_twin.py), to keep `make bench` under 15 minutes.
+ARGUMENTS = {"bench_twin.py": ["--full", "--workers", "2"]}
 FIGURE = re.compile(r"^[A-Za-z0-9_.\-]+: -?[0-9.]+(e[-+]?\d+)? ?\S*.*$")
 
 
@@ -23,7 +26,7 @@ def main() -> int:
     for script in scripts:
         print(f"== {script.name}", flush=True)
         start = time.perf_counter()
-        proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+        proc = subprocess.run([sys.executable, str(script), *ARGUMENTS.get(script.name, [])], capture_output=True, text=True)
         sys.stdout.write(proc.stdout)
         if proc.returncode != 0:
             sys.stdout.write(proc.stderr[-4000:])
