@@ -23,6 +23,7 @@ from acquisition.raw import load_observation
 from rocs.config import load_config
 from rocs.extraction import extract
 from rocs.features import bounding_box, depth_to_cloud, find_marker, find_table, object_points, top_level_plane
+from rocs.threads import one_thread
 
 PROPERTIES = {"visual": "size+flatness+hollowness", "rigidity": "rigidity", "roughness": "roughness", "weight": "heaviness"}
 
@@ -63,6 +64,25 @@ def _visual_stages(obs, params) -> dict[str, float]:
     return times
 
 
+def _time_extraction(files, params, limit: int) -> tuple[dict, dict]:
+    by_experiment: dict[str, list[float]] = defaultdict(list)
+    stages: dict[str, list[float]] = defaultdict(list)
+    context: dict[tuple[str, int], dict] = {}
+    for path in sorted(files, key=lambda p: ("visual" not in p.name, str(p))):
+        obs = load_observation(path)
+        if limit and len(by_experiment[obs.experiment]) >= limit:
+            continue
+        key = (obs.instance, obs.repetition)
+        result = extract(obs, params, context.get(key))
+        if obs.experiment == "visual":
+            context[key] = result.context
+            if result.context:
+                for name, value in _visual_stages(obs, params).items():
+                    stages[name].append(value)
+        by_experiment[obs.experiment].append(_best(lambda: extract(obs, params, context.get(key))))
+    return by_experiment, stages
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir", type=Path, nargs="?", help="run directory acquired with --keep-raw (default: acquire one instance per class now)")
@@ -81,21 +101,8 @@ def main() -> None:
     files = sorted((args.run_dir / "raw").glob("*/r*_*.npz"))
     if not files:
         raise SystemExit(f"{args.run_dir}/raw holds no raw observations (acquire with --keep-raw)")
-    by_experiment: dict[str, list[float]] = defaultdict(list)
-    stages: dict[str, list[float]] = defaultdict(list)
-    context: dict[tuple[str, int], dict] = {}
-    for path in sorted(files, key=lambda p: ("visual" not in p.name, str(p))):
-        obs = load_observation(path)
-        if args.limit and len(by_experiment[obs.experiment]) >= args.limit:
-            continue
-        key = (obs.instance, obs.repetition)
-        result = extract(obs, params, context.get(key))
-        if obs.experiment == "visual":
-            context[key] = result.context
-            if result.context:
-                for name, value in _visual_stages(obs, params).items():
-                    stages[name].append(value)
-        by_experiment[obs.experiment].append(_best(lambda: extract(obs, params, context.get(key))))
+    with one_thread():  # as acquisition runs it (rocs.pipeline)
+        by_experiment, stages = _time_extraction(files, params, args.limit)
     for experiment, times in by_experiment.items():
         print(f"{experiment} observations yield {PROPERTIES[experiment]}; n = {len(times)}")
         print(f"extract_{experiment}_ms_per_observation: {1000 * np.mean(times):.3f} ms")

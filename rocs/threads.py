@@ -22,10 +22,12 @@ def one_thread() -> Iterator[None]:
     Only libraries already loaded are limited, so the block imports the extractors (and
     with them Open3D) first.
     """
+    import importlib
+
     import cv2
     from threadpoolctl import threadpool_limits
 
-    import rocs.extraction  # noqa: F401  (loads Open3D's OpenMP before the limit is set)
+    importlib.import_module("rocs.extraction")  # loads Open3D's OpenMP before the limit is set
 
     previous = cv2.getNumThreads()
     cv2.setNumThreads(1)
