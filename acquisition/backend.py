@@ -188,6 +188,12 @@ class Backend(Protocol):
     weigh it. Actuator calls block until the motion is done; on the twin they advance
     simulated time.
 
+    One method is optional: ``capture_later(camera)`` notes what a camera sees now and
+    returns a function that images it when called (before the next placement). A backend
+    whose frames are expensive and cheap to note (the twin) offers it, and the ramp
+    controller then renders only the frames it keeps; without it, frames are captured as
+    they are taken.
+
     Attributes:
         name: the backend's name, recorded with every observation.
         markers: the set-up's fiducial markers by role: ``"reference"`` (m_r, 14 cm, on

@@ -106,7 +106,7 @@ class TwinBackend:
         station: ``(heights ascending, shape (n,); angles, shape (n, joints))``.
 
         The arm and the line are the same in every world, so they are solved once per
-        backend rather than at every control step (that was 0.1 s of every rigidity
+        backend rather than at every control step (that was 0.07 s of every rigidity
         observation). Each height starts from the solution above it, so the table follows
         one smooth branch of the redundant arm; linear interpolation between 1 mm steps
         puts the plate within 1e-6 m of the line (``tests/twin``). Leaves the joints at 0,
