@@ -39,6 +39,9 @@ from rocs.properties.value import PropertyValue
 from rocs.store import FAILED, OK, ObservationRecord
 
 EXTENT = "extent"
+# The cavity marker is small (3 cm) and far (a metre): looked for again in the top view
+# enlarged 3x when not found at its own size (see rocs.features.markers.find_marker).
+CAVITY_MARKER_MAGNIFY = 3
 EXTENT_DIMS = ("length", "width", "height")
 
 Values = dict[tuple[str, str], tuple[float | None, str, str]]
@@ -131,7 +134,7 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
                 return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, agreement=params.normal_agreement, **geometry)
 
             plane = _attempt("top", failures, top_plane)
-            cavity_marker = find_marker(data.top, data.cavity_marker)
+            cavity_marker = find_marker(data.top, data.cavity_marker, magnify=CAVITY_MARKER_MAGNIFY)
             if cavity_marker is None:
                 failures["cavity"] = f"cavity marker {data.cavity_marker.marker_id} not seen by the top camera"
             else:

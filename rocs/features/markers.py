@@ -120,13 +120,26 @@ def marker_pose(corners: np.ndarray, spec: MarkerSpec, camera: CameraModel) -> M
     return MarkerPose(spec.marker_id, corners, camera_from_marker, world_from_marker, error)
 
 
-def find_marker(frame: RGBDFrame, spec: MarkerSpec) -> MarkerPose | None:
+def find_marker(frame: RGBDFrame, spec: MarkerSpec, *, magnify: int = 1) -> MarkerPose | None:
     """Detect one marker in a frame and estimate its pose.
+
+    Args:
+        frame: the image.
+        spec: the marker.
+        magnify: when the marker is not found at the image's own size, look again in the
+            image enlarged this many times (bicubic). OpenCV's detector needs a few pixels
+            per marker cell; a 3 cm marker a metre away has about 3, and was missed in 8 of
+            1,100 top views of the full protocol, all of which 3x enlargement finds.
 
     Returns:
         The marker's pose, or ``None`` when the frame does not show it.
     """
-    corners = detect_corners(frame.rgb, spec.dictionary, where=f"{frame.camera.name} camera image")
+    where = f"{frame.camera.name} camera image"
+    corners = detect_corners(frame.rgb, spec.dictionary, where=where)
+    if spec.marker_id not in corners and magnify > 1:
+        enlarged = cv2.resize(_gray(frame.rgb, where), None, fx=magnify, fy=magnify, interpolation=cv2.INTER_CUBIC)
+        # Pixel centres: enlarged pixel x covers original (x + 0.5) / magnify - 0.5.
+        corners = {i: (c + 0.5) / magnify - 0.5 for i, c in detect_corners(enlarged, spec.dictionary, where=where).items()}
     if spec.marker_id not in corners:
         return None
     return marker_pose(corners[spec.marker_id], spec, frame.camera)

@@ -224,3 +224,23 @@ def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin
     onset = sliding_onset(sparse.data).index
     step = sparse.data.ramp_angle[onset] - sparse.data.ramp_angle[onset - 1]
     assert step == pytest.approx(CFG.experiments.ramp_rate * CFG.experiments.ramp_frame_period, abs=1e-3)
+
+
+def test_small_cavity_marker_missed_at_image_size_is_found_enlarged(twin):
+    """bowl_8, repetition 1 of the full protocol: the 3 cm marker on the bowl's floor is
+    about 3 pixels per cell, too few for OpenCV's detector at the image's own size."""
+    from rocs.config import ExtractionConfig
+    from rocs.extraction import extract
+    from rocs.features import find_marker
+
+    obs = ex.visual(twin, "bowl_8", "bowl", 1, ex.seed_for(0, "bowl_8", 1, "visual"), CFG.experiments)
+    truth = twin.ground_truth()
+    top, spec = obs.data.top, obs.data.cavity_marker
+    assert find_marker(top, spec) is None
+    found = find_marker(top, spec, magnify=3)
+    assert found is not None
+    # Where the marker lies: on the cavity floor, at the object's centre.
+    assert np.linalg.norm(found.world_position[:2]) < 0.02
+    hollowness, status, _ = extract(obs, ExtractionConfig()).values[("hollowness", "hollowness")]
+    assert status == "ok"
+    assert hollowness == pytest.approx(truth["cavity_depth"] / truth["height"], abs=0.05)
