@@ -23,7 +23,7 @@ from acquisition import experiments as ex
 from acquisition.raw import load_observation, raw_path, save_observation
 from rocs.config import RocsConfig
 from rocs.errors import RocsError
-from rocs.store import ObservationRecord, Store
+from rocs.store import STORE_FILE, ObservationRecord, Store
 from rocs.threads import one_thread
 
 PREVIEW_DIR = "preview"
@@ -318,7 +318,9 @@ def _truncate(units, limit: int):
 def reextract(cfg: RocsConfig, run_dir: Path, out_dir: Path | None = None) -> dict:
     """Extract again from the raw observations of ``run_dir`` into ``out_dir``'s store
     (``run_dir``'s own when None; identical values are skipped there, changed ones are
-    refused, so re-extraction with new parameters goes to a new run directory)."""
+    refused, so re-extraction with new parameters goes to a new run directory). A new
+    run directory also gets ``run_dir``'s ground truth, so that the accuracy report
+    compares the new values with it."""
     run_dir = Path(run_dir)
     raw_root = run_dir / "raw"
     files = sorted(raw_root.glob("*/r*_*.npz"))
@@ -329,11 +331,17 @@ def reextract(cfg: RocsConfig, run_dir: Path, out_dir: Path | None = None) -> di
         rep_text, experiment = f.stem.split("_", 1)
         groups.setdefault((f.parent.name, int(rep_text[1:])), {})[experiment] = f
     target = Path(out_dir) if out_dir is not None else run_dir
+    truth = []
+    if target.resolve() != run_dir.resolve() and (run_dir / STORE_FILE).exists():
+        with Store(run_dir) as source:
+            truth = source.ground_truth()
     inserted = skipped = 0
     with Store(target, create=True) as store:
         with store.transaction() as conn:
             run_id = store.begin_run(conn, "extract", config=cfg.model_dump(mode="json"), config_hash=cfg.digest(),
                                      seeds={"extraction": cfg.extraction.seed}, details={"source": str(run_dir)})
+            if truth:
+                store.add_ground_truth(truth, conn=conn)
         for (instance, rep), by_exp in sorted(groups.items()):
             records, context = [], {}
             for experiment in ex.EXPERIMENTS:

@@ -97,6 +97,8 @@ def test_raw_files_round_trip_and_reextract_to_the_same_values(interrupted_then_
     assert "re-extracted 2 instance x repetition" in result.output
     with Store(run) as a, Store(tmp_path / "again") as b:
         assert _values(a) == _values(b)
+        # The new run directory carries the ground truth, for `rocs evaluate accuracy`.
+        assert b.ground_truth() == a.ground_truth() != []
 
 
 def test_bad_input_is_a_clear_error(cfg, tmp_path):
