@@ -338,11 +338,17 @@ class Store:
         """
         # What is already stored must not change between reading it and inserting.
         take_write_lock(conn)
-        known_instances = dict(conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name)).all())
-        existing = {
-            (r.instance, r.repetition, r.experiment): r.id
-            for r in conn.execute(sa.select(observations_table.c.id, observations_table.c.instance, observations_table.c.repetition, observations_table.c.experiment))
-        }
+        records = list(records)
+        # Only the batch's instances are read: an acquisition writes one repetition at a
+        # time, and reading the whole store for each made a run quadratic in its size.
+        names = sorted({rec.instance for rec in records})
+        known_instances: dict[str, str] = {}
+        existing: dict[tuple[str, int, str], int] = {}
+        i, o = instances_table.c, observations_table.c
+        for chunk in _chunks(names):
+            known_instances.update(conn.execute(sa.select(i.name, i.class_name).where(i.name.in_(chunk))).all())
+            rows = conn.execute(sa.select(o.id, o.instance, o.repetition, o.experiment).where(o.instance.in_(chunk)))
+            existing.update({(r.instance, r.repetition, r.experiment): r.id for r in rows})
         new_instances: list[dict] = []
         to_check: list[ObservationRecord] = []  # already stored: must carry the same values
         pending: dict[tuple[str, int, str], ObservationRecord] = {}
@@ -373,7 +379,6 @@ class Store:
         if new_instances:
             conn.execute(instances_table.insert(), new_instances)
         if pending:
-            o = observations_table.c
             rows = [
                 {"instance": r.instance, "repetition": r.repetition, "experiment": r.experiment, "backend": r.backend,
                  "seed": r.seed, "status": r.status, "reason": r.reason, "run_id": run_id}
@@ -393,8 +398,7 @@ class Store:
     def _values_of_many(conn: sa.Connection, obs_ids: list[int]) -> dict[int, dict[tuple[str, str], tuple[float | None, str, str]]]:
         m = measurements_table.c
         out: dict[int, dict] = {obs_id: {} for obs_id in obs_ids}
-        for i in range(0, len(obs_ids), 1000):
-            chunk = obs_ids[i : i + 1000]
+        for chunk in _chunks(obs_ids):
             rows = conn.execute(sa.select(m.observation_id, m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id.in_(chunk)))
             for r in rows:
                 out[r.observation_id][(r.property, r.dimension)] = (r.value, r.status, r.reason)
@@ -488,19 +492,24 @@ class Store:
         value is an error. Returns the number inserted."""
         ground_truth_table.create(conn, checkfirst=True)
         g = ground_truth_table.c
-        inserted = 0
+        rows = list(rows)
+        stored: dict[tuple[str, int, str], float] = {}
+        for chunk in _chunks(sorted({row["instance"] for row in rows})):
+            found = conn.execute(sa.select(g.instance, g.repetition, g.quantity, g.value).where(g.instance.in_(chunk)))
+            stored.update({(r.instance, r.repetition, r.quantity): r.value for r in found})
+        new: dict[tuple[str, int, str], dict] = {}
         for row in rows:
-            stored = conn.execute(
-                sa.select(g.value).where(g.instance == row["instance"], g.repetition == row["repetition"], g.quantity == row["quantity"])
-            ).scalar_one_or_none()
-            if stored is None:
-                conn.execute(ground_truth_table.insert().values(**{k: row[k] for k in ("instance", "repetition", "quantity", "value")}))
-                inserted += 1
-            elif stored != row["value"]:
+            key = (row["instance"], row["repetition"], row["quantity"])
+            before = stored.get(key, new[key]["value"] if key in new else None)
+            if before is None:
+                new[key] = {k: row[k] for k in ("instance", "repetition", "quantity", "value")}
+            elif before != row["value"]:
                 raise RocsError(
-                    f"ground truth {row['quantity']} of {row['instance']} repetition {row['repetition']} is stored as {stored}, not {row['value']}"
+                    f"ground truth {row['quantity']} of {row['instance']} repetition {row['repetition']} is stored as {before}, not {row['value']}"
                 )
-        return inserted
+        if new:
+            conn.execute(ground_truth_table.insert(), list(new.values()))
+        return len(new)
 
     def ground_truth(self) -> list[dict]:
         """Every ground-truth row (instance, repetition, quantity, value), sorted; empty
@@ -511,6 +520,12 @@ class Store:
                 return []
             rows = conn.execute(sa.select(ground_truth_table).order_by(g.instance, g.repetition, g.quantity))
             return [dict(r._mapping) for r in rows]
+
+
+def _chunks(items: list, size: int = 1000) -> Iterator[list]:
+    """``items`` in slices short enough for one SQL ``IN (...)`` list."""
+    for start in range(0, len(items), size):
+        yield items[start : start + size]
 
 
 def _changed(rec: ObservationRecord) -> RocsError:

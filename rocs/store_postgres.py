@@ -22,10 +22,6 @@ WRITE_LOCK_KEY = 0x526F4353
 _PSYCOPG_SCHEMES = ("postgresql", "postgres")
 
 
-def is_postgres(url: str) -> bool:
-    return url.split("://", 1)[0].split("+", 1)[0] in _PSYCOPG_SCHEMES
-
-
 def normalize_url(url: str) -> str:
     """``postgresql://`` and ``postgres://`` as ``postgresql+psycopg://``; other URLs as given."""
     scheme, sep, rest = url.partition("://")
