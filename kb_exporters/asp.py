@@ -27,6 +27,7 @@ digits, underscores) is written as is; any other name is a quoted string with ``
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -38,6 +39,9 @@ from rocs.properties import ALL
 _CONSTANT = re.compile(r"^_*[a-z][A-Za-z0-9_]*$")
 # Words clingo reserves; a class called "not" must be quoted.
 _RESERVED = {"not", "inf", "sup", "infimum", "supremum"}
+# clingo integers are 32-bit and overflow silently; the adequacy test of reasoning/ersatz.lp
+# multiplies a score by up to 1000.
+_CLINGO_INT_MAX = 2**31 - 1
 
 
 def term(name: str) -> str:
@@ -88,10 +92,11 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
     lines: list[str] = ["% RoCS knowledge base facts; schema in kb_exporters/asp.py"]
     for key, value in sorted(_flat_provenance(kb.provenance).items()):
         lines.append(f"provenance({term(key)},{string(value)}).")
-    for prop in kb.properties:
+    properties = kb.properties  # recomputed from every quality on each access
+    for prop in properties:
         lines.append(f"property({prop}).")
         lines.append(f"{'physical' if ALL[prop].is_physical else 'functional'}({prop}).")
-    for prop in kb.properties:
+    for prop in properties:
         for q in kb.qualities_of(prop):
             lines.append(f"quality({term(q.label)},{prop}).")
             lines.append(f"quality_index({term(q.label)},{q.index}).")
@@ -107,17 +112,22 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
             i = term(instance)
             lines.append(f"instance({i}).")
             lines.append(f"instance_of({i},{term(kb.instances[instance])}).")
-            for prop in kb.properties:
+            for prop in properties:
                 label = kb.holds[instance].get(prop)
                 if label is not None:
                     lines.append(f"holds({i},{term(label)}).")
     if measurements:
         for row in measurements:
-            if row["value"] is None:
+            value = row["value"]
+            if value is None:
                 continue
-            lines.append(
-                f"measured({term(row['instance'])},{row['property']},{term(row['dimension'])},{row['repetition']},{int(round(row['value'] * 1_000_000))})."
-            )
+            micro = int(round(value * 1_000_000)) if math.isfinite(value) else None
+            if micro is None or not -_CLINGO_INT_MAX - 1 <= micro <= _CLINGO_INT_MAX:
+                raise RocsError(
+                    f"measurement of {row['instance']!r}, {row['property']!r} {row['dimension']!r} (repetition {row['repetition']}): "
+                    f"value {value!r} does not fit clingo's 32-bit integers as micro-units (value x 10^6)"
+                )
+            lines.append(f"measured({term(row['instance'])},{term(row['property'])},{term(row['dimension'])},{row['repetition']},{micro}).")
     return "\n".join(lines) + "\n"
 
 

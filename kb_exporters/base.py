@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -10,6 +11,15 @@ from typing import Protocol
 from rocs.config import ExportConfig
 from rocs.knowledge import KnowledgeBase, load_kb
 from rocs.store import Store
+
+# Directory exports write their provenance beside the published files, under this name.
+PROVENANCE_FILE = "provenance.json"
+
+
+def write_json(path: Path, payload) -> None:
+    """``payload`` as the JSON every exporter writes: sorted keys, so that the same
+    knowledge gives the same bytes, and non-ASCII names left readable."""
+    path.write_text(json.dumps(payload, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
 @dataclass(frozen=True)
@@ -36,10 +46,13 @@ class ExportOptions:
 
 
 class ExportSource:
-    """What an exporter reads: the store and, built on first use, its knowledge base."""
+    """What an exporter reads: the store and, loaded on first use unless given, its knowledge base."""
 
-    def __init__(self, store: Store):
+    def __init__(self, store: Store, kb: KnowledgeBase | None = None):
         self.store = store
+        if kb is not None:
+            # Pre-fills the cached property, so that load_kb never runs.
+            self.__dict__["kb"] = kb
 
     @cached_property
     def kb(self) -> KnowledgeBase:

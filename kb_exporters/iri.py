@@ -28,6 +28,8 @@ from rocs.errors import RocsError
 
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
 _UNRESERVED_ASCII = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~")
+# RFC 3987 gen-delims, sub-delims and "%": a base IRI may hold them, a name never does.
+_IRI_DELIMITERS = frozenset(":/?#[]@!$&'()*+,;=%")
 
 
 def _is_ucschar(code: int) -> bool:
@@ -36,6 +38,11 @@ def _is_ucschar(code: int) -> bool:
     if 0xA0 <= code <= 0xD7FF or 0xF900 <= code <= 0xFDCF or 0xFDF0 <= code <= 0xFFEF:
         return True
     return 0x10000 <= code <= 0xEFFFD and (code & 0xFFFF) <= 0xFFFD
+
+
+def _iri_char(char: str) -> bool:
+    # What escape() leaves unencoded in a name.
+    return char in _UNRESERVED_ASCII or (_is_ucschar(ord(char)) and unicodedata.category(char)[0] not in "CZ")
 
 
 def escape(name: str) -> str:
@@ -57,7 +64,7 @@ def escape(name: str) -> str:
     out: list[str] = []
     for char in name:
         code = ord(char)
-        if char in _UNRESERVED_ASCII or (_is_ucschar(code) and unicodedata.category(char)[0] not in "CZ"):
+        if _iri_char(char):
             out.append(char)
             continue
         try:
@@ -86,7 +93,7 @@ class DataNamespace:
     def __init__(self, base: str):
         if not base.endswith(("#", "/")) or not _SCHEME.match(base):
             raise RocsError(f"base IRI {base!r} must be an absolute IRI ending in '#' or '/' so that names can be appended")
-        bad = [c for c in base if c in ' <>"{}|\\^`' or ord(c) < 0x21]
+        bad = [c for c in base if not (_iri_char(c) or c in _IRI_DELIMITERS)]
         if bad:
             raise RocsError(f"base IRI {base!r} contains characters an IRI cannot hold: {''.join(sorted(set(bad)))!r}")
         self.base = base

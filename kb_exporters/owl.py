@@ -128,7 +128,9 @@ def triples(
     yield from _header(ns, kb.provenance)
     yield from tbox()
 
-    props = [p for p in ALL if p in set(kb.properties) | {row["property"] for row in measurements or ()}]
+    kb_props = kb.properties  # recomputed from every quality on each access
+    present = set(kb_props) | {row["property"] for row in measurements or ()}
+    props = [p for p in ALL if p in present]
     for prop in props:
         iri = ns.property(prop)
         yield from _individual(iri, ROCS.PhysicalProperty if ALL[prop].is_physical else ROCS.FunctionalProperty)
@@ -137,7 +139,7 @@ def triples(
             if part in props:
                 yield (iri, ROCS.composedOf, ns.property(part))
 
-    for prop in kb.properties:
+    for prop in kb_props:
         dims = ALL[prop].dimensions
         for q in kb.qualities_of(prop):
             iri = ns.quality(q.label)
@@ -194,7 +196,7 @@ def triples(
         yield from _individual(iri, ns.object_class(exported[instance]))
         yield (iri, RDFS.label, Literal(instance))
         held = kb.holds.get(instance, {})
-        for prop in kb.properties:
+        for prop in kb_props:
             if prop in held:
                 yield (iri, ROCS.hasQuality, ns.quality(held[prop]))
 

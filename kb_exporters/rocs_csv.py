@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from kb_exporters.base import ExportOptions, ExportSource
+from kb_exporters.base import PROVENANCE_FILE, ExportOptions, ExportSource, write_json
 from rocs.dataset import write_rocs_dir
-
-PROVENANCE_FILE = "provenance.json"
 
 
 class RocsCsvExporter:
@@ -26,5 +23,5 @@ class RocsCsvExporter:
             for r in source.store.runs()
             if r.kind != "build-kb"
         ]
-        (out / PROVENANCE_FILE).write_text(json.dumps({"runs": runs}, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+        write_json(out / PROVENANCE_FILE, {"runs": runs})
         return {"directory": str(out), "rows": rows, "provenance": str(out / PROVENANCE_FILE)}

@@ -45,8 +45,6 @@ SELECT ?property ?quality WHERE {
 ORDER BY ?property
 """
 
-QUERIES = {"classes-with-quality": CLASSES_WITH_QUALITY, "instance-qualities": INSTANCE_QUALITIES}
-
 
 def with_value(query: str, variable: str, value: str) -> str:
     """``query`` with the ``VALUES`` of ``?variable`` set to the string ``value``."""

@@ -6,10 +6,9 @@ The JSON file carries the provenance of the build; a CSV file gets it in
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from kb_exporters.base import ExportOptions, ExportSource
+from kb_exporters.base import ExportOptions, ExportSource, write_json
 from rocs.dataset import write_csv
 from rocs.errors import RocsError
 
@@ -33,11 +32,11 @@ class TuplesExporter:
             # CSV has no place for it, and a comment line would break CSV readers: the
             # provenance goes beside the file.
             sidecar = out.with_name(out.stem + ".provenance.json")
-            sidecar.write_text(json.dumps(source.kb.provenance, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+            write_json(sidecar, source.kb.provenance)
             return {"file": str(out), "provenance": str(sidecar), "tuples": len(rows)}
         elif suffix == ".json":
             payload = {"provenance": source.kb.provenance, "tuples": [{"class": c, "quality": q, "membership": m} for c, q, m in rows]}
-            out.write_text(json.dumps(payload, indent=1, sort_keys=True, ensure_ascii=False) + "\n", encoding="utf-8")
+            write_json(out, payload)
         else:
             raise RocsError(f"{out}: tuples are written as .csv or .json, not {suffix or 'a file without suffix'}")
         return {"file": str(out), "tuples": len(rows)}

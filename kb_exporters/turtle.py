@@ -33,7 +33,6 @@ class _Terms:
         self.prefixes = sorted(((str(ns), p) for p, ns in prefixes.items() if _PN_PREFIX.fullmatch(p)), key=lambda x: (-len(x[0]), x[1]))
         self.used: set[str] = set()
         self.cache: dict = {}
-        self.xsd = next((p for ns, p in self.prefixes if ns == str(XSD)), None)
 
     def __call__(self, term) -> str:
         text = self.cache.get(term)
@@ -48,9 +47,6 @@ class _Terms:
                 return f"{prefix}:{iri[len(ns):]}"
         return f"<{iri}>"
 
-    def _datatype(self, iri: URIRef) -> str:
-        return self._iri(str(iri))
-
     def _format(self, term) -> str:
         if isinstance(term, URIRef):
             return self._iri(str(term))
@@ -59,8 +55,8 @@ class _Terms:
         if isinstance(term, Literal):
             if term.datatype == XSD.double:
                 # typed: the short form would be rdflib's lossy %e
-                return term._literal_n3(use_plain=False, qname_callback=self._datatype)
-            return term._literal_n3(use_plain=True, qname_callback=self._datatype)
+                return term._literal_n3(use_plain=False, qname_callback=self._iri)
+            return term._literal_n3(use_plain=True, qname_callback=self._iri)
         raise TypeError(f"not an RDF term: {term!r}")
 
 

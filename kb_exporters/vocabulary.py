@@ -74,8 +74,6 @@ class ROCS(DefinedNamespace):
     sourceRun: URIRef  # Id of a run that acquired or imported the measurements.
 
 
-_PROPERTIES = (ROCS.PhysicalProperty, ROCS.FunctionalProperty)
-
 # term -> (OWL kind, range or None, functional?)
 DECLARATIONS: dict[URIRef, tuple[URIRef, URIRef | None, bool]] = {
     ROCS.HouseholdObject: (OWL.Class, None, False),
@@ -115,15 +113,7 @@ DECLARATIONS: dict[URIRef, tuple[URIRef, URIRef | None, bool]] = {
 
 # Nothing is both an object and a quality (or a property, a membership, ...): a reasoner
 # that finds such an individual has found an exporter bug, and says "inconsistent".
-DISJOINT: tuple[URIRef, ...] = (
-    ROCS.HouseholdObject,
-    ROCS.PhysicalProperty,
-    ROCS.FunctionalProperty,
-    ROCS.Quality,
-    ROCS.CentroidComponent,
-    ROCS.Membership,
-    ROCS.Measurement,
-)
+DISJOINT: tuple[URIRef, ...] = tuple(term for term, (kind, _, _) in DECLARATIONS.items() if kind == OWL.Class)
 
 SUBCLASS_OF: dict[URIRef, URIRef] = {ROCS.HouseholdObject: DUL.PhysicalObject}
 

@@ -8,13 +8,12 @@ plain values ready for JSON.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import clingo
 
-from kb_exporters.asp import facts, symbol_name, term
+from kb_exporters.asp import _CONSTANT, facts, symbol_name, term
 from rocs.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 
@@ -22,7 +21,7 @@ from reasoning.solving import Solver
 from reasoning.substitution import kind_of
 
 # A clingo constant: what may follow #const, and what -c NAME=VALUE accepts as NAME.
-_CONST_NAME = re.compile(r"_*[a-z][A-Za-z0-9_]*")
+_CONST_NAME = _CONSTANT
 
 
 @dataclass(frozen=True)

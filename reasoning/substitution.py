@@ -19,11 +19,12 @@ the missing tool's score against itself.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from importlib import resources
 
 import clingo
 
-from kb_exporters.asp import facts, per_mille, symbol_name, term
+from kb_exporters.asp import _CLINGO_INT_MAX, facts, per_mille, symbol_name, term
 from rocs.config import SubstitutionConfig
 from rocs.errors import RocsError
 from rocs.knowledge import KnowledgeBase
@@ -31,13 +32,11 @@ from rocs.properties import ALL
 
 from reasoning.solving import Solver
 
-# clingo integers are 32-bit; the adequacy test multiplies a score by up to 1000.
-_CLINGO_INT_MAX = 2**31 - 1
-
 CLASS = "class"
 INSTANCE = "instance"
 
 
+@cache
 def ersatz_program() -> str:
     """The text of ``reasoning/ersatz.lp`` as shipped with the package."""
     return resources.files("reasoning").joinpath("ersatz.lp").read_text(encoding="utf-8")

@@ -5,10 +5,11 @@ from __future__ import annotations
 from collections import Counter
 
 import clingo
+import clingo.ast
 import pytest
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
-from kb_exporters.asp import per_mille, symbol_name, term
+from kb_exporters.asp import facts, per_mille, symbol_name, term
 from rocs.errors import RocsError
 from rocs.store import Store
 
@@ -89,3 +90,44 @@ def test_a_name_ending_in_a_newline_is_quoted_not_pasted():
 def test_a_nul_character_is_refused_with_a_clear_error():
     with pytest.raises(RocsError, match="NUL"):
         term("a\x00b")
+
+
+def _stored_kb_and_rows(run):
+    with Store(run) as store:
+        source = ExportSource(store)
+        return source.kb, store.measurements()
+
+
+def test_a_crafted_property_name_of_a_measurement_adds_no_rule(generated_run, tmp_path):
+    kb, rows = _stored_kb_and_rows(generated_run)
+    # The store's property column is free text. Pasted, this name closes the fact, adds
+    # a rule and opens a fact that the rest of the line completes.
+    crafted = "x,d,1,1). evil :- measured(I,P,D,R,V). m(a"
+    row = {**rows[0], "property": crafted}
+    program = facts(kb, ExportOptions(), [row])
+    statements = []
+    clingo.ast.parse_string(program, statements.append)
+    rules = [s for s in statements if s.ast_type == clingo.ast.ASTType.Rule]
+    assert rules and all(not r.body for r in rules)
+    assert len(rules) == len(program.splitlines()) - 1  # one fact per line after the comment
+    out = tmp_path / "kb.lp"
+    out.write_text(program, encoding="utf-8")
+    atoms = ground(out)
+    assert "evil/0" not in atoms and "m/4" not in atoms
+    assert atoms["measured/5"] == [(row["instance"], crafted, row["dimension"], row["repetition"], round(row["value"] * 1_000_000))]
+
+
+@pytest.mark.parametrize("value", [2148.0, -2148.0, float("inf"), float("nan")])
+def test_a_measurement_beyond_clingo_integers_is_a_clear_error(generated_run, value):
+    kb, rows = _stored_kb_and_rows(generated_run)
+    row = {**rows[0], "value": value}
+    with pytest.raises(RocsError, match=f"measurement of '{row['instance']}', '{row['property']}'.*32-bit"):
+        facts(kb, ExportOptions(), [row])
+
+
+def test_the_largest_measurement_clingo_holds_is_exported_exactly(generated_run, tmp_path):
+    kb, rows = _stored_kb_and_rows(generated_run)
+    rows = [{**rows[0], "value": 2147.483647}, {**rows[1], "value": -2147.483648}]
+    out = tmp_path / "kb.lp"
+    out.write_text(facts(kb, ExportOptions(), rows), encoding="utf-8")
+    assert sorted(m[-1] for m in ground(out)["measured/5"]) == [-(2**31), 2**31 - 1]

@@ -4,6 +4,7 @@ what the store holds."""
 from __future__ import annotations
 
 import json
+import re
 from decimal import Decimal
 
 import pytest
@@ -226,3 +227,20 @@ def test_a_bad_base_iri_is_a_clear_error(generated_run, tmp_path, base):
     with pytest.raises(RocsError, match="base IRI"):
         export(generated_run, tmp_path / "kb.ttl", "ttl", base_iri=base)
     assert not (tmp_path / "kb.ttl").exists()
+
+
+# Unicode spaces, line separators, format and bidi characters pass a blacklist of ASCII
+# characters, yet rdflib's N-Triples reader ends an IRI at them.
+@pytest.mark.parametrize("char", ["\u2028", "\u00a0", "\u200b", "\u202e", "\x7f", "\ue000"])
+def test_a_base_iri_with_a_character_names_are_escaped_for_is_refused(generated_run, tmp_path, char):
+    base = f"https://x.org/a{char}b#"
+    with pytest.raises(RocsError, match=f"base IRI .* contains characters an IRI cannot hold: {re.escape(repr(char))}$"):
+        export(generated_run, tmp_path / "kb.nt", "nt", base_iri=base)
+    assert not (tmp_path / "kb.nt").exists()
+
+
+@pytest.mark.parametrize("base", [BASE, "https://robot.example.net/t%C3%A4sse;v=1/k(b)/", "https://robot.example.net/tässe/杯?x=1&y=[2]@*!$',+=#"])
+def test_a_base_iri_with_delimiters_and_letters_is_accepted(generated_run, tmp_path, base):
+    export(generated_run, tmp_path / "kb.nt", "nt", base_iri=base)
+    g = parse(tmp_path / "kb.nt", "nt")
+    assert (URIRef(f"{base}class/cup"), RDFS.subClassOf, ROCS.HouseholdObject) in g
