@@ -28,6 +28,7 @@ from rocs.pipeline import make_backend  # noqa: E402
 CONFIG = ROOT / "config" / "rocs.yaml"
 TOPICS = ROOT / "config" / "ros.yaml"
 CATALOG = ROOT / "config" / "catalog" / "household.yaml"
+ROSCORE_TIMEOUT = 60.0  # s for roscore's master to answer
 
 
 def _size(path: Path) -> int:
@@ -77,21 +78,30 @@ def live(tmp: Path) -> None:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     env = {**os.environ, "ROS_HOME": str(tmp / "ros_home"), "ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_IP": "127.0.0.1"}
-    core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    # roscore's stderr goes to a file, not a pipe: nobody drains it while it runs.
+    core_log = tmp / "roscore.stderr"
+    with open(core_log, "w") as log:
+        core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL, stderr=log, start_new_session=True)
     robot = None
     try:
         master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + ROSCORE_TIMEOUT
         while True:
             try:
                 master.getSystemState("/bench")
                 break
             except OSError:
+                if core.poll() is not None:
+                    raise SystemExit(f"roscore exited with status {core.returncode} before its master answered:\n{core_log.read_text()}") from None
+                if time.monotonic() > deadline:
+                    raise SystemExit(f"roscore's master did not answer within {ROSCORE_TIMEOUT:.0f} s:\n{core_log.read_text()}") from None
                 time.sleep(0.2)
         robot = subprocess.Popen([sys.executable, "-m", "acquisition.ros.twin_robot", "--catalog", str(CATALOG), "--topics", str(TOPICS)],
                                  cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
         for line in robot.stderr:
             if "ready" in line:
                 break
+        walls: dict[str, float] = {}
         common = ["--classes", "cup", "--instances", "1", "--repetitions", "1", "--catalog", str(CATALOG), "--json"]
         for backend in ("twin", "ros"):
             cmd = [sys.executable, "-m", "rocs", "acquire", "--out", str(tmp / backend), "--backend", backend, *common]
@@ -102,7 +112,9 @@ def live(tmp: Path) -> None:
             import json
 
             report = json.loads(done.stdout)
+            walls[backend] = report["wall_seconds"]
             print(f"ros_live_{backend}_acquire: {report['wall_seconds']:.2f} s (process {time.perf_counter() - t0:.2f} s)")
+        print(f"ros_live_overhead_over_twin: {walls['ros'] / walls['twin']:.2f} x")
     finally:
         if robot is not None:
             _stop(robot)

@@ -32,8 +32,15 @@ from rocs.config import load_config
 from rocs.pipeline import acquire
 
 ROOT = Path(__file__).resolve().parents[1]
-FULL = 110 * 10  # instance x repetition of the full protocol
 TARGET = 600.0  # s: the full protocol with 2 workers (issue 9)
+EXPERIMENT_TARGET = 0.250  # s: twin wall seconds per experiment
+
+
+def _full_protocol(cfg) -> tuple[int, int]:
+    """``(instance x repetition count, repetitions)`` of the config's ``full`` profile."""
+    profile = cfg.acquisition.profiles["full"]
+    instances = load_catalog(cfg.acquisition.catalog).select(profile.classes, profile.instances)
+    return len(instances) * profile.repetitions, profile.repetitions
 
 
 def _cfg():
@@ -47,6 +54,7 @@ def twin_only(cfg) -> None:
     twin = TwinBackend(catalog, cfg.acquisition.twin)
     rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in ex.EXPERIMENTS}
     load_times = []
+    full_reps, repetitions = _full_protocol(cfg)
     cpu0 = time.process_time()
     for cls, spec in catalog.classes.items():
         inst = spec.instances[0]
@@ -73,23 +81,25 @@ def twin_only(cfg) -> None:
         print(f"twin_{experiment}_simulated_seconds: {statistics.mean(r[3] for r in values):.2f} s")
     n = len(load_times)
     print(f"twin_scene_build_seconds_per_instance: {statistics.mean(load_times):.3f} s")
-    print(f"twin_seconds_per_experiment_mean: {total_wall / (4 * n):.3f} s")
-    print("twin_seconds_per_experiment_target: 0.250 s")
+    mean = total_wall / (4 * n)
+    print(f"twin_seconds_per_experiment_mean: {mean:.3f} s")
+    print(f"twin_seconds_per_experiment_to_target: {mean / EXPERIMENT_TARGET:.2f} ratio")
     print(f"twin_physics_share: {total_phys / total_wall:.3f} fraction")
     print(f"twin_render_share: {total_rend / total_wall:.3f} fraction")
-    print(f"twin_only_full_protocol_estimate_1_worker: {(total_wall / n + statistics.mean(load_times) / 10) * FULL:.0f} s")
+    print(f"twin_only_full_protocol_estimate_1_worker: {(total_wall / n + statistics.mean(load_times) / repetitions) * full_reps:.0f} s")
     print(f"twin_cpu_seconds_per_experiment: {cpu / (4 * n):.3f} s")
-    print(f"twin_only_full_protocol_estimate_idle_1_worker: {cpu / n * FULL:.0f} s")
-    print(f"twin_only_full_protocol_estimate_idle_2_workers_ideal: {cpu / n * FULL / 2:.0f} s")
+    print(f"twin_only_full_protocol_estimate_idle_1_worker: {cpu / n * full_reps:.0f} s")
+    print(f"twin_only_full_protocol_estimate_idle_2_workers_ideal: {cpu / n * full_reps / 2:.0f} s")
     # The floor: stepping and drawing alone, shared perfectly by 2 workers.
-    floor = (total_phys + total_rend) / n * FULL / 2
+    floor = (total_phys + total_rend) / n * full_reps / 2
     print(f"twin_physics_seconds_per_repetition: {total_phys / n:.3f} s")
     print(f"twin_render_seconds_per_repetition: {total_rend / n:.3f} s")
-    print(f"twin_floor_full_protocol_2_workers: {floor:.0f} s")
-    print(f"twin_floor_full_protocol_2_workers_to_target: {floor / TARGET:.2f} ratio")
+    print(f"twin_floor_full_protocol_2_workers_estimate: {floor:.0f} s")
+    print(f"twin_floor_full_protocol_2_workers_estimate_to_target: {floor / TARGET:.2f} ratio")
 
 
 def pipeline_sample(cfg, instances: int | None = None) -> None:
+    full_reps, _ = _full_protocol(cfg)
     per_rep = {}
     for workers in (1, 2):
         cpu0, children0 = time.process_time(), _children_cpu()
@@ -112,8 +122,8 @@ def pipeline_sample(cfg, instances: int | None = None) -> None:
             ext_total = sum(t[e]["extract"] for t in timings for e in ex.EXPERIMENTS)
             print(f"pipeline_extraction_share: {ext_total / (acq_total + ext_total):.3f} fraction")
     for workers, seconds in per_rep.items():
-        print(f"full_protocol_estimate_{workers}_workers: {seconds * FULL:.0f} s")
-        print(f"full_protocol_estimate_{workers}_workers_to_target: {seconds * FULL / TARGET:.2f} ratio")
+        print(f"full_protocol_estimate_{workers}_workers: {seconds * full_reps:.0f} s")
+        print(f"full_protocol_estimate_{workers}_workers_to_target: {seconds * full_reps / TARGET:.2f} ratio")
     print(f"parallel_speedup_2_workers: {per_rep[1] / per_rep[2]:.2f} x")
 
 
@@ -124,7 +134,7 @@ def _children_cpu() -> float:
 
 def full(cfg, workers: int) -> None:
     with tempfile.TemporaryDirectory(prefix="rocs-full-") as run:
-        report = acquire(cfg, Path(run), repetitions=10, workers=workers)
+        report = acquire(cfg, Path(run), repetitions=_full_protocol(cfg)[1], workers=workers)
     print(f"full_protocol_measured_{workers}_workers: {report['wall_seconds']:.0f} s")
     print(f"full_protocol_measured_{workers}_workers_to_target: {report['wall_seconds'] / TARGET:.2f} ratio")
     print(f"full_protocol_failed_observations: {report['failed_observations']} count")

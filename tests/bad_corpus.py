@@ -49,6 +49,7 @@ CSV_CASES: dict[str, CsvCase] = {
     "truncated_file": CsvCase("size.csv", "instance_name,length,width,height\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0,0.9\nplate_1_1,1.0,0.98,0.1\nplate_1_2,1.0,0.", "size.csv:5: plate_1_2 has 2 values, expected 3"),
     "mixed_dimensions": CsvCase("size.csv", "instance_name,length,width,height\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0\nplate_1_1,1.0,0.98,0.1\nplate_1_2,1.0,0.97,0.1\n", "size.csv:3: cup_1_2 has 2 values, expected 3"),
     "unknown_property_file": CsvCase("colour.csv", "instance_name,colour\ncup_1_1,0.2\n", "colour.csv: unknown property file"),
+    "wrong_header": CsvCase("size.csv", "instance_name,l,w,h\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0,0.9\nplate_1_1,1.0,0.98,0.1\nplate_1_2,1.0,0.97,0.1\n", "size.csv:1: header instance_name,l,w,h does not name the dimensions of size"),
     "unterminated_quote": CsvCase("flatness.csv", 'instance_name,flatness\n"cup_1_1,0.0\ncup_1_2,0.0\n', "flatness.csv:2: malformed CSV (unexpected end of data"),
 }
 
@@ -58,6 +59,7 @@ CONFIG_CASES: dict[str, ConfigCase] = {
     "wrong_type": ConfigCase("knowledge:\n  n_init: lots\n", "key knowledge.n_init: Input should be a valid integer"),
     "negative_k": ConfigCase("knowledge:\n  k_default: -1\n", "key knowledge.k_default: Input should be greater than or equal to 1"),
     "unknown_property_in_k": ConfigCase("knowledge:\n  k: {colour: 3}\n", "unknown property 'colour'"),
+    "unknown_choice": ConfigCase("knowledge:\n  scaling: log\n", "key knowledge.scaling: Input should be 'none', 'standard' or 'minmax' (got 'log')"),
     "unknown_key": ConfigCase("knowledge:\n  clusters: 4\n", "key knowledge.clusters: Extra inputs are not permitted"),
     "task_needs_physical_property": ConfigCase("substitution:\n  tasks: {serve: {needs: [flatness]}}\n", "'flatness' is not a functional property"),
     "unknown_class_in_profile": ConfigCase("acquisition:\n  profiles: {odd: {classes: [unicorn], instances: 1, repetitions: 1}}\n", "class 'unicorn' is not in the catalog"),

@@ -9,6 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from acquisition.raw import load_observation, raw_path, save_observation
+from acquisition.twin.catalog import load_catalog
 from rocs.cli import app
 from rocs.config import load_config
 from rocs.errors import RocsError
@@ -49,7 +50,8 @@ def test_resume_does_not_redo_or_duplicate(interrupted_then_resumed):
         truth = store.ground_truth()
         assert len({(t["instance"], t["repetition"], t["quantity"]) for t in truth}) == len(truth)
         got = {(t["repetition"], t["quantity"]): t["value"] for t in truth}
-        assert got[(1, "mass")] == pytest.approx(0.041) and (2, "onset_angle") in got
+        mass = load_catalog(ROOT / "config" / "catalog" / "household.yaml").instance("metal_box_1")[2].mass
+        assert got[(1, "mass")] == pytest.approx(mass) and (2, "onset_angle") in got
         assert [r.kind for r in store.runs()] == ["acquire"] * 3
 
 

@@ -24,27 +24,6 @@ def test_default_config_is_the_published_kb_parameters():
     assert (cfg.knowledge.aggregation, cfg.knowledge.scaling) == ("mean", "none")
 
 
-@pytest.mark.parametrize(
-    "text, message",
-    [
-        ("knowledge:\n  k_default: four\n", "key knowledge.k_default: Input should be a valid integer"),
-        ("knowledge:\n  k: {colour: 3}\n", "unknown property 'colour'"),
-        ("knowledge:\n  scaling: log\n", "key knowledge.scaling"),
-        ("knowledge:\n  seeds: 1\n", "key knowledge.seeds: Extra inputs are not permitted"),
-        ("knowledge: [1, 2\n", "malformed YAML at line"),
-        ("- a\n- b\n", "expected a mapping at the top level"),
-        ("substitution:\n  tasks: {serve: {needs: [size]}}\n", "'size' is not a functional property"),
-    ],
-)
-def test_bad_config_names_file_and_key(tmp_path, text, message):
-    path = tmp_path / "bad.yaml"
-    path.write_text(text)
-    with pytest.raises(RocsError) as err:
-        load_config(path)
-    assert str(path) in str(err.value)
-    assert message in str(err.value)
-
-
 def test_not_a_store_and_newer_schema_are_refused(tmp_path):
     (tmp_path / "junk").mkdir()
     (tmp_path / "junk" / "store.sqlite").write_bytes(b"this is not sqlite at all" * 100)

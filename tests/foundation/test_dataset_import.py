@@ -114,38 +114,6 @@ def test_header_names_choose_the_column_order(tmp_path):
     assert report["warnings"] == []  # the reordered file agrees with the composition
 
 
-BAD_CASES = {
-    "malformed instance name": ("size.csv", "instance_name,length,width,height\ncup_1_1,1,1,1\ncupone,1,1,1\n", "size.csv:3: instance name 'cupone'"),
-    "non-numeric value": ("size.csv", "instance_name,length,width,height\ncup_1_1,1,abc,1\n", "size.csv:2: column width of cup_1_1 is 'abc', not a number"),
-    "nan value": ("flatness.csv", "instance_name,flatness\ncup_1_1,nan\n", "flatness.csv:2: column flatness of cup_1_1 is nan"),
-    "infinite value": ("flatness.csv", "instance_name,flatness\ncup_1_1,inf\n", "expected a finite number"),
-    "missing repetition": ("flatness.csv", "instance_name,flatness\ncup_1_1,0.1\ncup_1_3,0.1\n", "cup_1 lacks repetition(s) [2]"),
-    "duplicated repetition": ("flatness.csv", "instance_name,flatness\ncup_1_1,0.1\ncup_1_1,0.2\n", "flatness.csv:3: repetition 1 of cup_1 already given on line 2"),
-    "mixed dimensions": ("size.csv", "instance_name,length,width,height\ncup_1_1,1,1,1\ncup_2_1,1,1\n", "size.csv:3: cup_2_1 has 2 values, expected 3"),
-    "unknown property file": ("colour.csv", "instance_name,colour\ncup_1_1,1\n", "colour.csv: unknown property file"),
-    "empty file": ("flatness.csv", "", "flatness.csv: empty file"),
-    "wrong header": ("size.csv", "instance_name,l,w,h\ncup_1_1,1,1,1\n", "does not name the dimensions of size"),
-    "truncated file": ("size.csv", "instance_name,length,width,height\ncup_1_1,1,1,1\ncup_1_2,0.5,", "size.csv:3: cup_1_2 has 2 values"),
-}
-
-
-@pytest.mark.parametrize("case", sorted(BAD_CASES))
-def test_bad_input_is_a_clear_error_and_leaves_the_store_as_it_was(tmp_path, case):
-    good = generate_rocs_dataset(tmp_path / "good", ["cup"], 2, 2, seed=0)
-    _import(good, tmp_path / "run")
-    with Store(tmp_path / "run") as store:
-        before = (store.counts(), store.measurements())
-    bad = tmp_path / "bad"
-    shutil.copytree(good, bad)
-    name, text, message = BAD_CASES[case]
-    (bad / name).write_text(text)
-    with pytest.raises(RocsError) as err:
-        _import(bad, tmp_path / "run")
-    assert message in str(err.value)
-    with Store(tmp_path / "run") as store:
-        assert (store.counts(), store.measurements()) == before
-
-
 def test_files_disagreeing_on_observations_are_an_error(tmp_path):
     src = generate_rocs_dataset(tmp_path / "src", ["cup"], 2, 2, seed=0)
     lines = (src / "rigidity.csv").read_text().splitlines()

@@ -87,9 +87,9 @@ def test_killed_build_keeps_the_previous_knowledge(tmp_path, big_source, fast_co
     wal = run / "store.sqlite-wal"
     start_size = wal.stat().st_size if wal.exists() else 0
     proc = subprocess.Popen([*ROCS, "build-kb", str(run), "--k", "5", "--config", str(fast_config)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    # k-means runs before anything is written; kill once the replacement starts or mid-clustering.
-    started = time.monotonic()
-    _kill_when(proc, lambda: time.monotonic() - started > 1.0 or (wal.exists() and wal.stat().st_size > start_size))
+    # k-means runs before anything is written; kill once the replacing transaction writes.
+    killed = _kill_when(proc, lambda: wal.exists() and wal.stat().st_size > start_size)
+    assert killed, "build-kb finished before it could be interrupted; enlarge the dataset"
     with Store(run) as store:
         after = (store.qualities(), store.holds(), store.memberships())
         kb = load_kb(store)

@@ -1,0 +1,2 @@
+knowledge:
+  scaling: log
