@@ -59,7 +59,7 @@ def _visual_stages(obs, params) -> dict[str, float]:
     times["table_top"] = time.perf_counter() - start
     start = time.perf_counter()
     top_level_plane(object_points(top_cloud, top_table, top_marker.world_position, **roi), top_table,
-                    normal_radius=params.normal_radius, normal_angle=params.normal_angle, agreement=params.normal_agreement, **geometry)
+                    normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
     times["top_plane"] = time.perf_counter() - start
     return times
 

@@ -3,8 +3,8 @@
 :func:`extract` is the one entry point that acquisition (``rocs acquire``) and
 re-extraction (``rocs extract``) call for every observation, whichever backend produced
 it. The visual experiment runs first for an instance and repetition; its
-:attr:`ExtractionResult.context` (the object's metric extent) goes to the rigidity
-experiment of the same repetition, because ``ri = def / h`` needs the height ``h``.
+:attr:`ExtractionResult.context` (the object's height) goes to the rigidity experiment
+of the same repetition, because ``ri = def / h`` needs the height ``h``.
 
 Besides the paper's properties, the visual experiment stores the auxiliary measurement
 ``extent`` (dimensions length, width, height, in metres): the box before normalisation,
@@ -26,6 +26,7 @@ from rocs.features import (
     cavity_features,
     depth_to_cloud,
     find_marker,
+    find_markers,
     find_table,
     object_points,
     press_event,
@@ -33,16 +34,17 @@ from rocs.features import (
     sliding_onset,
     top_level_plane,
 )
-from rocs.properties.definitions import physical_of_experiment
+from rocs.properties.definitions import SIZE_DIMS, physical_of_experiment
 from rocs.properties import flatness, heaviness, hollowness, rigidity, roughness, size
 from rocs.properties.value import PropertyValue
 from rocs.store import FAILED, OK, ObservationRecord
 
 EXTENT = "extent"
 # The cavity marker is small (3 cm) and far (a metre): looked for again in the top view
-# enlarged 3x when not found at its own size (see rocs.features.markers.find_marker).
+# enlarged 3x when not found at its own size (see rocs.features.markers.find_markers).
 CAVITY_MARKER_MAGNIFY = 3
-EXTENT_DIMS = ("length", "width", "height")
+# The extent is the box that size normalises, so it has size's dimensions.
+EXTENT_DIMS = SIZE_DIMS
 
 Values = dict[tuple[str, str], tuple[float | None, str, str]]
 
@@ -55,8 +57,7 @@ class ExtractionResult:
         values: ``{(property, dimension): (value, status, reason)}``, the shape of
             :attr:`rocs.store.ObservationRecord.values`; a failed value is ``None``.
         context: what later experiments of the same instance and repetition need:
-            ``height`` (metres) and ``extent`` (length, width, height, metres) when the
-            visual experiment measured them.
+            ``height`` (metres) when the visual experiment measured it.
         status: ``"ok"`` when at least one value was measured, else ``"failed"``.
         reason: the failures' reasons, when every value failed.
         features: the feature data behind the values, by name, for diagnostics and the
@@ -121,7 +122,8 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     features["box"] = box
 
     # Top camera: table, object, top-level plane -> flatness; markers -> cavity floor.
-    top_ref = find_marker(data.top, data.reference_marker)
+    # Both markers come from one detection pass over the top image.
+    top_ref, cavity_marker = find_markers(data.top, [data.reference_marker, data.cavity_marker], magnify=[1, CAVITY_MARKER_MAGNIFY])
     top_table = plane = cavity = None
     if top_ref is None:
         failures["top"] = f"reference marker {data.reference_marker.marker_id} not seen by the top camera"
@@ -131,10 +133,9 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
         if top_table is not None:
             def top_plane():
                 obj = object_points(top_cloud, top_table, top_ref.world_position, **roi)
-                return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, agreement=params.normal_agreement, **geometry)
+                return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
 
             plane = _attempt("top", failures, top_plane)
-            cavity_marker = find_marker(data.top, data.cavity_marker, magnify=CAVITY_MARKER_MAGNIFY)
             if cavity_marker is None:
                 failures["cavity"] = f"cavity marker {data.cavity_marker.marker_id} not seen by the top camera"
             else:
@@ -151,7 +152,7 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
         values.append(PropertyValue.failed("hollowness", failures.get("cavity") or failures["top"]))
     else:
         values.append(hollowness.extract(hollowness.HollownessFeatures(box.height, cavity.base), params))
-    context = {"height": box.height, "extent": box.extent} if box is not None else {}
+    context = {"height": box.height} if box is not None else {}
     extent = _extent_values(box.extent if box is not None else None, failures.get("side", ""))
     return values, extent, context, features
 

@@ -78,10 +78,22 @@ def plan(done: set[tuple[str, int, str]], selection: list[tuple[str, str]], repe
     return units
 
 
-def _extract(observation, cfg: RocsConfig, context: dict | None):
+def _extract_in_repetition(observation, cfg: RocsConfig, context: dict):
+    """Extract one observation of an (instance, repetition) whose experiments come in
+    :data:`acquisition.experiments.EXPERIMENTS` order, visual first.
+
+    Returns:
+        ``(result, context)``: the extraction result and the context for the experiments
+        after this one. Rigidity is given the visual result's context (``ri = def / h``
+        needs its height); a visual result replaces it, so a repetition whose visual
+        experiment measured nothing hands rigidity no height rather than a stale one.
+    """
     from rocs.extraction import extract
 
-    return extract(observation, cfg.extraction, context)
+    result = extract(observation, cfg.extraction, context if observation.experiment == "rigidity" else None)
+    if observation.experiment == "visual":
+        context = dict(result.context)
+    return result, context
 
 
 def run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetition: int, *, run_dir: Path | None = None, keep_raw: bool = False, preview: bool = False) -> RepetitionResult:
@@ -111,9 +123,7 @@ def _run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetitio
         if hasattr(backend, "record"):
             backend.record(obs)
         acquired = time.perf_counter()
-        result = _extract(obs, cfg, context if experiment == "rigidity" else None)
-        if experiment == "visual":
-            context = dict(result.context)
+        result, context = _extract_in_repetition(obs, cfg, context)
         records.append(result.record(obs))
         if hasattr(backend, "ground_truth"):
             truth.update(backend.ground_truth())
@@ -348,9 +358,7 @@ def reextract(cfg: RocsConfig, run_dir: Path, out_dir: Path | None = None) -> di
                 if experiment not in by_exp:
                     continue
                 obs = load_observation(by_exp[experiment])
-                result = _extract(obs, cfg, context if experiment == "rigidity" else None)
-                if experiment == "visual":
-                    context = dict(result.context)
+                result, context = _extract_in_repetition(obs, cfg, context)
                 records.append(result.record(obs))
             with store.transaction() as conn:
                 i, s = store.add_observations(records, run_id=run_id, conn=conn)

@@ -9,6 +9,7 @@ face.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -120,29 +121,62 @@ def marker_pose(corners: np.ndarray, spec: MarkerSpec, camera: CameraModel) -> M
     return MarkerPose(spec.marker_id, corners, camera_from_marker, world_from_marker, error)
 
 
+def find_markers(frame: RGBDFrame, specs: Sequence[MarkerSpec], *, magnify: Sequence[int] | None = None) -> list[MarkerPose | None]:
+    """Detect several markers in a frame, running the detector once per dictionary.
+
+    Args:
+        frame: the image.
+        specs: the markers.
+        magnify: per spec, when that marker is not found at the image's own size, look
+            again in the image enlarged this many times (bicubic); 1 (the default for
+            every spec) does not look again. OpenCV's detector needs a few pixels per
+            marker cell; a 3 cm marker a metre away has about 3, and was missed in 8 of
+            1,100 top views of the full protocol, all of which 3x enlargement finds.
+
+    Returns:
+        Per spec, the marker's pose, or ``None`` when the frame does not show it.
+    """
+    factors = [1] * len(specs) if magnify is None else [int(m) for m in magnify]
+    if len(factors) != len(specs):
+        raise RocsError(f"find_markers: {len(factors)} magnifications for {len(specs)} markers")
+    where = f"{frame.camera.name} camera image"
+    # Keyed by (dictionary, factor): specs sharing a dictionary share its detections, and
+    # an enlarged look, the costly part, runs at most once per factor.
+    detections: dict[tuple[str, int], dict[int, np.ndarray]] = {}
+
+    def corners_at(dictionary: str, factor: int) -> dict[int, np.ndarray]:
+        key = (dictionary, factor)
+        if key not in detections:
+            if factor == 1:
+                detections[key] = detect_corners(frame.rgb, dictionary, where=where)
+            else:
+                enlarged = cv2.resize(_gray(frame.rgb, where), None, fx=factor, fy=factor, interpolation=cv2.INTER_CUBIC)
+                # Pixel centres: enlarged pixel x covers original (x + 0.5) / factor - 0.5.
+                detections[key] = {i: (c + 0.5) / factor - 0.5 for i, c in detect_corners(enlarged, dictionary, where=where).items()}
+        return detections[key]
+
+    poses: list[MarkerPose | None] = []
+    for spec, factor in zip(specs, factors):
+        corners = corners_at(spec.dictionary, 1)
+        if spec.marker_id not in corners and factor > 1:
+            corners = corners_at(spec.dictionary, factor)
+        poses.append(marker_pose(corners[spec.marker_id], spec, frame.camera) if spec.marker_id in corners else None)
+    return poses
+
+
 def find_marker(frame: RGBDFrame, spec: MarkerSpec, *, magnify: int = 1) -> MarkerPose | None:
-    """Detect one marker in a frame and estimate its pose.
+    """Detect one marker in a frame and estimate its pose (:func:`find_markers` for one).
 
     Args:
         frame: the image.
         spec: the marker.
         magnify: when the marker is not found at the image's own size, look again in the
-            image enlarged this many times (bicubic). OpenCV's detector needs a few pixels
-            per marker cell; a 3 cm marker a metre away has about 3, and was missed in 8 of
-            1,100 top views of the full protocol, all of which 3x enlargement finds.
+            image enlarged this many times (see :func:`find_markers`).
 
     Returns:
         The marker's pose, or ``None`` when the frame does not show it.
     """
-    where = f"{frame.camera.name} camera image"
-    corners = detect_corners(frame.rgb, spec.dictionary, where=where)
-    if spec.marker_id not in corners and magnify > 1:
-        enlarged = cv2.resize(_gray(frame.rgb, where), None, fx=magnify, fy=magnify, interpolation=cv2.INTER_CUBIC)
-        # Pixel centres: enlarged pixel x covers original (x + 0.5) / magnify - 0.5.
-        corners = {i: (c + 0.5) / magnify - 0.5 for i, c in detect_corners(enlarged, spec.dictionary, where=where).items()}
-    if spec.marker_id not in corners:
-        return None
-    return marker_pose(corners[spec.marker_id], spec, frame.camera)
+    return find_markers(frame, [spec], magnify=[magnify])[0]
 
 
 def _diagonal_intersection(corners: np.ndarray) -> np.ndarray:

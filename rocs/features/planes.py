@@ -1,4 +1,4 @@
-"""The top-level plane of an object seen from above, and the normal-agreement test.
+"""The top-level plane of an object seen from above, and how many of its normals agree with it.
 
 Paper (section 2, flatness): RANSAC extracts the object's top-level plane; the candidate is
 accepted only if at least 95 % of its points' surface normals point the same way as the
@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 
 from rocs.features.clouds import Cloud, voxel_grid
 from rocs.features.errors import MeasurementError
-from rocs.features.segmentation import Table, ransac_plane
+from rocs.features.segmentation import Table, ransac_plane, seeded_sample
 
 _MIN_POINTS = 10
 _MAX_NEIGHBOURS = 100
@@ -37,8 +37,8 @@ class TopPlane:
             of the plane.
         object_points: all object points (depth pixels).
         agreement: share of the plane points whose normal is within the angle tolerance
-            of the plane normal, in [0, 1].
-        accepted: whether ``agreement`` reached the required share.
+            of the plane normal, in [0, 1]; :func:`rocs.properties.flatness.extract`
+            accepts the plane when it reaches ``normal_agreement``.
         tilt: angle between the plane normal and the table normal, radians.
         top: height of the object's highest point above the table, metres.
     """
@@ -46,7 +46,6 @@ class TopPlane:
     plane_points: int
     object_points: int
     agreement: float
-    accepted: bool
     tilt: float
     top: float
 
@@ -107,9 +106,8 @@ def top_level_plane(
     seed: int,
     normal_radius: float,
     normal_angle: float,
-    agreement: float,
 ) -> TopPlane:
-    """Find and test the top-level plane of an object seen from above.
+    """Find the top-level plane of an object seen from above and measure its normals' agreement.
 
     Args:
         obj: the object's points from the top camera.
@@ -121,7 +119,6 @@ def top_level_plane(
         seed: RANSAC seed.
         normal_radius: neighbourhood radius of the surface normals, metres.
         normal_angle: a point's normal agrees with the plane within this angle, radians.
-        agreement: required share of agreeing plane points (the paper's 95 %).
     """
     grid = voxel_grid(obj.points, leaf)
     voxels = grid.points
@@ -136,9 +133,7 @@ def top_level_plane(
     on_plane = in_band & (np.abs(plane.distance(voxels)) <= threshold)
     # The share of agreeing normals is a proportion: a seeded sample of the plane's voxels
     # estimates it to half a percent, at a fraction of the cost of every normal of a tray.
-    tested = np.nonzero(on_plane)[0]
-    if len(tested) > _NORMALS_SAMPLED:
-        tested = np.sort(np.random.default_rng(seed).choice(tested, _NORMALS_SAMPLED, replace=False))
+    tested = seeded_sample(np.nonzero(on_plane)[0], _NORMALS_SAMPLED, seed)
     share = 0.0
     if len(tested):
         # At most _MAX_NEIGHBOURS neighbours cover the radius only on a grid that coarse;
@@ -151,4 +146,4 @@ def top_level_plane(
         share = float(np.average(agrees, weights=grid.counts[tested]))
     plane_pixels = int(on_plane[grid.voxel_of_point].sum())
     tilt = float(np.arccos(min(1.0, abs(float(plane.normal @ table.plane.normal)))))
-    return TopPlane(plane_pixels, len(obj), share, share >= agreement, tilt, top)
+    return TopPlane(plane_pixels, len(obj), share, tilt, top)

@@ -80,6 +80,17 @@ def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return centre, np.linalg.eigh(centred.T @ centred)[1][:, 0]
 
 
+def seeded_sample(points: np.ndarray, size: int, seed: int | np.random.Generator) -> np.ndarray:
+    """At most ``size`` of the points (rows of an array), a seeded sample kept in their order.
+
+    ``seed`` may be a generator already in use, which then draws the sample and goes on
+    from there; a set that is small enough is returned whole without drawing from it.
+    """
+    if len(points) <= size:
+        return points
+    return points[np.sort(np.random.default_rng(seed).choice(len(points), size, replace=False))]
+
+
 def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: int, *, confidence: float = 1 - 1e-8) -> tuple[Plane, np.ndarray]:
     """Fit a plane by RANSAC, seeded: same points and seed, same plane.
 
@@ -106,7 +117,7 @@ def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: in
     rng = np.random.default_rng(seed)
     # Hypotheses are scored on a fixed random subset: the inlier share of a large cloud is
     # estimated to within a percent by a few thousand points, at a fraction of the cost.
-    scored = points[np.sort(rng.choice(n, _RANSAC_SCORED, replace=False))] if n > _RANSAC_SCORED else points
+    scored = seeded_sample(points, _RANSAC_SCORED, rng)
     best_count, best_normal, best_offset = -1, None, 0.0
     needed, done = iterations, 0
     while done < min(iterations, needed):
@@ -185,7 +196,7 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
     anchor = np.asarray(anchor, dtype=np.float64)
     if anchor.shape != (3,):
         raise RocsError(f"table anchor must be a 3-vector, got shape {anchor.shape}")
-    voxels = _sample(voxel_grid(cloud.points, leaf).points, _TABLE_POINTS, seed)
+    voxels = seeded_sample(voxel_grid(cloud.points, leaf).points, _TABLE_POINTS, seed)
     remaining = voxels
     for attempt in range(_MAX_PLANES):
         if len(remaining) < _MIN_TABLE_POINTS:
@@ -200,13 +211,6 @@ def find_table(cloud: Cloud, anchor: np.ndarray, *, leaf: float, threshold: floa
             return Table(plane, noise, max(_MARGIN_SIGMAS * noise, _MIN_MARGIN))
         remaining = remaining[~inliers]
     raise MeasurementError(f"{cloud.camera.name} camera: no plane through the reference marker (table not found)")
-
-
-def _sample(points: np.ndarray, size: int, seed: int) -> np.ndarray:
-    """At most ``size`` of the points, a seeded sample kept in their order."""
-    if len(points) <= size:
-        return points
-    return points[np.sort(np.random.default_rng(seed).choice(len(points), size, replace=False))]
 
 
 def _plane_axes(normal: np.ndarray) -> np.ndarray:

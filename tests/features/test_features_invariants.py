@@ -75,7 +75,7 @@ def test_a_flat_top_seen_from_above_has_flatness_one(side, height, seed):
     result = top_level_plane(
         Cloud(points, pixels, top_camera), TABLE,
         leaf=PARAMS.voxel_leaf, threshold=PARAMS.ransac_threshold, iterations=PARAMS.ransac_iterations, seed=PARAMS.seed,
-        normal_radius=PARAMS.normal_radius, normal_angle=PARAMS.normal_angle, agreement=PARAMS.normal_agreement,
+        normal_radius=PARAMS.normal_radius, normal_angle=PARAMS.normal_angle,
     )
     assert result.plane_points == result.object_points
     assert result.agreement >= PARAMS.normal_agreement

@@ -31,9 +31,9 @@ def test_size_is_normalised_by_the_largest_dimension():
 
 
 def test_flatness_ratio_and_rejection():
-    accepted = TopPlane(plane_points=300, object_points=400, agreement=0.97, accepted=True, tilt=0.0, top=0.05)
+    accepted = TopPlane(plane_points=300, object_points=400, agreement=0.97, tilt=0.0, top=0.05)
     assert flatness.extract(accepted, P) == PropertyValue("flatness", (0.75,), OK)
-    rejected = TopPlane(300, 400, 0.80, False, 0.0, 0.05)
+    rejected = TopPlane(300, 400, 0.80, 0.0, 0.05)
     v = flatness.extract(rejected, P)
     assert (v.value, v.status) == ((0.0,), SANITIZED) and "80.0%" in v.reason and "95%" in v.reason
     stricter = ExtractionConfig(normal_agreement=0.99)
