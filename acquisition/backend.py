@@ -199,10 +199,13 @@ class Backend(Protocol):
         markers: the set-up's fiducial markers by role: ``"reference"`` (m_r, 14 cm, on
             the table), ``"cavity"`` (m_h, 3 cm, in the cavity or on top), ``"ramp"``
             (under the object on the ramp).
+        scale_resolution: the step of the scale's readings (:meth:`read_scale`), kilograms;
+            the weight experiment records it with them.
     """
 
     name: str
     markers: dict[str, MarkerSpec]
+    scale_resolution: float
 
     def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
         """Put ``instance`` in the pose ``experiment`` needs (on the table with the cavity

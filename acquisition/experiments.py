@@ -16,15 +16,13 @@ import time as _time
 import zlib
 from collections.abc import Callable
 
-import cv2
 import numpy as np
 
 from acquisition.backend import Backend, JointTrace, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExperimentConfig
 from rocs.errors import RocsError
-
-EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")
-_DETECTORS: dict[str, cv2.aruco.ArucoDetector] = {}
+from rocs.features.markers import detect_corners
+from rocs.properties import EXPERIMENTS
 
 
 def seed_for(base_seed: int, instance: str, repetition: int, experiment: str) -> int:
@@ -109,12 +107,7 @@ def rigidity(
 
 
 def _marker_seen(frame, marker) -> bool:
-    detector = _DETECTORS.get(marker.dictionary)
-    if detector is None:
-        dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, marker.dictionary))
-        detector = _DETECTORS[marker.dictionary] = cv2.aruco.ArucoDetector(dictionary, cv2.aruco.DetectorParameters())
-    _, ids, _ = detector.detectMarkers(cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2GRAY))
-    return ids is not None and int(marker.marker_id) in ids.ravel().tolist()
+    return int(marker.marker_id) in detect_corners(frame.rgb, marker.dictionary, where=f"{frame.camera.name} camera frame")
 
 
 def _noted(backend: Backend, camera: str) -> Callable[[], RGBDFrame]:
@@ -181,7 +174,7 @@ def weight(backend: Backend, instance: str, class_name: str, repetition: int, se
     for _ in range(params.scale_readings):
         readings.append(backend.read_scale())
         backend.wait(params.scale_period)
-    data = WeightData(np.asarray(readings), 0.001)
+    data = WeightData(np.asarray(readings), backend.scale_resolution)
     return _observation(backend, instance, class_name, repetition, "weight", seed, data, "", _time.perf_counter() - t0)
 
 

@@ -6,3 +6,4 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 REAL_DATASET = ROOT / "data" / "rocs-dataset"
 DEFAULT_CONFIG = ROOT / "config" / "rocs.yaml"
+CATALOG = ROOT / "config" / "catalog" / "household.yaml"

@@ -28,7 +28,7 @@ def open_backend(name: str, cfg: RocsConfig):
     if name == "ros":
         from acquisition.ros.live import LiveBackend
 
-        return with_recording(LiveBackend(load_topic_map(cfg.acquisition.ros.topics), cfg.acquisition.experiments), cfg)
+        return with_recording(LiveBackend(load_topic_map(cfg.acquisition.ros.topics)), cfg)
     raise RocsError(f"unknown ROS backend {name!r}; expected rosbag or ros")
 
 

@@ -33,11 +33,11 @@ from acquisition.backend import JointTrace, Observation, RigidityData, Roughness
 from acquisition.ros import messages as m
 from acquisition.ros.config import CLOUD, Topic, TopicMap
 from rocs.errors import RocsError
+from rocs.properties import EXPERIMENTS
 
-EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")
 FORMATS = ("ros1", "ros2")
 SESSION_FORMAT = "rocs-bag-1"
-_NAME = re.compile(r"^r(\d+)_(visual|rigidity|roughness|weight)(\.bag)?$")
+_NAME = re.compile(rf"^r(\d+)_({'|'.join(EXPERIMENTS)})(\.bag)?$")
 _STORES = {"ros1": Stores.ROS1_NOETIC, "ros2": Stores.ROS2_HUMBLE}
 _READ_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError)
 

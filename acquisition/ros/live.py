@@ -33,7 +33,6 @@ import numpy as np
 from acquisition.backend import RGBDFrame
 from acquisition.ros import messages as m
 from acquisition.ros.config import HEADER, STRING, TRAJECTORY, Topic, TopicMap
-from rocs.config import ExperimentConfig
 from rocs.errors import RocsError
 
 DEBIAN_DIST_PACKAGES = Path("/usr/lib/python3/dist-packages")
@@ -139,17 +138,17 @@ class LiveBackend:
 
     Args:
         topics: the topic map.
-        params: the experiment parameters (only for the operator's prompt texts).
         node_name: this process's ROS node name (made unique).
     """
 
     name = "ros"
 
-    def __init__(self, topics: TopicMap, params: ExperimentConfig | None = None, node_name: str = "rocs_acquire"):
+    def __init__(self, topics: TopicMap, node_name: str = "rocs_acquire"):
         self.rospy = rospy = load_rospy()
         self.topics = topics
         self.live = topics.live
         self.markers = topics.marker_specs()
+        self.scale_resolution = topics.scale.resolution
         self.b = RospyBuilder()
         import rosgraph
 

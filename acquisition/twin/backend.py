@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections import deque
 from collections.abc import Callable
 
 import numpy as np
@@ -57,6 +58,7 @@ class TwinBackend:
     """
 
     name = "twin"
+    scale_resolution = SCALE_RESOLUTION
     markers = {"reference": rig_mod.REFERENCE_MARKER, "cavity": rig_mod.CAVITY_MARKER, "ramp": rig_mod.RAMP_MARKER}
 
     def __init__(self, catalog: Catalog, cfg: TwinConfig):
@@ -65,6 +67,7 @@ class TwinBackend:
         self.scene = Scene(cfg)
         self.p = self.scene.p
         self.rig = None
+        self._arm_joint_names: tuple[str, ...] = ()
         self.obj: ObjectModel | None = None
         self.instance: str | None = None
         self._state = None
@@ -77,7 +80,7 @@ class TwinBackend:
         self._ramp_ref = None
         self._hold_constraint = None
         self._slipping = False
-        self._scale_forces: list[float] = []
+        self._scale_forces: deque[float] = deque(maxlen=SCALE_FILTER_STEPS)
         self._press_line: tuple[np.ndarray, np.ndarray] | None = None
         self.physics_seconds = 0.0  # wall time spent in stepSimulation, for benchmarks
         self.render_seconds = 0.0  # wall time spent rendering
@@ -91,6 +94,7 @@ class TwinBackend:
         self._hold_constraint = None  # resetSimulation removes it
         cls_name, cls, spec = self.catalog.instance(instance)
         self.rig = self.scene.reset()
+        self._arm_joint_names = tuple(self.p.getJointInfo(self.rig.arm, j)[1].decode() for j in self.rig.arm_joints)
         self.obj = build_object(self.p, cls, spec, pad_stiffness=self.cfg.pad_stiffness, damping_time=self.cfg.contact_damping_time)
         p = self.p
         # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
@@ -153,7 +157,7 @@ class TwinBackend:
         self._experiment = experiment
         self._truth = {}
         self._ramp_ref = None
-        self._scale_forces = []
+        self._scale_forces.clear()
         dx, dy = self._rng.normal(0.0, self.cfg.placement_sigma, 2)
         yaw = float(self._rng.normal(0.0, self.cfg.placement_yaw_sigma))
         p.setJointMotorControl2(rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
@@ -356,8 +360,7 @@ class TwinBackend:
         applied = np.array([s[3] for s in states])
         model = np.array(p.calculateInverseDynamics(rig.arm, q, qd, [0.0] * len(q)))
         effort = applied - model + self._rng.normal(0.0, self.cfg.effort_noise, len(q))
-        names = tuple(p.getJointInfo(rig.arm, j)[1].decode() for j in rig.arm_joints)
-        return names, np.array(q), effort
+        return self._arm_joint_names, np.array(q), effort
 
     def tool_height(self) -> float:
         """Height of the plate's face by forward kinematics of the measured joints, metres
@@ -373,7 +376,7 @@ class TwinBackend:
         Like a kitchen scale's load cell filter, the reading averages the force over the
         last ``SCALE_FILTER_STEPS`` physics steps (the solver's contact force jitters from
         step to step by a few grams' worth)."""
-        recent = self._scale_forces[-SCALE_FILTER_STEPS:]
+        recent = list(self._scale_forces)
         force = float(np.mean(recent)) if recent else 0.0
         reading = quantise_mass(force / GRAVITY, SCALE_RESOLUTION)
         if self._experiment == "weight":

@@ -39,8 +39,6 @@ class ObjectModel:
         cap_link: link index of the cap.
         spec: the catalog entry.
         shape: the class's shape.
-        top: height of the object's rendered top above its footprint, metres.
-        press_height: height of the cap's face, where the plate meets the object, metres.
         marker_height: where the cavity marker lies: the inner floor of a vessel, the top of
             a closed object, metres above the footprint.
         cavity_depth: rendered top minus inner floor for vessels, 0 for closed objects, metres.
@@ -52,8 +50,6 @@ class ObjectModel:
     cap_link: int
     spec: InstanceSpec
     shape: str
-    top: float
-    press_height: float
     marker_height: float
     cavity_depth: float
     extent: tuple[float, float, float]
@@ -209,8 +205,8 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
     p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=spec.rolling_friction, spinningFriction=0.0, restitution=0.0)
     k = 1.0 / (1.0 / spec.stiffness + 1.0 / pad_stiffness) / CAP_CONTACT_POINTS
     p.changeDynamics(body, 0, lateralFriction=0.5, contactStiffness=k, contactDamping=k * damping_time)
-    l, w, h = spec.size
-    top = rendered_extent(cls.shape, spec)[2]
+    extent = rendered_extent(cls.shape, spec)
+    top = extent[2]
     if cls.shape in ("round_vessel", "rect_vessel"):
         marker_height, cavity = spec.floor, top - spec.floor
     else:
@@ -221,11 +217,9 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
         cap_link=0,
         spec=spec,
         shape=cls.shape,
-        top=top,
-        press_height=(spec.floor if cls.shape == "rect_vessel" else h) + CAP_PROUD,
         marker_height=marker_height,
         cavity_depth=cavity,
-        extent=rendered_extent(cls.shape, spec),
+        extent=extent,
     )
 
 

@@ -173,7 +173,8 @@ def test_ros_hand_recorded_bag_without_session_uses_name_and_config(twin_session
     """A bag recorded on a robot (no RoCS session message, a scale publishing whole grams
     as Int32) reads with the class from the instance name and the parameters from config."""
     topics = load_topic_map(TOPICS)
-    grams = topics.scale.model_copy(update={"unit": "g", "weight": topics.scale.weight.model_copy(update={"type": "std_msgs/msg/Int32"})})
+    # Not the default resolution, so that the resolution read back can only be the map's.
+    grams = topics.scale.model_copy(update={"unit": "g", "resolution": 0.002, "weight": topics.scale.weight.model_copy(update={"type": "std_msgs/msg/Int32"})})
     robot = topics.model_copy(update={"scale": grams})
     recorder = robot.model_copy(update={"session": robot.session.model_copy(update={"topic": "/not_recorded"})})
     obs = _observations(twin_session)[3]

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from acquisition.twin.backend import TwinBackend
 from acquisition.twin.catalog import load_catalog
 from rocs.config import AcquisitionConfig
-
-CATALOG = Path(__file__).resolve().parents[2] / "config" / "catalog" / "household.yaml"
+from rocs_testing import CATALOG
 
 
 @pytest.fixture(scope="module")

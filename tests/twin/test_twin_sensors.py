@@ -11,6 +11,7 @@ import pytest
 from acquisition import experiments as ex
 from acquisition.twin.scene import CAVITY_MARKER, REFERENCE_MARKER
 from rocs.config import AcquisitionConfig
+from rocs_testing import CATALOG
 
 CFG = AcquisitionConfig()
 
@@ -168,7 +169,7 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
         assert abs(R[2, 2]) > math.cos(math.radians(0.01))
     from rocs.errors import RocsError
 
-    with pytest.raises(RocsError, match="the press reaches heights 0 to 0.360 m"):
+    with pytest.raises(RocsError, match=f"the press reaches heights 0 to {rig.READY_HEIGHT:.3f} m"):
         twin._press_joints(0.5)
 
 
@@ -179,8 +180,6 @@ def test_a_noted_frame_is_the_render_of_its_moment():
     from acquisition.twin.catalog import load_catalog
     from rocs.config import DepthNoiseConfig
     from rocs.errors import RocsError
-
-    from tests.twin.conftest import CATALOG
 
     quiet = CFG.twin.model_copy(update={"depth_noise": DepthNoiseConfig(a=0.0, b=0.0, rgb_sigma=0.0)})
     twin = TwinBackend(load_catalog(CATALOG), quiet)

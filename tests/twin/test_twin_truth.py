@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from acquisition.backend import CameraModel
-from acquisition.twin import backend as twin_backend
 from acquisition.twin.backend import oracle_flatness
 from acquisition.twin.scene import CAVITY_MARKER, look_at
 from acquisition.twin.shapes import rendered_extent
@@ -77,7 +76,11 @@ def test_cavity_floor_is_drawn_where_the_marker_lies(twin, instance):
     # The marker is a sticker on that floor, and the top camera sees it there.
     twin.place(instance, 1, 3, "visual")
     twin.wait(CFG.experiments.settle_time)
-    assert twin_backend.MARKER_LIFT <= 0.0005
+    _, depth, seg = twin.scene.render(cam, segmentation=True)
+    marker_z = cam.world_from_camera[2, 3] - depth[seg == twin.rig.cavity_marker]
+    assert marker_z.size > 0
+    # In front of the floor in the depth buffer, yet no thicker than a sticker.
+    assert np.all(marker_z > spec.floor) and np.all(marker_z - spec.floor <= 0.0005)
     assert find_marker(twin.capture("top"), CAVITY_MARKER) is not None
     assert twin.ground_truth()["cavity_depth"] == pytest.approx(twin.obj.extent[2] - spec.floor)
 
