@@ -14,7 +14,7 @@ from pathlib import Path
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from rocs.config import RocsConfig
 from rocs.errors import RocsError
-from rocs.knowledge import build_kb
+from rocs.knowledge import build_kb, instance_values
 from rocs.store import Store
 
 # Where each format goes inside RUN_DIR/exports.
@@ -86,9 +86,15 @@ def run_main_job(
     acquisition.pop("timings", None)
     exports_dir = run_dir / "exports"
     with Store(run_dir) as store:
-        kb = timed("knowledge", lambda: build_kb(store, cfg.knowledge, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest()))
+        # The KB and the instance values are computed once here and handed to the exports
+        # and the report, which would otherwise each read them from the store again.
+        def knowledge():
+            values = instance_values(store, cfg.knowledge.aggregation)
+            return values, build_kb(store, cfg.knowledge, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest(), values=values)
+
+        values, kb = timed("knowledge", knowledge)
         options = ExportOptions(base_iri=cfg.export.base_iri)
-        source = ExportSource(store)
+        source = ExportSource(store, kb)
 
         def export_all() -> dict:
             written = {}
@@ -98,7 +104,7 @@ def run_main_job(
             return written
 
         exports = timed("exports", export_all)
-        summary = timed("report", lambda: write_report(store, run_dir / "report", cfg)) if report else None
+        summary = timed("report", lambda: write_report(store, run_dir / "report", cfg, kb=kb, values=values)) if report else None
     return {
         "profile": profile,
         "run_dir": str(run_dir),

@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from rocs.cli import app
-from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
 from rocs.cli.store_option import StoreOption, store_location
 from rocs.errors import RocsError
 from rocs.pipeline import acquire, reextract
@@ -59,13 +58,7 @@ def acquire_command(
         ros = validate(RosConfig, {**cfg.acquisition.ros.model_dump(), **ros_options}, Path("rocs acquire options"))
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"ros": ros})})
     n_workers = workers or cfg.acquisition.workers
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
-    with Progress(*columns, transient=True, disable=as_json) as progress:
-        task = progress.add_task("acquiring", total=None)
-
-        def on_result(res, done, total):
-            progress.update(task, total=total, completed=done, description=f"{res.instance} r{res.repetition}")
-
+    with acquisition_progress("acquiring", disable=as_json) as (on_result, _):
         report = acquire(
             cfg, out, backend=backend, classes=_classes(classes), instances=instances, repetitions=repetitions,
             workers=n_workers, keep_raw=keep_raw, preview=preview, on_result=on_result,

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from rocs.config import DEFAULT_CONFIG, RocsConfig, load_config
 
@@ -23,3 +26,24 @@ def emit(report: dict, as_json: bool, human: str | None = None) -> None:
         typer.echo(json.dumps(report, indent=2, sort_keys=True, ensure_ascii=False, default=str))
     else:
         typer.echo(human if human is not None else json.dumps(report, indent=2, sort_keys=True, ensure_ascii=False, default=str))
+
+
+@contextmanager
+def acquisition_progress(description: str, *, prefix: str = "", disable: bool = False) -> Iterator[tuple[Callable, Callable[[str], None]]]:
+    """A transient progress bar of an acquisition, as ``(on_result, on_step)``.
+
+    ``on_result(res, done, total)`` is the ``on_result`` callback of
+    :func:`rocs.pipeline.acquire` (it shows ``<prefix><instance> r<repetition>``);
+    ``on_step(name)`` replaces the description, for the steps after acquisition.
+    """
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
+    with Progress(*columns, transient=True, disable=disable) as progress:
+        task = progress.add_task(description, total=None)
+
+        def on_result(res, done, total):
+            progress.update(task, total=total, completed=done, description=f"{prefix}{res.instance} r{res.repetition}")
+
+        def on_step(name: str):
+            progress.update(task, description=name)
+
+        yield on_result, on_step

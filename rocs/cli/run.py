@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
 from rocs.cli import app
-from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
 from rocs.main_job import default_run_dir, run_main_job
 
 
@@ -27,16 +26,7 @@ def run_command(
     """
     cfg = config(config_file)
     run_dir = out or default_run_dir(profile)
-    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
-    with Progress(*columns, transient=True, disable=as_json) as progress:
-        task = progress.add_task("acquisition", total=None)
-
-        def on_acquired(res, done, total):
-            progress.update(task, total=total, completed=done, description=f"acquisition {res.instance} r{res.repetition}")
-
-        def on_step(name: str):
-            progress.update(task, description=name)
-
+    with acquisition_progress("acquisition", prefix="acquisition ", disable=as_json) as (on_acquired, on_step):
         report = run_main_job(cfg, profile, run_dir, workers=workers, on_acquired=on_acquired, on_step=on_step)
     acq = report["acquisition"]
     lines = [

@@ -18,7 +18,8 @@ Truths, per observation (``Store.ground_truth()`` rows):
         pose when the run recorded them, else length/width/height turned by the placement yaw
         into the side camera's axes (a box's footprint grows with yaw, a round object's does not);
     weight: ``mass``; hollowness: ``cavity_depth / height``, 0 when the cavity is shallower
-        than the sanitizing rule's 1 cm; rigidity: ``deformation / height``;
+        than the sanitizing rule's ``hollowness_min_depth`` (1 cm by default) of the
+        extracting run's config; rigidity: ``deformation / height``;
     roughness: ``onset_angle / (pi / 2)``, by ``onset_mode`` (slide, roll, tip);
     flatness: ``oracle_flatness`` (noise-free labelled top view).
 """
@@ -34,7 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rocs.config import load_yaml
+from acquisition.twin.catalog import load_catalog
+from rocs.config import ExtractionConfig
 from rocs.errors import RocsError
 from rocs.store import Store
 
@@ -107,17 +109,22 @@ class Summary:
 
 
 def class_shapes(catalog: Path) -> dict[str, str]:
-    """``{class: shape}`` from a twin catalog YAML (``classes: {name: {shape: ...}}``)."""
-    data = load_yaml(Path(catalog))
-    classes = data.get("classes") if isinstance(data, dict) else None
-    if not isinstance(classes, dict):
-        raise RocsError(f"{catalog}: expected a mapping 'classes' of class name to its description")
-    shapes = {}
-    for name, spec in classes.items():
-        if not isinstance(spec, dict) or "shape" not in spec:
-            raise RocsError(f"{catalog}: class {name!r} has no 'shape'")
-        shapes[name] = str(spec["shape"])
-    return shapes
+    """``{class: shape}`` of a twin catalog YAML."""
+    return {name: spec.shape for name, spec in load_catalog(catalog).classes.items()}
+
+
+def hollowness_min_depth(store: Store) -> float:
+    """The sanitizing depth the store's values were extracted with.
+
+    That of the last run that extracted (an acquisition, or a re-extraction), the
+    :class:`~rocs.config.ExtractionConfig` default when no run recorded one.
+    """
+    for run in reversed(store.runs()):
+        if run.kind in ("acquire", "extract"):
+            depth = run.config.get("extraction", {}).get("hollowness_min_depth")
+            if depth is not None:
+                return float(depth)
+    return ExtractionConfig().hollowness_min_depth
 
 
 def _footprint(length: float, width: float, yaw: float, shape: str) -> tuple[float, float]:
@@ -127,12 +134,16 @@ def _footprint(length: float, width: float, yaw: float, shape: str) -> tuple[flo
     return length * c + width * s, length * s + width * c
 
 
-def comparisons(store: Store, shapes: dict[str, str]) -> tuple[list[Comparison], dict[str, int]]:
+def comparisons(store: Store, shapes: dict[str, str], *, min_depth: float | None = None,
+                truth_rows: list[dict] | None = None) -> tuple[list[Comparison], dict[str, int]]:
     """Pair every extracted value of a twin run with its truth.
 
     Args:
         store: the run's store (measurements and ground truth).
         shapes: ``{class: shape}`` of the catalog the run used.
+        min_depth: the hollowness sanitizing depth, metres (default: the run's, see
+            :func:`hollowness_min_depth`).
+        truth_rows: ``store.ground_truth()`` when the caller has read it already.
 
     Returns:
         ``(comparisons, failures)``: failures counts failed measurements per property.
@@ -140,9 +151,12 @@ def comparisons(store: Store, shapes: dict[str, str]) -> tuple[list[Comparison],
     Raises:
         RocsError: when the run has no ground truth.
     """
-    truth_rows = store.ground_truth()
+    if truth_rows is None:
+        truth_rows = store.ground_truth()
     if not truth_rows:
         raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
+    if min_depth is None:
+        min_depth = hollowness_min_depth(store)
     truth: dict[tuple[str, int], dict[str, float]] = defaultdict(dict)
     for row in truth_rows:
         truth[(row["instance"], row["repetition"])][row["quantity"]] = row["value"]
@@ -182,7 +196,7 @@ def comparisons(store: Store, shapes: dict[str, str]) -> tuple[list[Comparison],
                 add(f"size_{dim}", m.get(("size", dim)), value / largest)
         if height and "cavity_depth" in t:
             depth = t["cavity_depth"]
-            add("hollowness", m.get(("hollowness", "hollowness")), depth / height if depth >= 0.01 else 0.0)
+            add("hollowness", m.get(("hollowness", "hollowness")), depth / height if depth >= min_depth else 0.0)
         if height and "deformation" in t:
             add("rigidity", m.get(("rigidity", "rigidity")), t["deformation"] / height)
             add("rigidity_tool", m.get(("rigidity", "rigidity")), (t["deformation"] + t.get("pad_compression", 0.0)) / height)
@@ -216,7 +230,7 @@ def summarise(items: list[Comparison]) -> list[Summary]:
     return out
 
 
-def _bias_notes(items: list[Comparison]) -> list[str]:
+def _bias_notes(items: list[Comparison], min_depth: float) -> list[str]:
     notes = []
     by_class: dict[str, list[float]] = defaultdict(list)
     for c in items:
@@ -245,7 +259,7 @@ def _bias_notes(items: list[Comparison]) -> list[str]:
                 f"shows when the object has {mode}ed off it, not at the onset of motion; mean error {np.mean(errors):+.3f}."
             )
     notes.append(
-        "**Hollowness** follows the sanitizing rule on both sides: a cavity shallower than 1 cm is 0 in the truth "
+        f"**Hollowness** follows the sanitizing rule on both sides: a cavity shallower than {min_depth * 100:g} cm is 0 in the truth "
         "as in the extraction. **Size** (normalised) inherits the length bias wherever length is the largest dimension."
     )
     return notes
@@ -301,26 +315,36 @@ def _markdown(summaries: list[Summary], failures: dict[str, int], notes: list[st
     return "\n".join(lines) + "\n"
 
 
-def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, catalog: Path | str) -> AccuracyReport:
+def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, catalog: Path | str,
+                          truth_rows: list[dict] | None = None) -> AccuracyReport:
     """Compare a twin run's extracted values with its ground truth and write the report.
 
     Args:
-        run_dir: the run directory (or its open store).
+        run_dir: the run directory (or its open store, left open).
         out_dir: where ``accuracy.md`` and ``accuracy.csv`` go (created).
         catalog: the twin catalog the run used (for each class's shape).
+        truth_rows: ``store.ground_truth()`` when the caller has read it already.
 
     Returns:
         The summaries, failure counts, bias notes and the written paths.
     """
-    store = run_dir if isinstance(run_dir, Store) else Store(run_dir)
-    if not store.ground_truth():
+    if isinstance(run_dir, Store):
+        return _write_accuracy_report(run_dir, Path(out_dir), Path(catalog), truth_rows)
+    with Store(run_dir) as store:
+        return _write_accuracy_report(store, Path(out_dir), Path(catalog), truth_rows)
+
+
+def _write_accuracy_report(store: Store, out: Path, catalog: Path, truth_rows: list[dict] | None) -> AccuracyReport:
+    if truth_rows is None:
+        truth_rows = store.ground_truth()
+    if not truth_rows:
         raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
-    items, failures = comparisons(store, class_shapes(Path(catalog)))
+    min_depth = hollowness_min_depth(store)
+    items, failures = comparisons(store, class_shapes(catalog), min_depth=min_depth, truth_rows=truth_rows)
     if not items:
         raise RocsError(f"{store.location}: no extracted value has a ground truth to compare with")
     summaries = summarise(items)
-    notes = _bias_notes(items)
-    out = Path(out_dir)
+    notes = _bias_notes(items, min_depth)
     out.mkdir(parents=True, exist_ok=True)
     md, csv_path = out / "accuracy.md", out / "accuracy.csv"
     md.write_text(_markdown(summaries, failures, notes, store.location), encoding="utf-8")

@@ -17,6 +17,7 @@ physical columns:
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import itertools
@@ -140,27 +141,29 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
         RocsError: when the runs share no class.
     """
     knowledge = knowledge or KnowledgeConfig()
-    stores = [s if isinstance(s, Store) else Store(s) for s in (twin, real)]
-    samples = [physical_samples(s) for s in stores]
-    stats = [class_stats(s) for s in samples]
-    common = sorted(set(stats[0].classes) & set(stats[1].classes))
-    if not common:
-        raise RocsError(f"{stores[0].location} and {stores[1].location} share no class; nothing to compare")
-    pick = [[st.classes.index(c) for c in common] for st in stats]
-    mean_diff = stats[0].mean[pick[0]] - stats[1].mean[pick[1]]
-    spread_diff = stats[0].spread[pick[0]] - stats[1].spread[pick[1]]
+    # Stores passed in open belong to the caller; only those opened here are closed.
+    with contextlib.ExitStack() as opened:
+        stores = [s if isinstance(s, Store) else opened.enter_context(Store(s)) for s in (twin, real)]
+        samples = [physical_samples(s) for s in stores]
+        stats = [class_stats(s) for s in samples]
+        common = sorted(set(stats[0].classes) & set(stats[1].classes))
+        if not common:
+            raise RocsError(f"{stores[0].location} and {stores[1].location} share no class; nothing to compare")
+        pick = [[st.classes.index(c) for c in common] for st in stats]
+        mean_diff = stats[0].mean[pick[0]] - stats[1].mean[pick[1]]
+        spread_diff = stats[0].spread[pick[0]] - stats[1].spread[pick[1]]
 
-    corr = [correlation_table(s) for s in samples]
-    pairs, agree, signed = [], 0, 0
-    for a, b in itertools.combinations(range(len(COLUMNS)), 2):
-        rt, rr = corr[0].values[a, b], corr[1].values[a, b]
-        pairs.append((COLUMNS[a], COLUMNS[b], float(rt), float(rr)))
-        if abs(rt) >= _NO_SIGN and abs(rr) >= _NO_SIGN:
-            signed += 1
-            agree += int(np.sign(rt) == np.sign(rr))
-    sign_agreement = agree / signed if signed else math.nan
+        corr = [correlation_table(s) for s in samples]
+        pairs, agree, signed = [], 0, 0
+        for a, b in itertools.combinations(range(len(COLUMNS)), 2):
+            rt, rr = corr[0].values[a, b], corr[1].values[a, b]
+            pairs.append((COLUMNS[a], COLUMNS[b], float(rt), float(rr)))
+            if abs(rt) >= _NO_SIGN and abs(rr) >= _NO_SIGN:
+                signed += 1
+                agree += int(np.sign(rt) == np.sign(rr))
+        sign_agreement = agree / signed if signed else math.nan
 
-    dominant = [dominant_qualities(s, knowledge) for s in stores]
+        dominant = [dominant_qualities(s, knowledge) for s in stores]
     kb_agreement: dict[str, float] = {}
     kb_disagreements: dict[str, list] = {}
     for prop in ALL:

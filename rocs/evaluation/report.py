@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import base64
 import datetime as _dt
-import importlib.util
 import json
 import math
 from collections.abc import Callable
@@ -259,8 +258,6 @@ def _accuracy(ctx: _Context) -> Section:
         backends = sorted({o["backend"] for o in ctx.store.observations()})
         raise RocsError(f"this run has no ground truth (its observations come from: {', '.join(backends) or 'nothing'}); "
                         "only a run acquired on the twin records what the extractors should find")
-    if importlib.util.find_spec("rocs.evaluation.accuracy") is None:
-        raise RocsError(f"the run has {len(truth)} ground-truth values, but the accuracy evaluation (rocs.evaluation.accuracy) is not installed")
     from rocs.evaluation import accuracy
 
     # The catalog the run was acquired with gives each class's shape; the current config's
@@ -270,7 +267,7 @@ def _accuracy(ctx: _Context) -> Section:
     if not catalog.is_file():
         raise RocsError(f"the run's twin catalog {catalog} is not readable from here (it gives each class's shape); "
                         "run `rocs evaluate accuracy` from the directory the run was made in")
-    result = accuracy.write_accuracy_report(ctx.store, ctx.out_dir, catalog=catalog)
+    result = accuracy.write_accuracy_report(ctx.store, ctx.out_dir, catalog=catalog, truth_rows=truth)
     overall = [s for s in result.summaries if s.class_name == "all"]
     rows = []
     for s in overall:
@@ -308,9 +305,14 @@ def _rel(ctx: _Context, path: Path) -> str:
     return path.relative_to(ctx.out_dir).as_posix()
 
 
-def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Callable[[str], None] | None = None) -> tuple[list[Section], dict]:
+def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Callable[[str], None] | None = None, *,
+                   kb: KnowledgeBase | None = None, values: tuple[dict[str, str], dict[str, PropertyTable]] | None = None) -> tuple[list[Section], dict]:
     """Compute every section (figures are written into ``out_dir/figures``); ``progress``
     is called with each section's title before it is computed.
+
+    ``kb`` and ``values`` (what :func:`~rocs.knowledge.instance_values` returns for
+    ``config.knowledge.aggregation``) spare loading and aggregating the store again when
+    the caller has them; they must be the store's current ones.
 
     Raises:
         RocsError: when the store holds no physical measurement at all.
@@ -318,12 +320,14 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Ca
     samples = physical_samples(store)
     if not samples.classes:
         raise RocsError(f"{store.location}: no physical measurements to evaluate (import or acquire data first)")
-    classes, tables = instance_values(store, config.knowledge.aggregation)
+    classes, tables = values if values is not None else instance_values(store, config.knowledge.aggregation)
     classes = {**samples.classes, **classes}
-    try:
-        kb, kb_missing = load_kb(store), ""
-    except RocsError as exc:
-        kb, kb_missing = None, str(exc)
+    kb_missing = ""
+    if kb is None:
+        try:
+            kb = load_kb(store)
+        except RocsError as exc:
+            kb_missing = str(exc)
     ctx = _Context(store, config, out_dir, samples, classes, tables, kb, kb_missing, figures.class_colors(sorted(set(classes.values()))))
     sections = []
     for key, build in BUILDERS.items():
@@ -346,7 +350,8 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Ca
 
 
 def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, config: RocsConfig | None = None,
-                 progress: Callable[[str], None] | None = None) -> dict:
+                 progress: Callable[[str], None] | None = None, *, kb: KnowledgeBase | None = None,
+                 values: tuple[dict[str, str], dict[str, PropertyTable]] | None = None) -> dict:
     """Write the evaluation report of a run.
 
     Args:
@@ -355,6 +360,8 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
             Markdown copies and ``figures/`` go (created when absent).
         config: the configuration (seeds, k range, substitution weights); defaults when None.
         progress: called with each section's title as it starts (for a progress display).
+        kb, values: the store's knowledge base and instance values when the caller has
+            them (see :func:`build_sections`).
 
     Returns:
         The summary (also written as ``summary.json``): the files written, each section's
@@ -364,10 +371,10 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     if isinstance(store_or_run_dir, Store):
-        sections, facts = build_sections(store_or_run_dir, config, out_dir, progress)
+        sections, facts = build_sections(store_or_run_dir, config, out_dir, progress, kb=kb, values=values)
     else:
         with Store(store_or_run_dir) as store:
-            sections, facts = build_sections(store, config, out_dir, progress)
+            sections, facts = build_sections(store, config, out_dir, progress, kb=kb, values=values)
     written: list[Path] = []
     for section in sections:
         for table in section.tables:

@@ -53,9 +53,6 @@ class PhysicalSamples:
     def class_names(self) -> list[str]:
         return sorted(set(self.classes.values()))
 
-    def instances_of(self, cls: str) -> list[str]:
-        return [i for i, c in self.classes.items() if c == cls]
-
     def repetitions(self) -> int:
         """The largest number of values any instance has in any column (0 when empty)."""
         return max((len(v) for cols in self.values.values() for v in cols.values()), default=0)

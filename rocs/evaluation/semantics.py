@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from rocs.config import KnowledgeConfig
 from rocs.errors import RocsError
@@ -76,11 +75,8 @@ def pyramid(property_set: str, instances: list[str], X: np.ndarray, classes: dic
     if len(instances) < 2:
         raise RocsError(f"{property_set}: {len(instances)} instance(s), nothing to partition")
     levels = {}
-    # k-means on a hundred points is all thread start-up: one thread is ten times faster,
-    # and the partition does not depend on the thread count.
-    with threadpool_limits(1):
-        for k in ks:
-            levels[k] = SubCategorizer(k, seed=seed, n_init=knowledge.n_init, scaling=knowledge.scaling).fit(X).labels_
+    for k in ks:
+        levels[k] = SubCategorizer(k, seed=seed, n_init=knowledge.n_init, scaling=knowledge.scaling).fit(X).labels_
     return Pyramid(property_set, tuple(instances), tuple(classes[i] for i in instances), levels)
 
 

@@ -87,16 +87,6 @@ def _write_copies(table: "Table | TextTable", out_dir: Path) -> list[Path]:
     return [csv_path, md_path]
 
 
-def read_csv(path: Path) -> tuple[str, list[str], dict[str, list[float]]]:
-    """Read a table written by :meth:`Table.to_csv`: ``(index, columns, {row: values})``."""
-    with open(path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
-    if not rows:
-        raise RocsError(f"{path}: empty table")
-    header, body = rows[0], rows[1:]
-    return header[0], header[1:], {r[0]: [float(x) if x else math.nan for x in r[1:]] for r in body}
-
-
 @dataclass(frozen=True)
 class TextTable:
     """A table of strings (selections, explanations) with the same copies as :class:`Table`."""

@@ -111,13 +111,16 @@ def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: 
     return qualities, holds, memberships
 
 
-def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "") -> KnowledgeBase:
+def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
+             values: tuple[dict[str, str], dict[str, PropertyTable]] | None = None) -> KnowledgeBase:
     """Generate the knowledge base from the store's measurements and store it.
 
     The previous knowledge is replaced in the same transaction that records the run, so
-    an interrupted build leaves the previous knowledge intact.
+    an interrupted build leaves the previous knowledge intact. ``values`` is
+    :func:`instance_values` of the store for ``config.aggregation`` when the caller has
+    it already (the main job hands the same values to the report).
     """
-    classes, tables = instance_values(store, config.aggregation)
+    classes, tables = values if values is not None else instance_values(store, config.aggregation)
     if not tables:
         raise RocsError(f"{store.location}: no measured values to build knowledge from")
     qualities, holds, memberships = generate(classes, tables, config, k)

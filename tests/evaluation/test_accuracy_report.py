@@ -3,6 +3,7 @@
 import csv
 import math
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -20,7 +21,14 @@ def _record(instance, cls, rep, experiment, values):
 @pytest.fixture()
 def twin_run(tmp_path):
     catalog = tmp_path / "catalog.yaml"
-    catalog.write_text("classes:\n  cup: {shape: round_vessel}\n  box: {shape: box}\n", encoding="utf-8")
+    catalog.write_text(
+        "classes:\n"
+        "  cup:\n    shape: round_vessel\n    instances:\n"
+        "      - {name: cup_1, size: [0.1, 0.1, 0.1], mass: 0.2, friction: 0.5, stiffness: 5000, wall: 0.004, floor: 0.01}\n"
+        "  box:\n    shape: box\n    instances:\n"
+        "      - {name: box_1, size: [0.1, 0.1, 0.05], mass: 0.3, friction: 0.5, stiffness: 5000}\n",
+        encoding="utf-8",
+    )
     store = Store(tmp_path / "run", create=True)
     records, truth = [], []
     for inst, cls, true_h, measured_h in (("cup_1", "cup", 0.10, 0.101), ("box_1", "box", 0.05, 0.0535)):
@@ -90,15 +98,30 @@ def test_run_without_truth_is_refused(tmp_path):
     assert result.exit_code == 2
 
 
-def test_fidelity_of_a_run_with_itself_is_perfect(tmp_path):
+def test_fidelity_sees_a_known_shift_in_one_class(tmp_path):
+    from rocs.evaluation.samples import COLUMNS
     from rocs.synthetic import generate_values, write_rocs_layout
 
-    src = write_rocs_layout(tmp_path / "csv", generate_values(["cup", "box", "ball", "tray"], instances=4, repetitions=3, seed=1))
-    for name in ("a", "b"):
+    values = generate_values(["cup", "box", "ball", "tray"], instances=4, repetitions=3, seed=1)
+    shift = 0.25  # kg, on every heaviness value of the real side's cups
+    shifted = {**values, "heaviness": {key: [v + shift if key[0].startswith("cup_") else v for v in vector] for key, vector in values["heaviness"].items()}}
+    for name, data in (("a", values), ("b", shifted)):
+        src = write_rocs_layout(tmp_path / f"csv_{name}", data)
         assert CliRunner().invoke(app, ["import-rocs", str(src), str(tmp_path / name)]).exit_code == 0
     report = write_fidelity_report(tmp_path / "a", tmp_path / "b", tmp_path / "fid")
     assert report.classes == ["ball", "box", "cup", "tray"]
-    assert abs(report.mean_diff).max() == 0.0 and abs(report.spread_diff).max() == 0.0
+    cup, heaviness = report.classes.index("cup"), COLUMNS.index("heaviness")
+    untouched = np.ones(report.mean_diff.shape, dtype=bool)
+    untouched[cup, heaviness] = False
+    assert abs(report.mean_diff[untouched]).max() == 0.0 and abs(report.spread_diff[untouched]).max() == 0.0
+    assert report.mean_diff[cup, heaviness] == pytest.approx(-shift, abs=1e-12)  # twin minus real
+    # A shift moves the class mean, never its spread (up to rounding).
+    assert report.spread_diff[cup, heaviness] == pytest.approx(0.0, abs=1e-12)
+    rows = {r["class"]: r for r in csv.DictReader((tmp_path / "fid" / "fidelity_mean_diff.csv").open())}
+    assert float(rows["cup"]["heaviness"]) == pytest.approx(-shift, abs=1e-12)
+    assert all(float(rows[c]["heaviness"]) == 0.0 for c in ("ball", "box", "tray"))
+    # With this seed the shifted cups (0.82 -> 1.07 kg) stay between the boxes and the balls:
+    # no correlation sign and no class pair's shared dominant quality changes.
     assert report.sign_agreement == 1.0
     assert set(report.kb_agreement.values()) == {1.0}
     assert (tmp_path / "fid" / "fidelity.md").read_text().startswith("# Twin fidelity")

@@ -185,7 +185,8 @@ def test_cli_report_with_the_same_seed_gives_the_same_numbers(tiny, tmp_path):
 def test_accuracy_section_uses_the_runs_ground_truth(tmp_path):
     data, run = _make_run(tmp_path, build=False)
     catalog = tmp_path / "catalog.yaml"
-    catalog.write_text(yaml.safe_dump({"classes": {c: {"shape": "box"} for c in CLASSES}}))
+    instance = {"size": [0.1, 0.1, 0.1], "mass": 0.1, "friction": 0.5, "stiffness": 1000.0}
+    catalog.write_text(yaml.safe_dump({"classes": {c: {"shape": "box", "instances": [{"name": f"{c}_1", **instance}]} for c in CLASSES}}))
     weights = _source_values(data, "weight", "weight")
     # The scale is off by 2 g for cup_1 and exact otherwise.
     rows = [{"instance": i, "repetition": r, "quantity": "mass", "value": w + (0.002 if i == "cup_1" else 0.0)}
