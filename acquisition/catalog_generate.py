@@ -32,7 +32,7 @@ import yaml
 from pydantic import ValidationError
 
 from acquisition.twin.catalog import Catalog, ClassSpec, InstanceSpec, load_catalog
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 # A draw outside the listed range widened by this share of the range (each side) is redrawn.
 RANGE_MARGIN = 0.25

@@ -1,7 +1,7 @@
 """The four RoCS experiments as control loops over a :class:`~acquisition.backend.Backend`.
 
 Backend-agnostic: the same controllers drive the twin and a real robot, and return
-:class:`~acquisition.backend.Observation` values holding raw sensor data only. The
+:class:`~rocs.core.observation.Observation` values holding raw sensor data only. The
 parameters are :class:`rocs.config.ExperimentConfig` (YAML, ``acquisition.experiments``).
 
 The ramp controller needs to know when to stop tilting; like an operator it watches the
@@ -18,9 +18,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from acquisition.backend import Backend, JointTrace, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
+from acquisition.backend import Backend
+from rocs.core.observation import JointTrace, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExperimentConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.features.markers import detect_corners
 from rocs.properties import EXPERIMENTS
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from acquisition.backend import Observation, RoughnessData, VisualData
+from rocs.core.observation import Observation, RoughnessData, VisualData
 
 
 def _depth_png(depth: np.ndarray) -> np.ndarray:

@@ -2,7 +2,7 @@
 
 A file holds the observation's arrays and a JSON header with everything else (names,
 seed, status, camera models, marker specs), so :func:`load_observation` gives back an
-:class:`~acquisition.backend.Observation` equal to the one saved, and ``rocs extract`` can
+:class:`~rocs.core.observation.Observation` equal to the one saved, and ``rocs extract`` can
 run the extractors again without the backend. Layout: ``<run_dir>/raw/<instance>/
 r<repetition>_<experiment>.npz``.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from acquisition.backend import (
+from rocs.core.observation import (
     CameraModel,
     JointTrace,
     MarkerSpec,
@@ -26,7 +26,7 @@ from acquisition.backend import (
     VisualData,
     WeightData,
 )
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 RAW_DIR = "raw"
 FORMAT = "rocs-raw-1"

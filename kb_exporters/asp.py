@@ -32,7 +32,7 @@ import re
 from pathlib import Path
 
 from kb_exporters.base import ExportOptions, ExportSource
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 from rocs.properties import ALL
 

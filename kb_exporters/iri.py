@@ -24,7 +24,7 @@ from urllib.parse import unquote
 
 from rdflib import Namespace, URIRef
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 _SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.\-]*:")
 _UNRESERVED_ASCII = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-._~")

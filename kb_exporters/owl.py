@@ -48,7 +48,7 @@ from kb_exporters.base import ExportOptions, ExportSource
 from kb_exporters.iri import DataNamespace
 from kb_exporters.turtle import ntriples, turtle
 from kb_exporters.vocabulary import DUL, ROCS, VOCABULARY_IRI, tbox
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 from rocs.properties import ALL
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from kb_exporters.base import ExportOptions, ExportSource, write_json
 from rocs.dataset import write_csv
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 def tuples(kb) -> list[tuple[str, str, float]]:

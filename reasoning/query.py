@@ -14,7 +14,7 @@ from pathlib import Path
 import clingo
 
 from kb_exporters.asp import _CONSTANT, facts, symbol_name, term
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 
 from reasoning.solving import Solver

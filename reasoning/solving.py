@@ -1,5 +1,5 @@
 """Running clingo with the project's errors: one place that grounds, solves and turns
-clingo's messages into :class:`~rocs.errors.RocsError`.
+clingo's messages into :class:`~rocs.core.errors.RocsError`.
 
 clingo reports a syntax error as a bare ``RuntimeError("parsing failed")`` and writes the
 useful part (file, line, column, what was expected) to its logger; this module keeps the
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import clingo
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 @dataclass

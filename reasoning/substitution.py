@@ -26,7 +26,7 @@ import clingo
 
 from kb_exporters.asp import _CLINGO_INT_MAX, facts, per_mille, symbol_name, term
 from rocs.config import SubstitutionConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
 from rocs.properties import ALL
 

@@ -2,7 +2,7 @@
 
 Configuration is data: YAML under ``config/`` is read once, here, into pydantic models;
 library code takes these typed values, never dicts. A bad file raises
-:class:`~rocs.errors.RocsError` naming the file, the key and what was expected.
+:class:`~rocs.core.errors.RocsError` naming the file, the key and what was expected.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.properties import ALL, FUNCTIONAL
 
 DEFAULT_CONFIG = Path("config/rocs.yaml")

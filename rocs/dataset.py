@@ -19,9 +19,10 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.properties import ALL, FUNCTIONAL, PHYSICAL, PropertyDef, compose
-from rocs.store import OK, ObservationRecord, Store
+from rocs.core.status import Status
+from rocs.store import ObservationRecord, Store
 
 INSTANCE_COLUMN = "instance_name"
 IMPORT_BACKEND = "import"
@@ -55,14 +56,6 @@ def parse_observation_name(name: str) -> tuple[str, int, int]:
     if not match:
         raise ValueError(f"instance name {name!r} is not <class>_<number>_<repetition>")
     return match["cls"], int(match["number"]), int(match["repetition"])
-
-
-def class_of_instance(instance: str) -> str:
-    """The class of an instance named ``<class>_<number>``."""
-    match = _INSTANCE_NAME.match(instance)
-    if not match:
-        raise ValueError(f"instance name {instance!r} is not <class>_<number>")
-    return match["cls"]
 
 
 def instance_sort_key(instance: str) -> tuple[str, int]:
@@ -260,9 +253,9 @@ def read_rocs_dir(src: Path) -> ImportResult:
         for pf in files:
             experiment = pf.prop.experiment if pf.prop.is_physical else FUNCTIONAL_EXPERIMENT
             for dim, value in zip(pf.prop.dimensions, pf.rows[key]):
-                by_experiment[experiment][(pf.prop.name, dim)] = (value, OK, "")
+                by_experiment[experiment][(pf.prop.name, dim)] = (value, Status.OK, "")
         for experiment, values in sorted(by_experiment.items()):
-            records.append(ObservationRecord(instance, classes[instance], repetition, experiment, IMPORT_BACKEND, None, OK, "", values))
+            records.append(ObservationRecord(instance, classes[instance], repetition, experiment, IMPORT_BACKEND, None, Status.OK, "", values))
     return ImportResult(records, warnings, {pf.path.name: len(pf.rows) for pf in files})
 
 

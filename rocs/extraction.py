@@ -17,9 +17,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from acquisition.backend import Observation, RigidityData, RoughnessData, VisualData, WeightData
+from rocs.core.observation import Observation, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExtractionConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.features import (
     MeasurementError,
     bounding_box,
@@ -34,10 +34,11 @@ from rocs.features import (
     sliding_onset,
     top_level_plane,
 )
-from rocs.properties.definitions import SIZE_DIMS, physical_of_experiment
+from rocs.core.definitions import SIZE_DIMS, physical_of_experiment
 from rocs.properties import flatness, heaviness, hollowness, rigidity, roughness, size
 from rocs.properties.value import PropertyValue
-from rocs.store import FAILED, OK, ObservationRecord
+from rocs.core.status import Status
+from rocs.store import ObservationRecord
 
 EXTENT = "extent"
 # The cavity marker is small (3 cm) and far (a metre): looked for again in the top view
@@ -66,7 +67,7 @@ class ExtractionResult:
 
     values: Values
     context: dict = field(default_factory=dict)
-    status: str = OK
+    status: str = Status.OK
     reason: str = ""
     features: dict = field(default_factory=dict)
 
@@ -96,8 +97,8 @@ def _attempt(name: str, failures: dict[str, str], step: Callable):
 
 def _extent_values(extent: tuple[float, float, float] | None, reason: str) -> Values:
     if extent is None:
-        return {(EXTENT, d): (None, FAILED, reason) for d in EXTENT_DIMS}
-    return {(EXTENT, d): (float(v), OK, "") for d, v in zip(EXTENT_DIMS, extent)}
+        return {(EXTENT, d): (None, Status.FAILED, reason) for d in EXTENT_DIMS}
+    return {(EXTENT, d): (float(v), Status.OK, "") for d, v in zip(EXTENT_DIMS, extent)}
 
 
 def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyValue], Values, dict, dict]:
@@ -199,14 +200,14 @@ def extract(observation: Observation, params: ExtractionConfig, context: dict | 
     if experiment not in _DATA_TYPES:
         raise RocsError(f"observation {observation.instance} repetition {observation.repetition}: unknown experiment {experiment!r}; expected one of {sorted(_DATA_TYPES)}")
     props = [p.name for p in physical_of_experiment(experiment)]
-    if observation.status == FAILED or observation.data is None:
+    if observation.status == Status.FAILED or observation.data is None:
         reason = observation.reason or "the experiment returned no data"
         values: Values = {}
         for name in props:
             values.update(PropertyValue.failed(name, reason).records())
         if experiment == "visual":
             values.update(_extent_values(None, reason))
-        return ExtractionResult(values, {}, FAILED, reason)
+        return ExtractionResult(values, {}, Status.FAILED, reason)
     if not isinstance(observation.data, _DATA_TYPES[experiment]):
         raise RocsError(
             f"observation {observation.instance} repetition {observation.repetition}: {experiment} experiment carries "
@@ -230,10 +231,10 @@ def extract(observation: Observation, params: ExtractionConfig, context: dict | 
     for value in results:
         values.update(value.records())
     values.update(extra)
-    failed = [v for v in results if v.status == FAILED]
+    failed = [v for v in results if v.status == Status.FAILED]
     if len(failed) == len(results):
-        return ExtractionResult(values, out_context, FAILED, "; ".join(f"{v.property}: {v.reason}" for v in failed), features)
-    return ExtractionResult(values, out_context, OK, "", features)
+        return ExtractionResult(values, out_context, Status.FAILED, "; ".join(f"{v.property}: {v.reason}" for v in failed), features)
+    return ExtractionResult(values, out_context, Status.OK, "", features)
 
 
 __all__ = ["EXTENT", "EXTENT_DIMS", "ExtractionResult", "extract"]

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb, instance_values
 from rocs.store import Store
 

@@ -22,7 +22,7 @@ from pathlib import Path
 from acquisition import experiments as ex
 from acquisition.raw import load_observation, raw_path, save_observation
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import STORE_FILE, ObservationRecord, Store
 from rocs.threads import one_thread
 

@@ -28,7 +28,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 # Jobs queued on each actor beyond the running one: the next job is already there when
 # one finishes, so an actor does not idle for a driver round trip between jobs.

@@ -28,9 +28,10 @@ from importlib import metadata
 from pathlib import Path
 
 import sqlalchemy as sa
-from sqlalchemy.exc import DatabaseError, IntegrityError
+from sqlalchemy.exc import DatabaseError
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
+from rocs.core.status import Status
 from rocs.store_postgres import create_engine as _server_engine
 from rocs.store_postgres import display_url, name_type, take_write_lock
 
@@ -38,9 +39,6 @@ SCHEMA_VERSION = 1
 STORE_FILE = "store.sqlite"
 
 # Status of an observation or a measurement.
-OK = "ok"
-SANITIZED = "sanitized"  # a value set by one of the paper's sanitizing rules (e.g. hollowness 0)
-FAILED = "failed"  # no value; the reason says why
 
 metadata_obj = sa.MetaData()
 
@@ -435,7 +433,7 @@ class Store:
             .order_by(o.instance, o.repetition, m.property, m.dimension)
         )
         if not include_failed:
-            query = query.where(m.status != FAILED)
+            query = query.where(m.status != Status.FAILED)
         with self.engine.connect() as conn:
             return [dict(r._mapping) for r in conn.execute(query)]
 
@@ -564,12 +562,8 @@ def _sqlite_pragmas(dbapi_conn, _record) -> None:
 
 
 __all__ = [
-    "FAILED",
-    "OK",
-    "SANITIZED",
     "SCHEMA_VERSION",
     "STORE_FILE",
-    "IntegrityError",
     "ObservationRecord",
     "RunInfo",
     "Store",

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sqlalchemy as sa
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 # Any fixed 64-bit key works; this one is "RoCS" in ASCII, easy to spot in pg_locks.
 WRITE_LOCK_KEY = 0x526F4353

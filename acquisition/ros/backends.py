@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from acquisition.ros.config import load_topic_map
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 def _bag_backend(cfg: RocsConfig):

@@ -6,7 +6,7 @@ One bag holds one experiment on one object instance and repetition, laid out as
 (``config/ros.yaml``). A bag written by RoCS also carries a session message (JSON on the
 map's ``session`` topic) with the instance's class, the seed and the twin's verdict.
 
-:func:`write_bag` writes an :class:`~acquisition.backend.Observation` as a bag (what
+:func:`write_bag` writes an :class:`~rocs.core.observation.Observation` as a bag (what
 ``rocs acquire --backend twin --record-bags DIR`` does for every experiment);
 :func:`read_bag` reads a bag back into an ``Observation``. :class:`RosbagBackend` is the
 ``rosbag`` backend: its observations come from the recordings, no control loop runs.
@@ -29,10 +29,10 @@ from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 
 
-from acquisition.backend import JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from rocs.core.observation import JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
 from acquisition.ros import messages as m
 from acquisition.ros.config import CLOUD, Topic, TopicMap
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.properties import EXPERIMENTS
 
 FORMATS = ("ros1", "ros2")

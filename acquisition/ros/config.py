@@ -11,7 +11,7 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from acquisition.backend import MarkerSpec
+from rocs.core.observation import MarkerSpec
 from rocs.config import _Strict, load_yaml, validate
 
 DEFAULT_TOPIC_MAP = Path("config/ros.yaml")

@@ -30,10 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from acquisition.backend import RGBDFrame
+from rocs.core.observation import RGBDFrame
 from acquisition.ros import messages as m
 from acquisition.ros.config import HEADER, STRING, TRAJECTORY, Topic, TopicMap
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 DEBIAN_DIST_PACKAGES = Path("/usr/lib/python3/dist-packages")
 PROMPTS = {

@@ -19,9 +19,9 @@ from typing import Protocol
 
 import numpy as np
 
-from acquisition.backend import CameraModel, RGBDFrame
+from rocs.core.observation import CameraModel, RGBDFrame
 from acquisition.ros.config import CLOUD, IMAGE, MATRIX
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 # ROS 1 treats time 0 as "unset": twin bags count from 1 s after the epoch.
 ORIGIN_NS = 1_000_000_000

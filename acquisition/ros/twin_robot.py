@@ -25,7 +25,7 @@ from acquisition.ros import messages as m
 from acquisition.ros.config import DEFAULT_TOPIC_MAP, HEADER, STRING, TRAJECTORY, load_topic_map
 from acquisition.ros.live import RospyBuilder, load_rospy
 from rocs.config import DEFAULT_CONFIG, load_config
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 class TwinRobot:

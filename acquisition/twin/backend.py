@@ -20,14 +20,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from acquisition.backend import RGBDFrame
+from rocs.core.observation import RGBDFrame
 from acquisition.twin import scene as rig_mod
 from acquisition.twin.catalog import Catalog
 from acquisition.twin.scene import Scene
 from acquisition.twin.sensors import degrade_depth, degrade_rgb, quantise_mass
 from acquisition.twin.shapes import ObjectModel, build_object, com_offset, rendered_extent
 from rocs.config import TwinConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 GRAVITY = 9.81
 SCALE_RESOLUTION = 0.001  # kg: a kitchen scale showing whole grams

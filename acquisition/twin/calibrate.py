@@ -213,9 +213,7 @@ def compare(run_dir: Path, dataset: Path) -> list[tuple[str, str, float, float, 
     check that closes the identification loop (values, not parameters, are compared)."""
     from rocs.store import Store
 
-    from rocs.store import Store as _Store
-
-    with _Store(run_dir) as store:
+    with Store(run_dir) as store:
         acquired = set(store.instances())
     real: dict[tuple[str, str], list[float]] = defaultdict(list)
     for stem, prop in (("size", "size"), ("flatness", "flatness"), ("hollowness", "hollowness"), ("rigidity", "rigidity"), ("roughness", "roughness"), ("weight", "heaviness")):

@@ -14,7 +14,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from rocs.config import _Strict, load_yaml, validate
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 Shape = Literal["box", "ball", "round_vessel", "rect_vessel"]
 

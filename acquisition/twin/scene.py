@@ -51,7 +51,7 @@ with _quiet_stdout():  # pybullet prints its build time when first imported
 import pybullet_data
 from pybullet_utils.bullet_client import BulletClient
 
-from acquisition.backend import CameraModel, MarkerSpec
+from rocs.core.observation import CameraModel, MarkerSpec
 from acquisition.twin.shapes import GROUP_CAP, GROUP_PLATE, GROUP_WORLD, GROUP_BODY
 from rocs.config import TwinConfig
 

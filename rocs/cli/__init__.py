@@ -1,7 +1,7 @@
 """The ``rocs`` command line: thin commands that parse, call the library and print.
 
 Each sub-module registers its commands on :data:`app`; this module turns the project's
-own :class:`~rocs.errors.RocsError` into a readable message and exit status 2.
+own :class:`~rocs.core.errors.RocsError` into a readable message and exit status 2.
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from __future__ import annotations
 import typer
 from typer.core import TyperGroup
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 class _RocsGroup(TyperGroup):

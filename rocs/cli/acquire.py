@@ -9,7 +9,7 @@ import typer
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
 from rocs.cli.store_option import StoreOption, store_location
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.pipeline import acquire, reextract
 
 

@@ -11,7 +11,7 @@ from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
 from rocs.dataset import import_rocs
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb
 from rocs.store import Store
 

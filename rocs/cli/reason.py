@@ -11,7 +11,7 @@ from reasoning.substitution import substitute
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import load_kb
 from rocs.store import Store
 

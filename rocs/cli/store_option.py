@@ -11,7 +11,7 @@ from pathlib import Path
 import typer
 
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 StoreOption = typer.Option(
     None,

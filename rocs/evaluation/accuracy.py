@@ -37,7 +37,7 @@ import numpy as np
 
 from acquisition.twin.catalog import load_catalog
 from rocs.config import ExtractionConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 
 ONSET_MODES = {0: "slide", 1: "roll", 2: "tip"}

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.paper_tables import PrintedTable
 from rocs.evaluation.table import Table
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples
 from rocs.evaluation.table import Table
 

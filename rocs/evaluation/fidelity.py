@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from rocs.config import KnowledgeConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.correlation import correlation_table
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
 from rocs.evaluation.stability import stability_table

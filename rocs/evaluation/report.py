@@ -22,7 +22,7 @@ import jinja2
 import numpy as np
 
 from rocs.config import RocsConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation import comparison as compare
 from rocs.evaluation import conceptual, correlation, coverage, figures, semantics, stability, substitution
 from rocs.evaluation.paper_tables import CITATION, DOI_URL, TABLE2, TABLE3

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocs.config import KnowledgeConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.samples import PhysicalSamples
 from rocs.evaluation.table import Table
 from rocs.knowledge import SubCategorizer

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocs.config import SubstitutionConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.table import Table, TextTable
 from rocs.knowledge import KnowledgeBase
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from rocs.features.bbox import BoundingBox, bounding_box
 from rocs.features.cavity import CavityFeatures, cavity_features
 from rocs.features.clouds import Cloud, VoxelGrid, depth_to_cloud, voxel_grid
 from rocs.features.contact import PressEvent, press_event
-from rocs.features.errors import MeasurementError
+from rocs.core.errors import MeasurementError
 from rocs.features.markers import MarkerPose, detect_corners, find_marker, find_markers, marker_depth_centre, marker_pose
 from rocs.features.planes import TopPlane, surface_normals, top_level_plane
 from rocs.features.ramp import SlidingOnset, sliding_onset

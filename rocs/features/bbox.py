@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rocs.features.clouds import Cloud
-from rocs.features.errors import MeasurementError
+from rocs.core.errors import MeasurementError
 from rocs.features.segmentation import Table, view_axes
 
 # Fewest object points that make a box worth reporting.

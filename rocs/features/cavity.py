@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acquisition.backend import RGBDFrame
+from rocs.core.observation import RGBDFrame
 from rocs.features.markers import MarkerPose, marker_depth_centre
 
 

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acquisition.backend import CameraModel, RGBDFrame
-from rocs.errors import RocsError
+from rocs.core.observation import CameraModel, RGBDFrame
+from rocs.core.errors import RocsError
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acquisition.backend import JointTrace
-from rocs.errors import RocsError
-from rocs.features.errors import MeasurementError
+from rocs.core.observation import JointTrace
+from rocs.core.errors import RocsError
+from rocs.core.errors import MeasurementError
 
 # Samples that must stay above the threshold: one noisy sample is not a contact.
 _PERSIST = 3

@@ -16,8 +16,8 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from acquisition.backend import CameraModel, MarkerSpec, RGBDFrame
-from rocs.errors import RocsError
+from rocs.core.observation import CameraModel, MarkerSpec, RGBDFrame
+from rocs.core.errors import RocsError
 
 
 @dataclass(frozen=True)

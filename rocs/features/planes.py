@@ -20,7 +20,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from rocs.features.clouds import Cloud, voxel_grid
-from rocs.features.errors import MeasurementError
+from rocs.core.errors import MeasurementError
 from rocs.features.segmentation import Table, ransac_plane, seeded_sample
 
 _MIN_POINTS = 10

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acquisition.backend import RoughnessData
-from rocs.errors import RocsError
-from rocs.features.errors import MeasurementError
+from rocs.core.observation import RoughnessData
+from rocs.core.errors import RocsError
+from rocs.core.errors import MeasurementError
 from rocs.features.markers import find_marker
 
 

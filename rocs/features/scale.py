@@ -6,9 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from acquisition.backend import WeightData
-from rocs.errors import RocsError
-from rocs.features.errors import MeasurementError
+from rocs.core.observation import WeightData
+from rocs.core.errors import RocsError
+from rocs.core.errors import MeasurementError
 
 
 @dataclass(frozen=True)

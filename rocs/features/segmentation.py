@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.features.clouds import Cloud, voxel_grid
-from rocs.features.errors import MeasurementError
+from rocs.core.errors import MeasurementError
 
 # RANSAC hypotheses scored together: one (n, batch) distance matrix at a time.
 _RANSAC_BATCH = 16

@@ -14,7 +14,7 @@ import numpy as np
 
 from rocs.config import KnowledgeConfig
 from rocs.dataset import instance_sort_key
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge.kb import KnowledgeBase, load_kb
 from rocs.knowledge.subcategorization import SubCategorizer
 from rocs.properties import ALL, PHYSICAL, compose

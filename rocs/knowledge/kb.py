@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.properties import ALL
 from rocs.store import Store
 
@@ -138,6 +137,3 @@ def load_kb(store: Store) -> KnowledgeBase:
     instances = {i: c for i, c in store.instances().items() if i in holds}
     return KnowledgeBase(instances, qualities, holds, memberships, provenance)
 
-
-def provenance_json(kb: KnowledgeBase) -> str:
-    return json.dumps(kb.provenance, sort_keys=True)

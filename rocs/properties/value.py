@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from rocs.errors import RocsError
-from rocs.properties.definitions import PHYSICAL
-from rocs.store import FAILED, OK, SANITIZED
+from rocs.core.errors import RocsError
+from rocs.core.definitions import PHYSICAL
+from rocs.core.status import Status
 
-STATUSES = (OK, SANITIZED, FAILED)
 
 
 @dataclass(frozen=True)
@@ -32,24 +31,24 @@ class PropertyValue:
         prop = PHYSICAL.get(self.property)
         if prop is None:
             raise RocsError(f"unknown physical property {self.property!r}; expected one of {sorted(PHYSICAL)}")
-        if self.status not in STATUSES:
-            raise RocsError(f"{self.property}: status must be one of {STATUSES}, got {self.status!r}")
-        if (self.value is None) != (self.status == FAILED):
+        if self.status not in set(Status):
+            raise RocsError(f"{self.property}: status must be one of {[s.value for s in Status]}, got {self.status!r}")
+        if (self.value is None) != (self.status == Status.FAILED):
             raise RocsError(f"{self.property}: a failed value has no value and only a failed one lacks it (status {self.status!r}, value {self.value!r})")
         if self.value is not None and len(self.value) != len(prop.dimensions):
             raise RocsError(f"{self.property}: expected {len(prop.dimensions)} components {prop.dimensions}, got {len(self.value)}")
 
     @classmethod
     def ok(cls, prop: str, *value: float) -> "PropertyValue":
-        return cls(prop, tuple(float(v) for v in value), OK)
+        return cls(prop, tuple(float(v) for v in value), Status.OK)
 
     @classmethod
     def sanitized(cls, prop: str, reason: str, *value: float) -> "PropertyValue":
-        return cls(prop, tuple(float(v) for v in value), SANITIZED, reason)
+        return cls(prop, tuple(float(v) for v in value), Status.SANITIZED, reason)
 
     @classmethod
     def failed(cls, prop: str, reason: str) -> "PropertyValue":
-        return cls(prop, None, FAILED, reason)
+        return cls(prop, None, Status.FAILED, reason)
 
     def records(self) -> dict[tuple[str, str], tuple[float | None, str, str]]:
         """``{(property, dimension): (value, status, reason)}`` for an ObservationRecord."""

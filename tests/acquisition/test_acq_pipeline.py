@@ -12,7 +12,7 @@ from acquisition.raw import load_observation, raw_path, save_observation
 from acquisition.twin.catalog import load_catalog
 from rocs.cli import app
 from rocs.config import load_config
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.pipeline import acquire
 from rocs.store import Store
 

@@ -8,14 +8,15 @@ import pytest
 from typer.testing import CliRunner
 
 from rocs.cli import app
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.accuracy import comparisons, summarise, write_accuracy_report
 from rocs.evaluation.fidelity import write_fidelity_report
-from rocs.store import FAILED, OK, SANITIZED, ObservationRecord, Store
+from rocs.core.status import Status
+from rocs.store import ObservationRecord, Store
 
 
 def _record(instance, cls, rep, experiment, values):
-    return ObservationRecord(instance, cls, rep, experiment, "twin", rep, OK, "", values)
+    return ObservationRecord(instance, cls, rep, experiment, "twin", rep, Status.OK, "", values)
 
 
 @pytest.fixture()
@@ -34,14 +35,14 @@ def twin_run(tmp_path):
     for inst, cls, true_h, measured_h in (("cup_1", "cup", 0.10, 0.101), ("box_1", "box", 0.05, 0.0535)):
         for rep in (1, 2):
             records.append(_record(inst, cls, rep, "visual", {
-                ("extent", "length"): (0.05, OK, ""), ("extent", "width"): (0.1 + 0.001 * rep, OK, ""), ("extent", "height"): (measured_h, OK, ""),
-                ("size", "length"): (0.5, OK, ""), ("size", "width"): (1.0, OK, ""), ("size", "height"): (measured_h / 0.1, OK, ""),
-                ("flatness", "flatness"): (0.9 if cls == "box" else 0.0, OK if cls == "box" else SANITIZED, ""),
-                ("hollowness", "hollowness"): (0.85 if cls == "cup" else 0.0, OK if cls == "cup" else SANITIZED, ""),
+                ("extent", "length"): (0.05, Status.OK, ""), ("extent", "width"): (0.1 + 0.001 * rep, Status.OK, ""), ("extent", "height"): (measured_h, Status.OK, ""),
+                ("size", "length"): (0.5, Status.OK, ""), ("size", "width"): (1.0, Status.OK, ""), ("size", "height"): (measured_h / 0.1, Status.OK, ""),
+                ("flatness", "flatness"): (0.9 if cls == "box" else 0.0, Status.OK if cls == "box" else Status.SANITIZED, ""),
+                ("hollowness", "hollowness"): (0.85 if cls == "cup" else 0.0, Status.OK if cls == "cup" else Status.SANITIZED, ""),
             }))
-            records.append(_record(inst, cls, rep, "weight", {("heaviness", "weight"): (0.2 if cls == "cup" else 0.3, OK, "")}))
-            records.append(_record(inst, cls, rep, "rigidity", {("rigidity", "rigidity"): (0.11, OK, "")}))
-            records.append(_record(inst, cls, rep, "roughness", {("roughness", "roughness"): (None, FAILED, "marker never seen") if rep == 2 else (0.26, OK, "")}))
+            records.append(_record(inst, cls, rep, "weight", {("heaviness", "weight"): (0.2 if cls == "cup" else 0.3, Status.OK, "")}))
+            records.append(_record(inst, cls, rep, "rigidity", {("rigidity", "rigidity"): (0.11, Status.OK, "")}))
+            records.append(_record(inst, cls, rep, "roughness", {("roughness", "roughness"): (None, Status.FAILED, "marker never seen") if rep == 2 else (0.26, Status.OK, "")}))
             yaw = 0.1 if cls == "box" else 0.5
             truth += [{"instance": inst, "repetition": rep, "quantity": q, "value": v} for q, v in {
                 "length": 0.1, "width": 0.1, "height": true_h, "yaw": yaw, "mass": 0.2 if cls == "cup" else 0.3,

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from rocs.cli import app
 from rocs.config import EvaluationConfig, KnowledgeConfig, RocsConfig
 from rocs.dataset import import_rocs
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation.report import write_report
 from rocs.evaluation.samples import COLUMNS
 from rocs.knowledge import build_kb

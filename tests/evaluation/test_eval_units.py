@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.evaluation import comparison
 from rocs.evaluation.correlation import correlation_table, pearson
 from rocs.evaluation.paper_tables import TABLE2, TABLE3, PrintedTable

@@ -7,7 +7,8 @@ from pathlib import Path
 from rocs.config import KnowledgeConfig
 from rocs.knowledge import build_kb
 from rocs.properties import PHYSICAL
-from rocs.store import OK, ObservationRecord, Store
+from rocs.core.status import Status
+from rocs.store import ObservationRecord, Store
 
 
 SMALL_KNOWLEDGE = KnowledgeConfig(k_default=3, n_init=5, seed=0)
@@ -37,8 +38,8 @@ def store_values(run_dir: Path, values: dict, class_of: dict[str, str], rename: 
     records = []
     for instance, repetition in keys:
         for experiment, props in sorted(experiments.items()):
-            vals = {(p, dim): (v, OK, "") for p in props for dim, v in zip(PHYSICAL[p].dimensions, values[p][(instance, repetition)])}
-            records.append(ObservationRecord(rename[instance], rename[class_of[instance]], repetition, experiment, "test", None, OK, "", vals))
+            vals = {(p, dim): (v, Status.OK, "") for p in props for dim, v in zip(PHYSICAL[p].dimensions, values[p][(instance, repetition)])}
+            records.append(ObservationRecord(rename[instance], rename[class_of[instance]], repetition, experiment, "test", None, Status.OK, "", vals))
     with Store(run_dir, create=True) as store:
         with store.transaction() as conn:
             run_id = store.begin_run(conn, "acquire", config={}, config_hash="exporttest", seeds={"data": 7})

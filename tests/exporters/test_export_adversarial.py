@@ -22,7 +22,7 @@ from kb_exporters.asp import symbol_name, term
 from kb_exporters.iri import DataNamespace, escape, unescape
 from kb_exporters.owl import FORMATS, serialize
 from rocs.config import KnowledgeConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 from rocs.synthetic import generate_values
 

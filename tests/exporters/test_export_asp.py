@@ -10,7 +10,7 @@ import pytest
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from kb_exporters.asp import facts, per_mille, symbol_name, term
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 
 

@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from rocs.cli import app
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 
 # The file name each format is written to; directory formats get a directory.

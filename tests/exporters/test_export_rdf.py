@@ -16,9 +16,10 @@ from kb_exporters.iri import DataNamespace
 from kb_exporters.owl import FORMATS, build_graph, fuzzy_label, serialize
 from kb_exporters.vocabulary import DECLARATIONS, DUL, ROCS, VOCABULARY_IRI, terms
 from rocs.config import KnowledgeConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb
-from rocs.store import FAILED, OK, ObservationRecord, Store
+from rocs.core.status import Status
+from rocs.store import ObservationRecord, Store
 
 pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
 
@@ -187,12 +188,12 @@ def test_fuzzy_owl2_degrees_equal_the_proportions(generated_run, tmp_path):
 
 def test_measurements_become_nodes_failed_ones_with_status_and_no_value(tmp_path):
     run = tmp_path / "run"
-    values = {("size", d): (v, OK, "") for d, v in zip(("length", "width", "height"), (1.0, 0.5, 0.25))}
+    values = {("size", d): (v, Status.OK, "") for d, v in zip(("length", "width", "height"), (1.0, 0.5, 0.25))}
     records = [
-        ObservationRecord(f"mug_{n}", "mug", 1, "visual", "test", None, OK, "", {**values, ("flatness", "flatness"): (0.1 * n, OK, "")})
+        ObservationRecord(f"mug_{n}", "mug", 1, "visual", "test", None, Status.OK, "", {**values, ("flatness", "flatness"): (0.1 * n, Status.OK, "")})
         for n in (1, 2)
     ]
-    records.append(ObservationRecord("mug_3", "mug", 1, "visual", "test", None, OK, "", {**values, ("flatness", "flatness"): (None, FAILED, "marker never seen")}))
+    records.append(ObservationRecord("mug_3", "mug", 1, "visual", "test", None, Status.OK, "", {**values, ("flatness", "flatness"): (None, Status.FAILED, "marker never seen")}))
     with Store(run, create=True) as store:
         with store.transaction() as conn:
             run_id = store.begin_run(conn, "acquire", config={}, config_hash="t", seeds={})
@@ -204,7 +205,7 @@ def test_measurements_become_nodes_failed_ones_with_status_and_no_value(tmp_path
     nodes = set(g.subjects(RDF.type, ROCS.Measurement))
     assert len(nodes) == 3 * 4  # 3 instances x (3 size dimensions + flatness)
     failed = ns.measurement("mug_3", 1, "visual", "flatness", "flatness")
-    assert str(g.value(failed, ROCS.status)) == FAILED
+    assert str(g.value(failed, ROCS.status)) == Status.FAILED
     assert str(g.value(failed, ROCS.reason)) == "marker never seen"
     assert g.value(failed, ROCS.value) is None
     ok = ns.measurement("mug_2", 1, "visual", "flatness", "flatness")

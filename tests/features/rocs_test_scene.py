@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from acquisition.backend import CameraModel, MarkerSpec, RGBDFrame
+from rocs.core.observation import CameraModel, MarkerSpec, RGBDFrame
 
 DICT = "DICT_4X4_50"
 

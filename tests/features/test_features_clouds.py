@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from acquisition.backend import CameraModel, RGBDFrame
-from rocs.errors import RocsError
+from rocs.core.observation import CameraModel, RGBDFrame
+from rocs.core.errors import RocsError
 from rocs.features import depth_to_cloud, voxel_grid
 from rocs_test_scene import Scene, camera, render
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from acquisition.backend import JointTrace
-from rocs.errors import RocsError
+from rocs.core.observation import JointTrace
+from rocs.core.errors import RocsError
 from rocs.features import MeasurementError, press_event
 
 DT = 1 / 80

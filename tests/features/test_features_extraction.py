@@ -5,11 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from acquisition.backend import MarkerSpec, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from rocs.core.observation import MarkerSpec, Observation, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExtractionConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.extraction import extract
-from rocs.store import FAILED, OK, SANITIZED, Store
+from rocs.core.status import Status
+from rocs.store import Store
 from rocs_test_scene import DICT, Box, Marker, Scene, camera, open_box, render
 from test_features_contact import press_trace
 from test_features_ramp_scale import RAMP_MARKER, ramp_frames
@@ -41,16 +42,16 @@ def cup_result():
 
 def test_open_box_size_extent_hollowness_flatness(cup_result):
     v = cup_result.values
-    assert cup_result.status == OK
+    assert cup_result.status == Status.OK
     assert v[("extent", "width")][0] == pytest.approx(0.10, abs=0.003)
     assert v[("extent", "height")][0] == pytest.approx(0.09, abs=0.003)
     assert v[("extent", "length")][0] == pytest.approx(0.12, abs=0.008)
     length, width, height = (v[("size", d)][0] for d in ("length", "width", "height"))
     assert max(length, width, height) == 1.0
     assert width / height == pytest.approx(0.10 / 0.09, rel=0.05)
-    assert v[("hollowness", "hollowness")] == (pytest.approx(0.08 / 0.09, abs=0.02), OK, "")
+    assert v[("hollowness", "hollowness")] == (pytest.approx(0.08 / 0.09, abs=0.02), Status.OK, "")
     value, status, reason = v[("flatness", "flatness")]
-    assert (value, status) == (0.0, SANITIZED) and "normals agree" in reason
+    assert (value, status) == (0.0, Status.SANITIZED) and "normals agree" in reason
     assert cup_result.context["height"] == pytest.approx(0.09, abs=0.003)
     assert cup_result.features["cavity"].source == "depth"
 
@@ -59,54 +60,54 @@ def test_closed_box_is_flat_and_not_hollow():
     scene = Scene(boxes=[Box((-0.08, -0.10, 0.0), (0.08, 0.10, 0.06))], markers=[Marker(REF, (0.0, -0.33, 0.0)), Marker(CAV, (0.0, 0.0, 0.06))])
     result = extract(observation("visual", visual(scene)), PARAMS)
     value, status, reason = result.values[("hollowness", "hollowness")]
-    assert (value, status) == (0.0, SANITIZED) and "below 1.0 cm" in reason
+    assert (value, status) == (0.0, Status.SANITIZED) and "below 1.0 cm" in reason
     flat, status, _ = result.values[("flatness", "flatness")]
-    assert status == OK and flat > 0.85
+    assert status == Status.OK and flat > 0.85
 
 
 def test_reference_marker_hidden_from_the_side_fails_size_and_hollowness_only():
     scene = Scene(boxes=[Box((-0.08, -0.10, 0.0), (0.08, 0.10, 0.06))], markers=[Marker(REF, (0.0, -0.33, 0.0)), Marker(CAV, (0.0, 0.0, 0.06))])
     result = extract(observation("visual", visual(scene, side_marker=False)), PARAMS)
     v = result.values
-    assert v[("size", "width")] == (None, FAILED, "reference marker 0 not seen by the side camera")
-    assert v[("extent", "height")][:2] == (None, FAILED)
-    assert v[("hollowness", "hollowness")][1] == FAILED and "needs the object height" in v[("hollowness", "hollowness")][2]
-    assert v[("flatness", "flatness")][1] == OK
-    assert result.status == OK and result.context == {}
+    assert v[("size", "width")] == (None, Status.FAILED, "reference marker 0 not seen by the side camera")
+    assert v[("extent", "height")][:2] == (None, Status.FAILED)
+    assert v[("hollowness", "hollowness")][1] == Status.FAILED and "needs the object height" in v[("hollowness", "hollowness")][2]
+    assert v[("flatness", "flatness")][1] == Status.OK
+    assert result.status == Status.OK and result.context == {}
 
 
 def test_rigidity_needs_the_visual_height_and_uses_it():
     trace, stop = press_trace(3000.0)
     obs = observation("rigidity", RigidityData(trace, 8.0))
     value, status, _ = extract(obs, PARAMS, {"height": 0.09}).values[("rigidity", "rigidity")]
-    assert status == OK
+    assert status == Status.OK
     assert value == pytest.approx((0.10 - trace.tool_z[stop]) / 0.09, abs=0.01)
     missing = extract(obs, PARAMS)
-    assert missing.status == FAILED and "needs the object height" in missing.values[("rigidity", "rigidity")][2]
+    assert missing.status == Status.FAILED and "needs the object height" in missing.values[("rigidity", "rigidity")][2]
 
 
 def test_roughness_and_weight():
     frames = ramp_frames(5, n=7)
     angles = 0.05 * 0.1 * np.arange(7)
     rough = extract(observation("roughness", RoughnessData(angles, frames, RAMP_MARKER, 0.05)), PARAMS)
-    assert rough.values[("roughness", "roughness")] == (pytest.approx(angles[5] / (math.pi / 2)), OK, "")
+    assert rough.values[("roughness", "roughness")] == (pytest.approx(angles[5] / (math.pi / 2)), Status.OK, "")
     weight = extract(observation("weight", WeightData(np.array([0.2, 0.257, 0.257]), 0.001)), PARAMS)
-    assert weight.values == {("heaviness", "weight"): (0.257, OK, "")}
+    assert weight.values == {("heaviness", "weight"): (0.257, Status.OK, "")}
 
 
 def test_failed_observation_and_store_round_trip(tmp_path):
-    failed = observation("roughness", None, status=FAILED, reason="object fell off the ramp")
+    failed = observation("roughness", None, status=Status.FAILED, reason="object fell off the ramp")
     result = extract(failed, PARAMS)
-    assert result.status == FAILED
-    assert result.values == {("roughness", "roughness"): (None, FAILED, "object fell off the ramp")}
+    assert result.status == Status.FAILED
+    assert result.values == {("roughness", "roughness"): (None, Status.FAILED, "object fell off the ramp")}
     ok = observation("weight", WeightData(np.array([0.257]), 0.001))
     store = Store(tmp_path, create=True)
     with store.transaction() as conn:
         run = store.begin_run(conn, "test", config={}, config_hash="", seeds={})
         store.add_observations([result.record(failed), extract(ok, PARAMS).record(ok)], run_id=run, conn=conn)
     rows = {(r["property"], r["status"]): r for r in store.measurements(include_failed=True)}
-    assert rows[("roughness", FAILED)]["reason"] == "object fell off the ramp"
-    assert rows[("heaviness", OK)]["value"] == 0.257
+    assert rows[("roughness", Status.FAILED)]["reason"] == "object fell off the ramp"
+    assert rows[("heaviness", Status.OK)]["value"] == 0.257
 
 
 def test_malformed_observations_are_rocs_errors():

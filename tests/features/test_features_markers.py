@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from acquisition.backend import MarkerSpec, RGBDFrame
-from rocs.errors import RocsError
+from rocs.core.observation import MarkerSpec, RGBDFrame
+from rocs.core.errors import RocsError
 from rocs.features import detect_corners, find_marker, marker_depth_centre
 from rocs_test_scene import DICT, Marker, Scene, camera, render
 

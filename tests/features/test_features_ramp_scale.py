@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from acquisition.backend import MarkerSpec, RoughnessData, WeightData
-from rocs.errors import RocsError
+from rocs.core.observation import MarkerSpec, RoughnessData, WeightData
+from rocs.core.errors import RocsError
 from rocs.features import MeasurementError, scale_reading, sliding_onset
 from rocs_test_scene import DICT, Box, Marker, Scene, camera, render
 

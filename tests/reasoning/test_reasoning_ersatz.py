@@ -9,7 +9,7 @@ from reasoning import baseline
 from reasoning.solving import Solver
 from reasoning.substitution import ersatz_program, make_request, solve, substitute
 from rocs.config import SubstitutionConfig, TaskConfig
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 from reasoning_kbs import kb_from_instances
 

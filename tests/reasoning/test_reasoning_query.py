@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from reasoning.query import parse_consts, run_query
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 from reasoning_kbs import kb_from_instances
 

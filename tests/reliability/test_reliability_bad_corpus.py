@@ -13,7 +13,7 @@ import bad_corpus
 from rocs.cli import app
 from rocs.config import load_config
 from rocs.dataset import import_rocs
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 from rocs_testing import DEFAULT_CONFIG
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from rocs_testing import DEFAULT_CONFIG
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import load_kb
 from rocs.store import Store
 from rocs.synthetic import generate_rocs_dataset

@@ -15,7 +15,7 @@ from acquisition.raw import load_observation, raw_path
 from acquisition.ros.bag import bag_path, read_bag, write_bag
 from acquisition.ros.config import load_topic_map
 from rocs.cli import app
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 
 from rocs_testing import DEFAULT_CONFIG, ROOT

@@ -4,6 +4,7 @@ user starts the head node of a cluster, stopped (with everything it started) at 
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -44,6 +45,13 @@ class RayCluster:
         # path relative to the driver's directory means nothing to its workers.
         workdir = self.temp / "node" / "home" / "cwd"
         workdir.mkdir(parents=True)
+        # Ray >= 2.5x starts clusters with token authentication on: the cluster and this
+        # driver share a token of the test's own, so nothing is written to ~/.ray.
+        token = self.temp / "auth_token"
+        token.write_text(secrets.token_hex(32))
+        token.chmod(0o600)
+        self._saved_token_path = os.environ.get("RAY_AUTH_TOKEN_PATH")
+        os.environ["RAY_AUTH_TOKEN_PATH"] = str(token)
         self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True, cwd=workdir)
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline:
@@ -93,6 +101,10 @@ class RayCluster:
                 os.killpg(self.proc.pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+        if getattr(self, "_saved_token_path", None) is None:
+            os.environ.pop("RAY_AUTH_TOKEN_PATH", None)
+        else:
+            os.environ["RAY_AUTH_TOKEN_PATH"] = self._saved_token_path
         shutil.rmtree(self.temp, ignore_errors=True)
 
 

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from acquisition.catalog_generate import RANGE_MARGIN, fit_class, generate_catalog, write_catalog
 from acquisition.twin.catalog import Catalog, load_catalog
 from rocs.cli import app
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 
 ROOT = Path(__file__).resolve().parents[2]
 HOUSEHOLD = ROOT / "config" / "catalog" / "household.yaml"

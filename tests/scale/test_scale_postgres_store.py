@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from rocs.cli import app
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import Store
 from scale_postgres import pg_url, postgres_server  # noqa: F401 (fixtures)
 

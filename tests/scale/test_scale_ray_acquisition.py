@@ -19,7 +19,7 @@ from acquisition.catalog_generate import generate_catalog, write_catalog
 from acquisition.twin.catalog import load_catalog
 from rocs.cli import app
 from rocs.config import RocsConfig, load_config
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.pipeline import acquire
 from rocs.store import Store
 from scale_postgres import pg_url, postgres_server  # noqa: F401 (fixtures)

@@ -140,7 +140,7 @@ def test_same_seed_same_observation_other_seed_other_noise(twin):
 
 
 def test_unknown_camera_and_experiment_are_clear_errors(twin):
-    from rocs.errors import RocsError
+    from rocs.core.errors import RocsError
 
     twin.place("cup_1", 1, 0, "visual")
     with pytest.raises(RocsError, match="no camera 'front'"):
@@ -167,7 +167,7 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
         face = np.asarray(pos) + R[:, 2] * rig.PLATE_THICKNESS
         assert np.linalg.norm(face - [*rig.PRESS_XY, z]) < 1e-6
         assert abs(R[2, 2]) > math.cos(math.radians(0.01))
-    from rocs.errors import RocsError
+    from rocs.core.errors import RocsError
 
     with pytest.raises(RocsError, match=f"the press reaches heights 0 to {rig.READY_HEIGHT:.3f} m"):
         twin._press_joints(0.5)
@@ -179,7 +179,7 @@ def test_a_noted_frame_is_the_render_of_its_moment():
     from acquisition.twin.backend import TwinBackend
     from acquisition.twin.catalog import load_catalog
     from rocs.config import DepthNoiseConfig
-    from rocs.errors import RocsError
+    from rocs.core.errors import RocsError
 
     quiet = CFG.twin.model_copy(update={"depth_noise": DepthNoiseConfig(a=0.0, b=0.0, rgb_sigma=0.0)})
     twin = TwinBackend(load_catalog(CATALOG), quiet)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from acquisition.backend import CameraModel
+from rocs.core.observation import CameraModel
 from acquisition.twin.backend import oracle_flatness
 from acquisition.twin.scene import CAVITY_MARKER, look_at
 from acquisition.twin.shapes import rendered_extent

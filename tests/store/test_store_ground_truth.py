@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import ObservationRecord, Store
 
 

@@ -10,7 +10,7 @@ import pytest
 from rocs_testing import REAL_DATASET
 from rocs.config import KnowledgeConfig
 from rocs.dataset import import_rocs, read_rocs_dir, write_rocs_dir
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb
 from rocs.store import Store
 from rocs.synthetic import generate_rocs_dataset

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from rocs_testing import DEFAULT_CONFIG, REAL_DATASET
 from rocs.cli import app
 from rocs.config import load_config
-from rocs.errors import RocsError
+from rocs.core.errors import RocsError
 from rocs.store import SCHEMA_VERSION, Store, meta_table
 
 runner = CliRunner()
