@@ -330,10 +330,14 @@ class RdfExporter:
         return {"file": str(out), "triples": count}
 
 
-def rdf_exporters() -> list[RdfExporter]:
-    return [
-        RdfExporter("ttl", "OWL 2 ontology as Turtle (.ttl)"),
-        RdfExporter("nt", "OWL 2 ontology as N-Triples (.nt), lines sorted"),
-        RdfExporter("jsonld", "OWL 2 ontology as JSON-LD (.jsonld)"),
-        RdfExporter("owl", "OWL 2 ontology as RDF/XML (.owl), for Protege, owlready2, OWL API"),
-    ]
+_RDF_FORMATS = {
+    "ttl": "OWL 2 ontology as Turtle (.ttl)",
+    "nt": "OWL 2 ontology as N-Triples (.nt), lines sorted",
+    "jsonld": "OWL 2 ontology as JSON-LD (.jsonld)",
+    "owl": "OWL 2 ontology as RDF/XML (.owl), for Protege, owlready2, OWL API",
+}
+
+
+def rdf_exporter(name: str) -> RdfExporter:
+    """The RDF exporter of format ``name`` (one of ttl, nt, jsonld, owl)."""
+    return RdfExporter(name, _RDF_FORMATS[name])

@@ -10,7 +10,6 @@ from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
 from rocs.cli.store_option import StoreOption, store_location
 from rocs.core.errors import RocsError
-from rocs.pipeline import acquire, reextract
 
 
 def _classes(text: str | None) -> list[str] | None:
@@ -48,6 +47,8 @@ def acquire_command(
     Each (instance, repetition) is stored in one transaction; an interrupted run resumes
     where it stopped, without redoing or duplicating what is stored.
     """
+    from rocs.pipeline import acquire
+
     cfg = config(config_file)
     if catalog is not None:
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
@@ -81,6 +82,8 @@ def extract_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Extract the property values again from the stored raw observations."""
+    from rocs.pipeline import reextract
+
     report = reextract(config(config_file), run_dir, out)
     emit(report, as_json, f"re-extracted {report['repetitions']} instance x repetition from {run_dir}/raw into {report['store']}: "
          f"{report['inserted']} observations new, {report['skipped']} unchanged")

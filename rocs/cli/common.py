@@ -6,17 +6,24 @@ import json
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from rocs.config import DEFAULT_CONFIG, RocsConfig, load_config
+if TYPE_CHECKING:
+    from rocs.config import RocsConfig
+
+# rocs.config's own default, written out here because importing rocs.config (pydantic
+# models) is a third of `rocs --help`'s time; tests/cli checks that the two agree.
+DEFAULT_CONFIG = Path("config/rocs.yaml")
 
 ConfigOption = typer.Option(DEFAULT_CONFIG, "--config", "-c", help="RoCS configuration file (YAML).", show_default=True)
 JsonOption = typer.Option(False, "--json", help="Print the report as JSON.")
 
 
-def config(path: Path) -> RocsConfig:
+def config(path: Path) -> "RocsConfig":
+    from rocs.config import load_config
+
     return load_config(path)
 
 
@@ -36,6 +43,8 @@ def acquisition_progress(description: str, *, prefix: str = "", disable: bool = 
     :func:`rocs.pipeline.acquire` (it shows ``<prefix><instance> r<repetition>``);
     ``on_step(name)`` replaces the description, for the steps after acquisition.
     """
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(), TimeRemainingColumn())
     with Progress(*columns, transient=True, disable=disable) as progress:
         task = progress.add_task(description, total=None)

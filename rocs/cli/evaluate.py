@@ -9,12 +9,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.console import Console
-from rich.status import Status
 
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
-from rocs.evaluation.report import write_report
 
 evaluate_app = typer.Typer(
     help="Reproduce the paper's evaluation: stability, coverage, correlation, semantics, knowledge, substitution, accuracy.",
@@ -35,6 +32,11 @@ def report_command(
     Sections the run cannot support (no repetitions, no knowledge base, no ground truth)
     say why instead of failing.
     """
+    from rich.console import Console
+    from rich.status import Status
+
+    from rocs.evaluation.report import write_report
+
     cfg = config(config_file)
     with Status("evaluating", console=Console(stderr=True)) as status:
         summary = write_report(run_dir, out, cfg, progress=lambda title: status.update(f"evaluating: {title}"))

@@ -8,8 +8,6 @@ import typer
 
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.evaluate import evaluate_app
-from rocs.evaluation.accuracy import QUANTITIES, write_accuracy_report
-from rocs.evaluation.fidelity import write_fidelity_report
 
 
 @evaluate_app.command("accuracy")
@@ -21,6 +19,8 @@ def accuracy_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Compare extracted values with the twin's ground truth: MAE, bias and worst instance per class and property."""
+    from rocs.evaluation.accuracy import QUANTITIES, write_accuracy_report
+
     cfg = config(config_file)
     report = write_accuracy_report(run_dir, out, catalog=catalog or cfg.acquisition.catalog)
     overall = [s for s in report.summaries if s.class_name == "all"]
@@ -48,6 +48,8 @@ def fidelity_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Compare a twin run with real data: class means and spreads, correlation signs, KB agreement."""
+    from rocs.evaluation.fidelity import write_fidelity_report
+
     cfg = config(config_file)
     report = write_fidelity_report(twin_run, real_run, out, knowledge=cfg.knowledge)
     data = {

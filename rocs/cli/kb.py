@@ -6,14 +6,11 @@ from pathlib import Path
 
 import typer
 
-from kb_exporters import EXPORTERS, ExportOptions, ExportSource
+from kb_exporters import FORMATS
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
-from rocs.dataset import import_rocs
 from rocs.core.errors import RocsError
-from rocs.knowledge import build_kb
-from rocs.store import Store
 
 
 @app.command("import-rocs")
@@ -29,6 +26,9 @@ def import_rocs_command(
     The whole source is validated first; a bad file changes nothing. Re-importing the same
     data adds nothing.
     """
+    from rocs.dataset import import_rocs
+    from rocs.store import Store
+
     cfg = config(config_file)
     with Store(store_location(run_dir, store_url, cfg), create=True) as store:
         report = import_rocs(src, store, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
@@ -51,6 +51,9 @@ def build_kb_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Generate the knowledge base: qualities by k-means, holds, class memberships."""
+    from rocs.knowledge import build_kb
+    from rocs.store import Store
+
     cfg = config(config_file)
     with Store(store_location(run_dir, store_url, cfg)) as store:
         kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
@@ -69,7 +72,7 @@ def build_kb_command(
 
 @app.command("export")
 def export_command(
-    fmt: str = typer.Argument(..., metavar="FORMAT", help="One of: " + ", ".join(sorted(EXPORTERS)) + "."),
+    fmt: str = typer.Argument(..., metavar="FORMAT", help="One of: " + ", ".join(sorted(FORMATS)) + "."),
     run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
     store_url: str = StoreOption,
     out: Path = typer.Option(..., "--out", "-o", help="Output file (or directory for rocs-csv and rocs-json)."),
@@ -82,9 +85,10 @@ def export_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Export the knowledge base (or the measurements) in one format."""
-    exporter = EXPORTERS.get(fmt)
-    if exporter is None:
-        raise RocsError(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
+    from kb_exporters import ExportOptions, ExportSource, exporter_for
+    from rocs.store import Store
+
+    exporter = exporter_for(fmt)
     cfg = config(config_file)
     options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri, fuzzy=fuzzy)
     with Store(store_location(run_dir, store_url, cfg)) as store:
@@ -99,6 +103,8 @@ def info_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Show what a run directory's store holds and the runs that made it."""
+    from rocs.store import Store
+
     with Store(store_location(run_dir, store_url, None)) as store:
         report = {
             "schema_version": store.schema_version,

@@ -6,14 +6,10 @@ from pathlib import Path
 
 import typer
 
-from reasoning.query import parse_consts, run_query
-from reasoning.substitution import substitute
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
 from rocs.core.errors import RocsError
-from rocs.knowledge import load_kb
-from rocs.store import Store
 
 
 def _names(text: str, option: str) -> list[str]:
@@ -24,6 +20,9 @@ def _names(text: str, option: str) -> list[str]:
 
 
 def _load(location: Path | str):
+    from rocs.knowledge import load_kb
+    from rocs.store import Store
+
     with Store(location) as store:
         return load_kb(store)
 
@@ -39,6 +38,8 @@ def substitute_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Rank the available objects as substitutes for a missing tool (clingo, ersatz.lp)."""
+    from reasoning.substitution import substitute
+
     cfg = config(config_file)
     result = substitute(_load(store_location(run_dir, store_url, cfg)), missing, _names(available, "--available"), task=task, config=cfg.substitution)
     emit(result.to_json(), as_json, _human(result))
@@ -73,6 +74,8 @@ def query_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Run a planner's query program with the KB facts and print its answer sets."""
+    from reasoning.query import parse_consts, run_query
+
     kb = _load(run_dir)
     names = _names(available, "--available") if available is not None else []
     result = run_query(kb, program, available=names, consts=parse_consts(const), max_models=models)

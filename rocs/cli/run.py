@@ -8,7 +8,6 @@ import typer
 
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
-from rocs.main_job import default_run_dir, run_main_job
 
 
 @app.command("run")
@@ -24,6 +23,8 @@ def run_command(
     The report includes the substitution experiment. A run directory that exists is
     resumed: finished observations are not acquired again.
     """
+    from rocs.main_job import default_run_dir, run_main_job
+
     cfg = config(config_file)
     run_dir = out or default_run_dir(profile)
     with acquisition_progress("acquisition", prefix="acquisition ", disable=as_json) as (on_acquired, on_step):

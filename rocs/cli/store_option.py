@@ -7,11 +7,14 @@ database server, or, with neither, the configuration's ``store.url``.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
-from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
+
+if TYPE_CHECKING:
+    from rocs.config import RocsConfig
 
 StoreOption = typer.Option(
     None,
@@ -21,7 +24,7 @@ StoreOption = typer.Option(
 )
 
 
-def store_location(run_dir: Path | None, store: str | None, cfg: RocsConfig | None) -> Path | str:
+def store_location(run_dir: Path | None, store: str | None, cfg: "RocsConfig | None") -> Path | str:
     """The store a command uses: ``--store``, else the run directory, else ``store.url``."""
     if store is not None and run_dir is not None:
         raise RocsError(f"give a run directory ({run_dir}) or --store {store}, not both")

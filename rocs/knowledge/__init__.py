@@ -1,19 +1,30 @@
-"""Knowledge generation: sub-categorization, attribution, conceptualization."""
+"""Knowledge generation: sub-categorization, attribution, conceptualization.
 
-from rocs.knowledge.generation import build_kb, generate, instance_values
-from rocs.knowledge.joint import class_quality_table, pair_table
-from rocs.knowledge.kb import KnowledgeBase, Membership, Quality, load_kb
-from rocs.knowledge.subcategorization import SubCategorizer
+The names below are loaded on first use: reading a built KB (:func:`load_kb`, what a
+substitution or an export needs) must not pay for scikit-learn, which only generation uses.
+"""
 
-__all__ = [
-    "KnowledgeBase",
-    "Membership",
-    "Quality",
-    "SubCategorizer",
-    "build_kb",
-    "class_quality_table",
-    "generate",
-    "instance_values",
-    "load_kb",
-    "pair_table",
-]
+from importlib import import_module
+
+_WHERE = {
+    "build_kb": "generation",
+    "generate": "generation",
+    "instance_values": "generation",
+    "class_quality_table": "joint",
+    "pair_table": "joint",
+    "KnowledgeBase": "kb",
+    "Membership": "kb",
+    "Quality": "kb",
+    "load_kb": "kb",
+    "SubCategorizer": "subcategorization",
+}
+
+
+def __getattr__(name: str):
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'rocs.knowledge' has no attribute {name!r}")
+    return getattr(import_module(f"rocs.knowledge.{module}"), name)
+
+
+__all__ = sorted(_WHERE)

@@ -87,3 +87,22 @@ def test_every_command_has_help(command):
     result = runner.invoke(app, [*command, "--help"])
     assert result.exit_code == 0
     assert "Usage" in result.output
+
+
+def test_the_cli_default_config_is_the_library_default():
+    # The CLI writes the default out to start without importing rocs.config.
+    from rocs.cli.common import DEFAULT_CONFIG as cli_default
+    from rocs.config import DEFAULT_CONFIG as library_default
+
+    assert cli_default == library_default
+
+
+def test_starting_the_cli_imports_no_heavy_library():
+    import subprocess
+    import sys
+
+    # What `rocs --help` pays for; each command imports what it uses (benchmarks/bench_cli.py times it).
+    heavy = ("sklearn", "scipy", "matplotlib", "sqlalchemy", "rdflib", "clingo", "cv2", "pybullet", "pydantic", "numpy", "yaml")
+    probe = f"import sys, rocs.cli; print(' '.join(m for m in {heavy!r} if m in sys.modules))"
+    loaded = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout.split()
+    assert loaded == []
