@@ -10,7 +10,6 @@ from kb_exporters import FORMATS
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
-from rocs.core.errors import RocsError
 
 
 @app.command("import-rocs")
