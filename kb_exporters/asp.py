@@ -118,16 +118,16 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
                     lines.append(f"holds({i},{term(label)}).")
     if measurements:
         for row in measurements:
-            value = row["value"]
+            value = row.value
             if value is None:
                 continue
             micro = int(round(value * 1_000_000)) if math.isfinite(value) else None
             if micro is None or not -_CLINGO_INT_MAX - 1 <= micro <= _CLINGO_INT_MAX:
                 raise RocsError(
-                    f"measurement of {row['instance']!r}, {row['property']!r} {row['dimension']!r} (repetition {row['repetition']}): "
+                    f"measurement of {row.instance!r}, {row.property!r} {row.dimension!r} (repetition {row.repetition}): "
                     f"value {value!r} does not fit clingo's 32-bit integers as micro-units (value x 10^6)"
                 )
-            lines.append(f"measured({term(row['instance'])},{term(row['property'])},{term(row['dimension'])},{row['repetition']},{micro}).")
+            lines.append(f"measured({term(row.instance)},{term(row.property)},{term(row.dimension)},{row.repetition},{micro}).")
     return "\n".join(lines) + "\n"
 
 

@@ -129,7 +129,7 @@ def triples(
     yield from tbox()
 
     kb_props = kb.properties  # recomputed from every quality on each access
-    present = set(kb_props) | {row["property"] for row in measurements or ()}
+    present = set(kb_props) | {row.property for row in measurements or ()}
     props = [p for p in ALL if p in present]
     for prop in props:
         iri = ns.property(prop)
@@ -159,7 +159,7 @@ def triples(
 
     exported: dict[str, str] = dict(kb.instances) if instances else {}
     for row in measurements or ():
-        exported.setdefault(row["instance"], row["class_name"])
+        exported.setdefault(row.instance, row.class_name)
     for cls in sorted(set(kb.memberships) | set(exported.values())):
         iri = ns.object_class(cls)
         yield (iri, RDF.type, OWL.Class)
@@ -201,18 +201,18 @@ def triples(
                 yield (iri, ROCS.hasQuality, ns.quality(held[prop]))
 
     for row in measurements or ():
-        iri = ns.measurement(row["instance"], row["repetition"], row["experiment"], row["property"], row["dimension"])
+        iri = ns.measurement(row.instance, row.repetition, row.experiment, row.property, row.dimension)
         yield from _individual(iri, ROCS.Measurement)
-        yield (iri, ROCS.measurementOf, ns.instance(row["instance"]))
-        yield (iri, ROCS.ofProperty, ns.property(row["property"]))
-        yield (iri, ROCS.dimension, Literal(row["dimension"]))
-        yield (iri, ROCS.repetition, Literal(int(row["repetition"])))
-        yield (iri, ROCS.experiment, Literal(row["experiment"]))
-        yield (iri, ROCS.status, Literal(row["status"]))
-        if row["value"] is not None:
-            yield (iri, ROCS.value, Literal(float(row["value"])))
-        if row.get("reason"):
-            yield (iri, ROCS.reason, Literal(row["reason"]))
+        yield (iri, ROCS.measurementOf, ns.instance(row.instance))
+        yield (iri, ROCS.ofProperty, ns.property(row.property))
+        yield (iri, ROCS.dimension, Literal(row.dimension))
+        yield (iri, ROCS.repetition, Literal(int(row.repetition)))
+        yield (iri, ROCS.experiment, Literal(row.experiment))
+        yield (iri, ROCS.status, Literal(row.status))
+        if row.value is not None:
+            yield (iri, ROCS.value, Literal(float(row.value)))
+        if row.reason:
+            yield (iri, ROCS.reason, Literal(row.reason))
 
 
 def _header(ns: DataNamespace, provenance: dict) -> Iterator[tuple]:

@@ -22,7 +22,8 @@ from pathlib import Path
 from rocs.core.errors import RocsError
 from rocs.properties import ALL, FUNCTIONAL, PHYSICAL, PropertyDef, compose
 from rocs.core.status import Status
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import Store
 
 INSTANCE_COLUMN = "instance_name"
 IMPORT_BACKEND = "import"
@@ -306,10 +307,10 @@ def write_rocs_dir(store: Store, out: Path) -> dict[str, int]:
     values: dict[tuple[str, int], dict[str, dict[str, float]]] = defaultdict(lambda: defaultdict(dict))
     failed = 0
     for row in store.measurements(include_failed=True):
-        if row["value"] is None:
+        if row.value is None:
             failed += 1
             continue
-        values[(row["instance"], row["repetition"])][row["property"]][row["dimension"]] = row["value"]
+        values[(row.instance, row.repetition)][row.property][row.dimension] = row.value
     keys = sorted(values, key=lambda k: (*instance_sort_key(k[0]), k[1]))
     written: dict[str, int] = {}
     for prop in ALL.values():

@@ -38,7 +38,7 @@ from rocs.core.definitions import SIZE_DIMS, physical_of_experiment
 from rocs.properties import flatness, heaviness, hollowness, rigidity, roughness, size
 from rocs.properties.value import PropertyValue
 from rocs.core.status import Status
-from rocs.store import ObservationRecord
+from rocs.core.records import MeasuredValue, ObservationRecord
 
 EXTENT = "extent"
 # The cavity marker is small (3 cm) and far (a metre): looked for again in the top view
@@ -47,7 +47,7 @@ CAVITY_MARKER_MAGNIFY = 3
 # The extent is the box that size normalises, so it has size's dimensions.
 EXTENT_DIMS = SIZE_DIMS
 
-Values = dict[tuple[str, str], tuple[float | None, str, str]]
+Values = dict[tuple[str, str], MeasuredValue]
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,8 @@ from acquisition import experiments as ex
 from acquisition.raw import load_observation, raw_path, save_observation
 from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
-from rocs.store import STORE_FILE, ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import STORE_FILE, GroundTruthRow, Store
 from rocs.threads import one_thread
 
 PREVIEW_DIR = "preview"
@@ -43,7 +44,7 @@ class RepetitionResult:
     class_name: str
     repetition: int
     records: list[ObservationRecord]
-    truth: list[dict] = field(default_factory=list)
+    truth: list[GroundTruthRow] = field(default_factory=list)
     timings: dict = field(default_factory=dict)
 
 
@@ -140,7 +141,7 @@ def _run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetitio
             "render": getattr(backend, "render_seconds", 0.0) - rend0,
             "sim": obs.meta.get("sim_time", 0.0),
         }
-    rows = [{"instance": instance, "repetition": repetition, "quantity": q, "value": float(v)} for q, v in sorted(truth.items())]
+    rows = [GroundTruthRow(instance, repetition, q, float(v)) for q, v in sorted(truth.items())]
     return RepetitionResult(instance, cls, repetition, records, rows, timings)
 
 

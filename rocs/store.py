@@ -23,7 +23,7 @@ import json
 import platform
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass
 from importlib import metadata
 from pathlib import Path
 
@@ -31,6 +31,7 @@ import sqlalchemy as sa
 from sqlalchemy.exc import DatabaseError
 
 from rocs.core.errors import RocsError
+from rocs.core.records import MeasuredValue, ObservationRecord
 from rocs.core.status import Status
 from rocs.store_postgres import create_engine as _server_engine
 from rocs.store_postgres import display_url, name_type, take_write_lock
@@ -136,23 +137,75 @@ ground_truth_table = sa.Table(
 )
 
 
-@dataclass(frozen=True)
-class ObservationRecord:
-    """One experiment on one instance and repetition, as it goes into the store.
+@dataclass(frozen=True, slots=True)
+class ObservationRow:
+    """One stored observation (an experiment on an instance and repetition)."""
 
-    ``values`` maps ``(property, dimension)`` to ``(value, status, reason)``; a failed
-    measurement has value ``None``.
-    """
-
+    id: int
     instance: str
-    class_name: str
     repetition: int
     experiment: str
     backend: str
     seed: int | None
     status: str
-    reason: str = ""
-    values: dict[tuple[str, str], tuple[float | None, str, str]] = field(default_factory=dict)
+    reason: str
+    run_id: str
+
+
+@dataclass(frozen=True, slots=True)
+class MeasurementRow:
+    """One measured value joined with its observation; ``value`` is None when failed."""
+
+    instance: str
+    class_name: str
+    repetition: int
+    experiment: str
+    property: str
+    dimension: str
+    value: float | None
+    status: str
+    reason: str
+
+
+@dataclass(frozen=True, slots=True)
+class QualityRow:
+    """A generated quality: its label, property, index and centroid (original units)."""
+
+    label: str
+    property: str
+    idx: int
+    centroid: list[float]
+    run_id: str
+
+
+@dataclass(frozen=True, slots=True)
+class HoldsRow:
+    """``holds(instance, quality)`` for one property."""
+
+    instance: str
+    property: str
+    quality: str
+
+
+@dataclass(frozen=True, slots=True)
+class MembershipRow:
+    """The proportion ``count / class_size`` of a class's instances that hold a quality."""
+
+    class_name: str
+    quality: str
+    proportion: float
+    count: int
+    class_size: int
+
+
+@dataclass(frozen=True, slots=True)
+class GroundTruthRow:
+    """What a simulating backend knows the extractors should find (SI units)."""
+
+    instance: str
+    repetition: int
+    quantity: str
+    value: float
 
 
 @dataclass(frozen=True)
@@ -393,13 +446,13 @@ class Store:
         return len(pending), skipped
 
     @staticmethod
-    def _values_of_many(conn: sa.Connection, obs_ids: list[int]) -> dict[int, dict[tuple[str, str], tuple[float | None, str, str]]]:
+    def _values_of_many(conn: sa.Connection, obs_ids: list[int]) -> dict[int, dict[tuple[str, str], MeasuredValue]]:
         m = measurements_table.c
         out: dict[int, dict] = {obs_id: {} for obs_id in obs_ids}
         for chunk in _chunks(obs_ids):
             rows = conn.execute(sa.select(m.observation_id, m.property, m.dimension, m.value, m.status, m.reason).where(m.observation_id.in_(chunk)))
             for r in rows:
-                out[r.observation_id][(r.property, r.dimension)] = (r.value, r.status, r.reason)
+                out[r.observation_id][(r.property, r.dimension)] = MeasuredValue(r.value, r.status, r.reason)
         return out
 
     def observation_keys(self) -> set[tuple[str, int, str]]:
@@ -414,18 +467,14 @@ class Store:
             rows = conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name).order_by(instances_table.c.name))
             return dict(rows.all())
 
-    def observations(self) -> list[dict]:
+    def observations(self) -> list[ObservationRow]:
         o = observations_table.c
         with self.engine.connect() as conn:
             rows = conn.execute(sa.select(observations_table).order_by(o.instance, o.repetition, o.experiment))
-            return [dict(r._mapping) for r in rows]
+            return [ObservationRow(**r._mapping) for r in rows]
 
-    def measurements(self, *, include_failed: bool = False) -> list[dict]:
-        """Every measurement joined with its observation, in a stable order.
-
-        Each row has ``instance``, ``class_name``, ``repetition``, ``experiment``,
-        ``property``, ``dimension``, ``value``, ``status`` and ``reason``.
-        """
+    def measurements(self, *, include_failed: bool = False) -> list[MeasurementRow]:
+        """Every measurement joined with its observation, in a stable order."""
         o, m, i = observations_table.c, measurements_table.c, instances_table.c
         query = (
             sa.select(o.instance, i.class_name, o.repetition, o.experiment, m.property, m.dimension, m.value, m.status, m.reason)
@@ -435,7 +484,7 @@ class Store:
         if not include_failed:
             query = query.where(m.status != Status.FAILED)
         with self.engine.connect() as conn:
-            return [dict(r._mapping) for r in conn.execute(query)]
+            return [MeasurementRow(*r) for r in conn.execute(query)]
 
     def counts(self) -> dict[str, int]:
         """Row counts of every table, for reports."""
@@ -466,50 +515,48 @@ class Store:
         if memberships:
             conn.execute(memberships_table.insert(), memberships)
 
-    def qualities(self) -> list[dict]:
+    def qualities(self) -> list[QualityRow]:
         q = qualities_table.c
         with self.engine.connect() as conn:
             rows = conn.execute(sa.select(qualities_table).order_by(q.property, q.idx))
-            return [{**dict(r._mapping), "centroid": json.loads(r.centroid)} for r in rows]
+            return [QualityRow(**{**r._mapping, "centroid": json.loads(r.centroid)}) for r in rows]
 
-    def holds(self) -> list[dict]:
+    def holds(self) -> list[HoldsRow]:
         h = holds_table.c
         with self.engine.connect() as conn:
-            return [dict(r._mapping) for r in conn.execute(sa.select(holds_table).order_by(h.instance, h.property))]
+            return [HoldsRow(**r._mapping) for r in conn.execute(sa.select(holds_table).order_by(h.instance, h.property))]
 
-    def memberships(self) -> list[dict]:
+    def memberships(self) -> list[MembershipRow]:
         m = memberships_table.c
         with self.engine.connect() as conn:
-            return [dict(r._mapping) for r in conn.execute(sa.select(memberships_table).order_by(m.class_name, m.quality))]
+            return [MembershipRow(**r._mapping) for r in conn.execute(sa.select(memberships_table).order_by(m.class_name, m.quality))]
 
     # -- ground truth (simulating backends) --------------------------------------------
 
-    def add_ground_truth(self, rows: Iterable[dict], *, conn: sa.Connection) -> int:
-        """Insert ``{instance, repetition, quantity, value}`` rows inside the caller's
-        transaction; a row already stored with the same value is skipped, one with another
-        value is an error. Returns the number inserted."""
+    def add_ground_truth(self, rows: Iterable[GroundTruthRow], *, conn: sa.Connection) -> int:
+        """Insert ground-truth rows inside the caller's transaction; a row already stored
+        with the same value is skipped, one with another value is an error. Returns the
+        number inserted."""
         ground_truth_table.create(conn, checkfirst=True)
         g = ground_truth_table.c
         rows = list(rows)
         stored: dict[tuple[str, int, str], float] = {}
-        for chunk in _chunks(sorted({row["instance"] for row in rows})):
+        for chunk in _chunks(sorted({row.instance for row in rows})):
             found = conn.execute(sa.select(g.instance, g.repetition, g.quantity, g.value).where(g.instance.in_(chunk)))
             stored.update({(r.instance, r.repetition, r.quantity): r.value for r in found})
-        new: dict[tuple[str, int, str], dict] = {}
+        new: dict[tuple[str, int, str], GroundTruthRow] = {}
         for row in rows:
-            key = (row["instance"], row["repetition"], row["quantity"])
-            before = stored.get(key, new[key]["value"] if key in new else None)
+            key = (row.instance, row.repetition, row.quantity)
+            before = stored.get(key, new[key].value if key in new else None)
             if before is None:
-                new[key] = {k: row[k] for k in ("instance", "repetition", "quantity", "value")}
-            elif before != row["value"]:
-                raise RocsError(
-                    f"ground truth {row['quantity']} of {row['instance']} repetition {row['repetition']} is stored as {before}, not {row['value']}"
-                )
+                new[key] = row
+            elif before != row.value:
+                raise RocsError(f"ground truth {row.quantity} of {row.instance} repetition {row.repetition} is stored as {before}, not {row.value}")
         if new:
-            conn.execute(ground_truth_table.insert(), list(new.values()))
+            conn.execute(ground_truth_table.insert(), [asdict(row) for row in new.values()])
         return len(new)
 
-    def ground_truth(self) -> list[dict]:
+    def ground_truth(self) -> list[GroundTruthRow]:
         """Every ground-truth row (instance, repetition, quantity, value), sorted; empty
         when no simulating backend wrote any."""
         g = ground_truth_table.c
@@ -517,7 +564,7 @@ class Store:
             if not sa.inspect(conn).has_table("ground_truth"):
                 return []
             rows = conn.execute(sa.select(ground_truth_table).order_by(g.instance, g.repetition, g.quantity))
-            return [dict(r._mapping) for r in rows]
+            return [GroundTruthRow(**r._mapping) for r in rows]
 
 
 def _chunks(items: list, size: int = 1000) -> Iterator[list]:
@@ -564,7 +611,13 @@ def _sqlite_pragmas(dbapi_conn, _record) -> None:
 __all__ = [
     "SCHEMA_VERSION",
     "STORE_FILE",
+    "GroundTruthRow",
+    "HoldsRow",
+    "MeasurementRow",
+    "MembershipRow",
     "ObservationRecord",
+    "ObservationRow",
+    "QualityRow",
     "RunInfo",
     "Store",
     "store_url",

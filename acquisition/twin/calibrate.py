@@ -229,7 +229,7 @@ def compare(run_dir: Path, dataset: Path) -> list[tuple[str, str, float, float, 
     twin: dict[tuple[str, str], list[float]] = defaultdict(list)
     with Store(run_dir) as store:
         for m in store.measurements():
-            twin[(m["class_name"], f"{m['property']}.{m['dimension']}")].append(m["value"])
+            twin[(m.class_name, f"{m.property}.{m.dimension}")].append(m.value)
     return [
         (cls, key, statistics.mean(values), statistics.mean(real[(cls, key)]), len(values))
         for (cls, key), values in sorted(twin.items())

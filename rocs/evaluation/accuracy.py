@@ -159,16 +159,16 @@ def comparisons(store: Store, shapes: dict[str, str], *, min_depth: float | None
         min_depth = hollowness_min_depth(store)
     truth: dict[tuple[str, int], dict[str, float]] = defaultdict(dict)
     for row in truth_rows:
-        truth[(row["instance"], row["repetition"])][row["quantity"]] = row["value"]
+        truth[(row.instance, row.repetition)][row.quantity] = row.value
     measured: dict[tuple[str, int], dict[tuple[str, str], float]] = defaultdict(dict)
     classes: dict[str, str] = {}
     failures: dict[str, int] = defaultdict(int)
     for row in store.measurements(include_failed=True):
-        classes[row["instance"]] = row["class_name"]
-        if row["value"] is None:
-            failures[row["property"]] += 1
+        classes[row.instance] = row.class_name
+        if row.value is None:
+            failures[row.property] += 1
             continue
-        measured[(row["instance"], row["repetition"])][(row["property"], row["dimension"])] = row["value"]
+        measured[(row.instance, row.repetition)][(row.property, row.dimension)] = row.value
     out: list[Comparison] = []
     for key in sorted(measured):
         instance, repetition = key

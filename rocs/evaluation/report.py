@@ -255,7 +255,7 @@ def _accuracy(ctx: _Context) -> Section:
     section = Section("accuracy", TITLES["accuracy"])
     truth = ctx.store.ground_truth()
     if not truth:
-        backends = sorted({o["backend"] for o in ctx.store.observations()})
+        backends = sorted({o.backend for o in ctx.store.observations()})
         raise RocsError(f"this run has no ground truth (its observations come from: {', '.join(backends) or 'nothing'}); "
                         "only a run acquired on the twin records what the extractors should find")
     from rocs.evaluation import accuracy

@@ -79,11 +79,11 @@ def physical_samples(store: Store) -> PhysicalSamples:
     by_instance: dict[str, dict[str, list[tuple[int, float]]]] = defaultdict(lambda: defaultdict(list))
     classes: dict[str, str] = {}
     for row in store.measurements():
-        column = column_of(row["property"], row["dimension"])
-        if column is None or row["value"] is None:
+        column = column_of(row.property, row.dimension)
+        if column is None or row.value is None:
             continue
-        classes[row["instance"]] = row["class_name"]
-        by_instance[row["instance"]][column].append((row["repetition"], row["value"]))
+        classes[row.instance] = row.class_name
+        by_instance[row.instance][column].append((row.repetition, row.value))
     ordered = sorted(classes, key=instance_sort_key)
     values = {i: {c: [v for _, v in sorted(pairs)] for c, pairs in by_instance[i].items()} for i in ordered}
     return PhysicalSamples({i: classes[i] for i in ordered}, values)

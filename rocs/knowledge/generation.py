@@ -51,10 +51,10 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
     samples: dict[str, dict[str, dict[str, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
     classes: dict[str, str] = {}
     for row in store.measurements():
-        if row["value"] is None:
+        if row.value is None:
             continue
-        classes[row["instance"]] = row["class_name"]
-        samples[row["instance"]][row["property"]][row["dimension"]].append(row["value"])
+        classes[row.instance] = row.class_name
+        samples[row.instance][row.property][row.dimension].append(row.value)
     instances = sorted(samples, key=instance_sort_key)
     aggregated = {
         i: {p: {d: float(reduce(v)) for d, v in dims.items()} for p, dims in samples[i].items()}

@@ -109,17 +109,17 @@ def load_kb(store: Store) -> KnowledgeBase:
         RocsError: when no knowledge has been built yet.
     """
     qualities = {
-        q["label"]: Quality(q["label"], q["property"], q["idx"], tuple(q["centroid"]))
+        q.label: Quality(q.label, q.property, q.idx, tuple(q.centroid))
         for q in store.qualities()
     }
     if not qualities:
         raise RocsError(f"{store.location}: no knowledge base yet; run `rocs build-kb` first")
     holds: dict[str, dict[str, str]] = {}
     for h in store.holds():
-        holds.setdefault(h["instance"], {})[h["property"]] = h["quality"]
+        holds.setdefault(h.instance, {})[h.property] = h.quality
     memberships: dict[str, dict[str, Membership]] = {}
     for m in store.memberships():
-        memberships.setdefault(m["class_name"], {})[m["quality"]] = Membership(m["class_name"], m["quality"], m["proportion"], m["count"], m["class_size"])
+        memberships.setdefault(m.class_name, {})[m.quality] = Membership(m.class_name, m.quality, m.proportion, m.count, m.class_size)
     runs = store.runs()
     builds = [r for r in runs if r.kind == "build-kb"]
     provenance = {}

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rocs.core.errors import RocsError
+from rocs.core.records import MeasuredValue
 from rocs.core.definitions import PHYSICAL
 from rocs.core.status import Status
 
@@ -50,9 +51,9 @@ class PropertyValue:
     def failed(cls, prop: str, reason: str) -> "PropertyValue":
         return cls(prop, None, Status.FAILED, reason)
 
-    def records(self) -> dict[tuple[str, str], tuple[float | None, str, str]]:
-        """``{(property, dimension): (value, status, reason)}`` for an ObservationRecord."""
+    def records(self) -> dict[tuple[str, str], MeasuredValue]:
+        """``{(property, dimension): MeasuredValue}`` for an ObservationRecord."""
         dims = PHYSICAL[self.property].dimensions
         if self.value is None:
-            return {(self.property, d): (None, self.status, self.reason) for d in dims}
-        return {(self.property, d): (v, self.status, self.reason) for d, v in zip(dims, self.value)}
+            return {(self.property, d): MeasuredValue(None, self.status, self.reason) for d in dims}
+        return {(self.property, d): MeasuredValue(v, self.status, self.reason) for d, v in zip(dims, self.value)}

@@ -27,7 +27,7 @@ def cfg():
 
 
 def _values(store: Store) -> dict:
-    return {(m["instance"], m["repetition"], m["property"], m["dimension"]): (m["value"], m["status"]) for m in store.measurements(include_failed=True)}
+    return {(m.instance, m.repetition, m.property, m.dimension): (m.value, m.status) for m in store.measurements(include_failed=True)}
 
 
 @pytest.fixture(scope="module")
@@ -45,11 +45,11 @@ def test_resume_does_not_redo_or_duplicate(interrupted_then_resumed):
     assert (second["planned"], second["stored"], second["inserted"], second["skipped"]) == (1, 1, 4, 0)
     assert (third["planned"], third["stored"], third["inserted"]) == (0, 0, 0)
     with Store(run) as store:
-        keys = [(o["instance"], o["repetition"], o["experiment"]) for o in store.observations()]
+        keys = [(o.instance, o.repetition, o.experiment) for o in store.observations()]
         assert len(keys) == len(set(keys)) == 8
         truth = store.ground_truth()
-        assert len({(t["instance"], t["repetition"], t["quantity"]) for t in truth}) == len(truth)
-        got = {(t["repetition"], t["quantity"]): t["value"] for t in truth}
+        assert len({(t.instance, t.repetition, t.quantity) for t in truth}) == len(truth)
+        got = {(t.repetition, t.quantity): t.value for t in truth}
         mass = load_catalog(ROOT / "config" / "catalog" / "household.yaml").instance("metal_box_1")[2].mass
         assert got[(1, "mass")] == pytest.approx(mass) and (2, "onset_angle") in got
         assert [r.kind for r in store.runs()] == ["acquire"] * 3
@@ -74,7 +74,7 @@ def test_two_workers_give_the_numbers_of_one(cfg, interrupted_then_resumed, tmp_
         a = {k: v for k, v in _values(one).items() if k[1] == 1}
         b = {k: v for k, v in _values(two).items() if k[0] == "metal_box_1"}
         assert a == b
-        assert {r["instance"] for r in two.ground_truth()} == {"metal_box_1", "sponge_1"}
+        assert {r.instance for r in two.ground_truth()} == {"metal_box_1", "sponge_1"}
 
 
 def test_raw_files_round_trip_and_reextract_to_the_same_values(interrupted_then_resumed, tmp_path):

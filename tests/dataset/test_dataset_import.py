@@ -100,7 +100,7 @@ def test_headerless_files_and_any_row_order(tmp_path):
     (src / "size.csv").write_text("cup_2_1,0.5,1,0.25\ncup_1_1,1,0.5,0.5\n")
     _import(src, tmp_path / "run")
     with Store(tmp_path / "run") as store:
-        rows = {(r["instance"], r["dimension"]): r["value"] for r in store.measurements()}
+        rows = {(r.instance, r.dimension): r.value for r in store.measurements()}
     assert rows[("cup_2", "height")] == 0.25 and rows[("cup_1", "length")] == 1.0
 
 

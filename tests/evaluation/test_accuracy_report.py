@@ -12,7 +12,8 @@ from rocs.core.errors import RocsError
 from rocs.evaluation.accuracy import comparisons, summarise, write_accuracy_report
 from rocs.evaluation.fidelity import write_fidelity_report
 from rocs.core.status import Status
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import GroundTruthRow, Store
 
 
 def _record(instance, cls, rep, experiment, values):
@@ -44,7 +45,7 @@ def twin_run(tmp_path):
             records.append(_record(inst, cls, rep, "rigidity", {("rigidity", "rigidity"): (0.11, Status.OK, "")}))
             records.append(_record(inst, cls, rep, "roughness", {("roughness", "roughness"): (None, Status.FAILED, "marker never seen") if rep == 2 else (0.26, Status.OK, "")}))
             yaw = 0.1 if cls == "box" else 0.5
-            truth += [{"instance": inst, "repetition": rep, "quantity": q, "value": v} for q, v in {
+            truth += [GroundTruthRow(inst, rep, q, v) for q, v in {
                 "length": 0.1, "width": 0.1, "height": true_h, "yaw": yaw, "mass": 0.2 if cls == "cup" else 0.3,
                 "cavity_depth": 0.09 if cls == "cup" else 0.0, "oracle_flatness": 0.95 if cls == "box" else 0.0,
                 "deformation": 0.001 * true_h / 0.05, "pad_compression": 0.005 * true_h / 0.05, "onset_angle": 0.25 * math.pi / 2, "onset_mode": 0,

@@ -20,7 +20,7 @@ from rocs.core.errors import RocsError
 from rocs.evaluation.report import write_report
 from rocs.evaluation.samples import COLUMNS
 from rocs.knowledge import build_kb
-from rocs.store import Store
+from rocs.store import GroundTruthRow, Store
 from rocs.synthetic import generate_rocs_dataset
 
 CLASSES = ["ball", "cup", "tray"]
@@ -189,7 +189,7 @@ def test_accuracy_section_uses_the_runs_ground_truth(tmp_path):
     catalog.write_text(yaml.safe_dump({"classes": {c: {"shape": "box", "instances": [{"name": f"{c}_1", **instance}]} for c in CLASSES}}))
     weights = _source_values(data, "weight", "weight")
     # The scale is off by 2 g for cup_1 and exact otherwise.
-    rows = [{"instance": i, "repetition": r, "quantity": "mass", "value": w + (0.002 if i == "cup_1" else 0.0)}
+    rows = [GroundTruthRow(i, r, "mass", w + (0.002 if i == "cup_1" else 0.0))
             for i, ws in weights.items() for r, w in enumerate(ws, start=1)]
     with Store(run) as store, store.transaction() as conn:
         store.add_ground_truth(rows, conn=conn)
@@ -199,7 +199,7 @@ def test_accuracy_section_uses_the_runs_ground_truth(tmp_path):
     assert section["status"] == "ok", section
     heaviness = section["overall"]["heaviness"]
     assert heaviness["n"] == len(rows)
-    cup_1 = sum(1 for r in rows if r["instance"] == "cup_1")
+    cup_1 = sum(1 for r in rows if r.instance == "cup_1")
     assert heaviness["mae"] == pytest.approx(2.0 * cup_1 / len(rows), rel=1e-6)  # grams
     assert heaviness["worst"] == pytest.approx(2.0, rel=1e-6)
     overall = _read(tmp_path / "report" / "accuracy_overall.csv")

@@ -8,7 +8,8 @@ from rocs.config import KnowledgeConfig
 from rocs.knowledge import build_kb
 from rocs.properties import PHYSICAL
 from rocs.core.status import Status
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import Store
 
 
 SMALL_KNOWLEDGE = KnowledgeConfig(k_default=3, n_init=5, seed=0)

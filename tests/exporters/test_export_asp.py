@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from collections import Counter
 
 import clingo
@@ -43,8 +45,8 @@ def test_membership_atoms_equal_stored_memberships(generated_run, tmp_path):
     atoms = ground(out)
     assert len(memberships) > len(kb.classes)  # some class splits over qualities
     assert len(atoms["membership/3"]) == len(memberships)
-    assert sorted(atoms["membership/3"]) == sorted((m["class_name"], m["quality"], per_mille(m["proportion"])) for m in memberships)
-    assert sorted(atoms["holds/2"]) == sorted((h["instance"], h["quality"]) for h in holds)
+    assert sorted(atoms["membership/3"]) == sorted((m.class_name, m.quality, per_mille(m.proportion)) for m in memberships)
+    assert sorted(atoms["holds/2"]) == sorted((h.instance, h.quality) for h in holds)
     assert sorted(atoms["class/1"]) == [(c,) for c in kb.classes]
     assert sorted(atoms["instance_of/2"]) == sorted(kb.instances.items())
     sizes = Counter(kb.instances.values())
@@ -77,7 +79,7 @@ def test_measurements_are_integer_micro_units(generated_run, tmp_path):
     atoms = ground(out)
     assert len(atoms["measured/5"]) == len(rows)
     row = rows[0]
-    assert (row["instance"], row["property"], row["dimension"], row["repetition"], round(row["value"] * 1_000_000)) in atoms["measured/5"]
+    assert (row.instance, row.property, row.dimension, row.repetition, round(row.value * 1_000_000)) in atoms["measured/5"]
 
 
 def test_a_name_ending_in_a_newline_is_quoted_not_pasted():
@@ -103,7 +105,7 @@ def test_a_crafted_property_name_of_a_measurement_adds_no_rule(generated_run, tm
     # The store's property column is free text. Pasted, this name closes the fact, adds
     # a rule and opens a fact that the rest of the line completes.
     crafted = "x,d,1,1). evil :- measured(I,P,D,R,V). m(a"
-    row = {**rows[0], "property": crafted}
+    row = replace(rows[0], property=crafted)
     program = facts(kb, ExportOptions(), [row])
     statements = []
     clingo.ast.parse_string(program, statements.append)
@@ -114,20 +116,20 @@ def test_a_crafted_property_name_of_a_measurement_adds_no_rule(generated_run, tm
     out.write_text(program, encoding="utf-8")
     atoms = ground(out)
     assert "evil/0" not in atoms and "m/4" not in atoms
-    assert atoms["measured/5"] == [(row["instance"], crafted, row["dimension"], row["repetition"], round(row["value"] * 1_000_000))]
+    assert atoms["measured/5"] == [(row.instance, crafted, row.dimension, row.repetition, round(row.value * 1_000_000))]
 
 
 @pytest.mark.parametrize("value", [2148.0, -2148.0, float("inf"), float("nan")])
 def test_a_measurement_beyond_clingo_integers_is_a_clear_error(generated_run, value):
     kb, rows = _stored_kb_and_rows(generated_run)
-    row = {**rows[0], "value": value}
-    with pytest.raises(RocsError, match=f"measurement of '{row['instance']}', '{row['property']}'.*32-bit"):
+    row = replace(rows[0], value=value)
+    with pytest.raises(RocsError, match=f"measurement of '{row.instance}', '{row.property}'.*32-bit"):
         facts(kb, ExportOptions(), [row])
 
 
 def test_the_largest_measurement_clingo_holds_is_exported_exactly(generated_run, tmp_path):
     kb, rows = _stored_kb_and_rows(generated_run)
-    rows = [{**rows[0], "value": 2147.483647}, {**rows[1], "value": -2147.483648}]
+    rows = [replace(rows[0], value=2147.483647), replace(rows[1], value=-2147.483648)]
     out = tmp_path / "kb.lp"
     out.write_text(facts(kb, ExportOptions(), rows), encoding="utf-8")
     assert sorted(m[-1] for m in ground(out)["measured/5"]) == [-(2**31), 2**31 - 1]

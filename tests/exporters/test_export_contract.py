@@ -107,7 +107,7 @@ def test_the_rocs_csv_export_stays_importable(generated_run, tmp_path):
 
     with Store(generated_run) as store:
         EXPORTERS["rocs-csv"].export(ExportSource(store), tmp_path / "csv", ExportOptions())
-        stored = {(o["instance"], o["repetition"]) for o in store.observations()}
+        stored = {(o.instance, o.repetition) for o in store.observations()}
     assert (tmp_path / "csv" / "provenance.json").exists()
     assert {(r.instance, r.repetition) for r in read_rocs_dir(tmp_path / "csv").records} == stored
 

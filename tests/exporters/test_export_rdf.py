@@ -19,7 +19,8 @@ from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb
 from rocs.core.status import Status
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import Store
 
 pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
 
@@ -78,7 +79,7 @@ def test_instances_hold_exactly_the_stored_qualities(generated_graph):
     kb, _, holds, _, g = generated_graph
     ns = DataNamespace(BASE)
     got = sorted((ns.name_of(s, "instance"), ns.name_of(o, "quality")) for s, o in g.subject_objects(ROCS.hasQuality))
-    assert got == sorted((h["instance"], h["quality"]) for h in holds)
+    assert got == sorted((h.instance, h.quality) for h in holds)
     for instance, cls in kb.instances.items():
         iri = ns.instance(instance)
         assert (iri, RDF.type, OWL.NamedIndividual) in g
@@ -92,15 +93,15 @@ def test_memberships_are_reified_nodes_with_exact_proportions(generated_graph):
     nodes = set(g.subjects(RDF.type, ROCS.Membership))
     assert len(nodes) == len(memberships)
     for m in memberships:
-        node = ns.membership(m["class_name"], m["quality"])
+        node = ns.membership(m.class_name, m.quality)
         assert node in nodes
-        assert g.value(node, ROCS.concept) == ns.object_class(m["class_name"])
-        assert g.value(node, ROCS.quality) == ns.quality(m["quality"])
+        assert g.value(node, ROCS.concept) == ns.object_class(m.class_name)
+        assert g.value(node, ROCS.quality) == ns.quality(m.quality)
         proportion = g.value(node, ROCS.proportion)
         assert proportion.datatype == URIRef("http://www.w3.org/2001/XMLSchema#decimal")
-        assert isinstance(proportion.toPython(), Decimal) and float(proportion.toPython()) == m["proportion"]
-        assert g.value(node, ROCS.count).toPython() == m["count"]
-        assert g.value(node, ROCS.classSize).toPython() == m["class_size"]
+        assert isinstance(proportion.toPython(), Decimal) and float(proportion.toPython()) == m.proportion
+        assert g.value(node, ROCS.count).toPython() == m.count
+        assert g.value(node, ROCS.classSize).toPython() == m.class_size
 
 
 def test_classes_sit_under_household_object_under_dul_physical_object(generated_graph):

@@ -105,9 +105,9 @@ def test_failed_observation_and_store_round_trip(tmp_path):
     with store.transaction() as conn:
         run = store.begin_run(conn, "test", config={}, config_hash="", seeds={})
         store.add_observations([result.record(failed), extract(ok, PARAMS).record(ok)], run_id=run, conn=conn)
-    rows = {(r["property"], r["status"]): r for r in store.measurements(include_failed=True)}
-    assert rows[("roughness", Status.FAILED)]["reason"] == "object fell off the ramp"
-    assert rows[("heaviness", Status.OK)]["value"] == 0.257
+    rows = {(r.property, r.status): r for r in store.measurements(include_failed=True)}
+    assert rows[("roughness", Status.FAILED)].reason == "object fell off the ramp"
+    assert rows[("heaviness", Status.OK)].value == 0.257
 
 
 def test_malformed_observations_are_rocs_errors():

@@ -32,7 +32,7 @@ def _acquire(*args: str):
 
 def _values(run: Path) -> dict:
     with Store(run) as store:
-        return {(m["instance"], m["repetition"], m["property"], m["dimension"]): (m["value"], m["status"], m["reason"]) for m in store.measurements(include_failed=True)}
+        return {(m.instance, m.repetition, m.property, m.dimension): (m.value, m.status, m.reason) for m in store.measurements(include_failed=True)}
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_ros_replay_gives_the_twin_values(twin_session, tmp_path):
     twin, replay = _values(twin_session / "twin"), _values(tmp_path / "replay")
     assert len(twin) == 11 and replay == twin
     with Store(tmp_path / "replay") as store:
-        assert {o["backend"] for o in store.observations()} == {"rosbag"}
+        assert {o.backend for o in store.observations()} == {"rosbag"}
 
 
 def test_ros_ros2_bags_replay_the_same(twin_session, tmp_path):

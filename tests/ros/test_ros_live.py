@@ -36,7 +36,7 @@ def _free_port() -> int:
 
 def _values(run: Path) -> dict:
     with Store(run) as store:
-        return {(m["instance"], m["repetition"], m["property"], m["dimension"]): (m["value"], m["status"], m["reason"]) for m in store.measurements(include_failed=True)}
+        return {(m.instance, m.repetition, m.property, m.dimension): (m.value, m.status, m.reason) for m in store.measurements(include_failed=True)}
 
 
 def _stop(proc: subprocess.Popen) -> None:
@@ -120,7 +120,7 @@ def test_ros_live_robot_gives_the_direct_twin_values_and_records_them(ros_env, t
     assert len(direct) == 11
     assert live == direct, {k: (direct.get(k), live.get(k)) for k in set(direct) | set(live) if direct.get(k) != live.get(k)}
     with Store(tmp_path / "live") as store:
-        assert {o["backend"] for o in store.observations()} == {"ros"}
+        assert {o.backend for o in store.observations()} == {"ros"}
     # What the live backend saw, replayed from its (ROS 2) bags, is the same again.
     assert (tmp_path / "bags" / "cup_1" / "r1_rigidity" / "metadata.yaml").is_file()
     replay = _rocs(ros_env, "--out", str(tmp_path / "replay"), "--backend", "rosbag", "--bags", str(tmp_path / "bags"), "--topics", str(TOPICS))

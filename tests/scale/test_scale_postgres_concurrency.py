@@ -99,7 +99,7 @@ def test_scale_concurrent_writers_killed_and_restarted_end_with_exact_observatio
         measurements = store.measurements(include_failed=True)
         runs = store.runs()
 
-    keys = [(o["instance"], o["repetition"], o["experiment"]) for o in observations]
+    keys = [(o.instance, o.repetition, o.experiment) for o in observations]
     assert len(keys) == len(set(keys)) == len(expected)
     assert set(keys) == {(r.instance, r.repetition, r.experiment) for r in expected}
 
@@ -107,7 +107,7 @@ def test_scale_concurrent_writers_killed_and_restarted_end_with_exact_observatio
     # killed transaction left neither an observation without values nor stray values.
     stored = {}
     for m in measurements:
-        stored.setdefault((m["instance"], m["repetition"], m["experiment"]), {})[(m["property"], m["dimension"])] = m["value"]
+        stored.setdefault((m.instance, m.repetition, m.experiment), {})[(m.property, m.dimension)] = m.value
     want = {(r.instance, r.repetition, r.experiment): {k: v[0] for k, v in r.values.items()} for r in expected}
     assert stored == want
 
@@ -130,7 +130,7 @@ def test_scale_concurrent_writers_on_one_sqlite_store_wait_their_turn(tmp_path):
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err
     with Store(run_dir) as store:
-        keys = [(o["instance"], o["repetition"], o["experiment"]) for o in store.observations()]
+        keys = [(o.instance, o.repetition, o.experiment) for o in store.observations()]
         runs = store.runs()
     assert sorted(keys) == sorted((r.instance, r.repetition, r.experiment) for r in expected)
     assert sorted(int(r.id.split("-", 1)[0]) for r in runs) == list(range(1, len(runs) + 1))

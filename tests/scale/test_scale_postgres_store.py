@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import filecmp
 import json
 from pathlib import Path
@@ -36,9 +38,7 @@ def test_scale_real_dataset_on_postgres_gives_the_sqlite_knowledge_byte_for_byte
     with Store(real_run) as lite, Store(pg_url) as pg:
         # Same rows in the same order (names compare byte-wise on both), same floats.
         assert pg.measurements(include_failed=True) == lite.measurements(include_failed=True)
-        assert [{k: v for k, v in o.items() if k != "run_id"} for o in pg.observations()] == [
-            {k: v for k, v in o.items() if k != "run_id"} for o in lite.observations()
-        ]
+        assert [replace(o, run_id="") for o in pg.observations()] == [replace(o, run_id="") for o in lite.observations()]
         # Same run ids too: the same steps with the same configuration, in any store.
         assert pg.qualities() == lite.qualities()
         assert pg.memberships() == lite.memberships()

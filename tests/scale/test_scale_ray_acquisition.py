@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import json
 import os
 import signal
@@ -58,7 +60,7 @@ def _stored_instances(url: str) -> set[str]:
 
 
 def _comparable(store: Store) -> tuple:
-    observations = [{k: v for k, v in o.items() if k not in ("id", "run_id")} for o in store.observations()]
+    observations = [replace(o, id=0, run_id="") for o in store.observations()]
     return observations, store.measurements(include_failed=True), store.ground_truth()
 
 

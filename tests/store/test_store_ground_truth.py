@@ -5,11 +5,12 @@ from __future__ import annotations
 import pytest
 
 from rocs.core.errors import RocsError
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import GroundTruthRow, Store
 
 
-def _truth(instance: str, repetition: int, **values: float) -> list[dict]:
-    return [{"instance": instance, "repetition": repetition, "quantity": q, "value": v} for q, v in values.items()]
+def _truth(instance: str, repetition: int, **values: float) -> list[GroundTruthRow]:
+    return [GroundTruthRow(instance, repetition, q, v) for q, v in values.items()]
 
 
 def test_ground_truth_is_added_once_and_a_changed_value_is_refused(tmp_path):
