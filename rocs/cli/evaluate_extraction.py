@@ -13,7 +13,7 @@ from rocs.cli.evaluate import evaluate_app
 @evaluate_app.command("accuracy")
 def accuracy_command(
     run_dir: Path = typer.Argument(..., help="Twin run directory (its store holds the ground truth)."),
-    out: Path = typer.Option(..., "--out", "-o", help="Directory for accuracy.md and accuracy.csv."),
+    out: Path = typer.Option(..., "--out", "-o", help="Directory for accuracy.html, accuracy.md and accuracy.csv."),
     catalog: Path | None = typer.Option(None, "--catalog", help="Twin catalog the run used (default: the config's acquisition.catalog)."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
@@ -43,7 +43,7 @@ def accuracy_command(
 def fidelity_command(
     twin_run: Path = typer.Argument(..., help="Twin run directory."),
     real_run: Path = typer.Argument(..., help="Real run directory (e.g. data/rocs-dataset imported with rocs import-rocs)."),
-    out: Path = typer.Option(..., "--out", "-o", help="Directory for fidelity.md and its CSVs."),
+    out: Path = typer.Option(..., "--out", "-o", help="Directory for fidelity.html, fidelity.md and their CSVs."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:

@@ -2,8 +2,10 @@
 
 For every observation of a twin run, the extracted value is compared with what the twin
 recorded that the extractor should find; errors are summarised per class and property
-(mean absolute error, largest error and its instance, mean signed error) and written as
-Markdown and CSV. Two comparisons are biased by the method, not by an error, and the
+(mean absolute error, largest error and its instance, mean signed error).
+:func:`evaluate_accuracy` computes, :func:`accuracy_section` describes the result as a
+report section (the evaluation report shows it too), and :func:`write_accuracy_report`
+writes it as ``accuracy.html``, ``accuracy.md`` and ``accuracy.csv``. Two comparisons are biased by the method, not by an error, and the
 report says so and measures them:
 
 * size length: one lateral view sees only the object's front (half the depth of a ball,
@@ -26,11 +28,9 @@ Truths, per observation (``Store.ground_truth()`` rows):
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,13 @@ import numpy as np
 from acquisition.twin.catalog import load_catalog
 from rocs.config import ExtractionConfig
 from rocs.core.errors import RocsError
+from rocs.evaluation.section import Page, Section, write_page
+from rocs.evaluation.table import RecordTable
 from rocs.store import Store
+
+TITLE = "Accuracy against ground truth"
+INTRO = ("Extracted values against the twin's ground truth, per class and property (issue 4). Only a run "
+         "acquired on the twin has ground truth.")
 
 ONSET_MODES = {0: "slide", 1: "roll", 2: "tip"}
 ROUND_SHAPES = {"ball", "round_vessel"}
@@ -239,14 +245,14 @@ def _bias_notes(items: list[Comparison], min_depth: float) -> list[str]:
     if by_class:
         ratios = ", ".join(f"{cls} {np.mean(r):.2f}" for cls, r in sorted(by_class.items()))
         notes.append(
-            "**Size length is short by design.** The side camera sees the object's front (and its top where the "
+            "Size length is short by design. The side camera sees the object's front (and its top where the "
             "top is below the camera's line of sight), never its back; measured/true length per class: " + ratios + "."
         )
     pad = [c.truth for c in items if c.quantity == "rigidity_tool"]
     own = [c.truth for c in items if c.quantity == "rigidity"]
     if pad and own:
         notes.append(
-            "**Rigidity includes the pad.** The tool's travel after contact is the object's deformation plus the "
+            "Rigidity includes the pad. The tool's travel after contact is the object's deformation plus the "
             f"compression of the pad under the plate; on average the pad adds {np.mean(np.array(pad) - np.array(own)):.3f} "
             "to ri (pad compression over object height). `rigidity_tool` compares with object + pad, `rigidity` with the object alone."
         )
@@ -255,64 +261,95 @@ def _bias_notes(items: list[Comparison], min_depth: float) -> list[str]:
         if group:
             errors = np.array([c.error for c in group])
             notes.append(
-                f"**Roughness of {mode}ing objects** ({len(group)} observations) is reported apart: the hidden marker "
+                f"Roughness of {mode}ing objects ({len(group)} observations) is reported apart: the hidden marker "
                 f"shows when the object has {mode}ed off it, not at the onset of motion; mean error {np.mean(errors):+.3f}."
             )
     notes.append(
-        f"**Hollowness** follows the sanitizing rule on both sides: a cavity shallower than {min_depth * 100:g} cm is 0 in the truth "
-        "as in the extraction. **Size** (normalised) inherits the length bias wherever length is the largest dimension."
+        f"Hollowness follows the sanitizing rule on both sides: a cavity shallower than {min_depth * 100:g} cm is 0 in the truth "
+        "as in the extraction. Size (normalised) inherits the length bias wherever length is the largest dimension."
     )
     return notes
 
 
 @dataclass(frozen=True)
-class AccuracyReport:
-    """What :func:`write_accuracy_report` wrote and found."""
+class Accuracy:
+    """A twin run's extracted values against its ground truth.
 
+    Attributes:
+        run: the store's location.
+        summaries: per class and quantity, then over all classes (:func:`summarise`).
+        failures: failed measurements per property.
+        notes: the biases by design, measured on this run.
+    """
+
+    run: str
     summaries: list[Summary]
     failures: dict[str, int]
     notes: list[str]
-    paths: list[Path]
 
     def overall(self, quantity: str) -> Summary | None:
         return next((s for s in self.summaries if s.class_name == "all" and s.quantity == quantity), None)
 
 
-def _fmt(value: float, unit: str) -> str:
-    if math.isnan(value):
-        return ""
-    return f"{value:.2f}" if unit in ("g", "mm") else f"{value:.4f}"
+@dataclass(frozen=True)
+class AccuracyReport(Accuracy):
+    """What :func:`write_accuracy_report` found, and the files it wrote."""
+
+    paths: list[Path] = field(default_factory=list)
 
 
-def _csv(summaries: list[Summary]) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["class", "quantity", "unit", "n", "mae", "bias", "worst", "worst_instance", "target", "within_target"])
-    for s in summaries:
-        unit, _, target, _ = QUANTITIES[s.quantity]
-        writer.writerow([s.class_name, s.quantity, unit, s.n, repr(s.mae), repr(s.bias), repr(s.worst), s.worst_instance,
-                         "" if target is None else repr(target), "" if math.isnan(s.within) else repr(s.within)])
-    return buf.getvalue()
+def evaluate_accuracy(store: Store, catalog: Path | str, *, truth_rows: list[dict] | None = None) -> Accuracy:
+    """Compare a twin run's extracted values with its ground truth.
+
+    Args:
+        store: the run's open store.
+        catalog: the twin catalog the run used (for each class's shape).
+        truth_rows: ``store.ground_truth()`` when the caller has read it already.
+
+    Raises:
+        RocsError: when the run has no ground truth, or no value has a truth to compare with.
+    """
+    if truth_rows is None:
+        truth_rows = store.ground_truth()
+    if not truth_rows:
+        raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
+    min_depth = hollowness_min_depth(store)
+    items, failures = comparisons(store, class_shapes(Path(catalog)), min_depth=min_depth, truth_rows=truth_rows)
+    if not items:
+        raise RocsError(f"{store.location}: no extracted value has a ground truth to compare with")
+    return Accuracy(store.location, summarise(items), failures, _bias_notes(items, min_depth))
 
 
-def _markdown(summaries: list[Summary], failures: dict[str, int], notes: list[str], run: str) -> str:
-    lines = ["# Extraction accuracy against the twin's ground truth", "", f"Run: `{run}`", "", "## Overall", ""]
-    lines += ["| quantity | unit | n | MAE | bias | worst | worst instance | target | within target |", "|---|---|---:|---:|---:|---:|---|---|---:|"]
-    for s in summaries:
-        if s.class_name != "all":
-            continue
-        unit, _, _, what = QUANTITIES[s.quantity]
-        within = "" if math.isnan(s.within) else f"{s.within:.0%}"
-        lines.append(f"| {s.quantity} | {unit} | {s.n} | {_fmt(s.mae, unit)} | {_fmt(s.bias, unit)} | {_fmt(s.worst, unit)} | {s.worst_instance} | {what} | {within} |")
-    lines += ["", "Failed measurements: " + (", ".join(f"{p} {n}" for p, n in sorted(failures.items())) or "none") + ".", "", "## Biases by design", ""]
-    lines += [f"- {n}" for n in notes]
-    lines += ["", "## Per class", "", "| class | quantity | n | MAE | bias | worst | worst instance |", "|---|---|---:|---:|---:|---:|---|"]
-    for s in summaries:
-        if s.class_name == "all":
-            continue
-        unit = QUANTITIES[s.quantity][0]
-        lines.append(f"| {s.class_name} | {s.quantity} | {s.n} | {_fmt(s.mae, unit)} | {_fmt(s.bias, unit)} | {_fmt(s.worst, unit)} | {s.worst_instance} |")
-    return "\n".join(lines) + "\n"
+def accuracy_section(result: Accuracy) -> Section:
+    """The result as a report section: the overall errors, every class's, and the biases.
+
+    Tables: ``accuracy_overall`` (one row per quantity over all classes) and ``accuracy``
+    (one row per class and quantity, the ``"all"`` rows included; its CSV columns are
+    ``class, quantity, unit, n, mae, bias, worst, worst_instance, target, within_target``,
+    errors in the quantity's unit).
+    """
+    overall = [s for s in result.summaries if s.class_name == "all"]
+    overall_rows = tuple(
+        (s.quantity, QUANTITIES[s.quantity][0] or "-", s.n, s.mae, s.bias, s.worst, s.worst_instance, QUANTITIES[s.quantity][3], s.within)
+        for s in overall
+    )
+    every_row = tuple(
+        (s.class_name, s.quantity, QUANTITIES[s.quantity][0], s.n, s.mae, s.bias, s.worst, s.worst_instance, QUANTITIES[s.quantity][2], s.within)
+        for s in result.summaries
+    )
+    errors = {"MAE": ".4g", "bias": "+.4g", "worst": ".4g", "within target": ".0%", "mae": ".4g", "within_target": ".0%"}
+    section = Section("accuracy", TITLE, INTRO, notes=list(result.notes))
+    if result.failures:
+        section.notes.append("Failed measurements: " + ", ".join(f"{p} {n}" for p, n in sorted(result.failures.items())) + ".")
+    section.tables += [
+        RecordTable("accuracy_overall", "Extracted against true values over all classes (errors in the quantity's unit)",
+                    ("quantity", "unit", "n", "MAE", "bias", "worst", "worst instance/repetition", "target", "within target"), overall_rows, errors),
+        RecordTable("accuracy", "Errors per class and quantity, and over all classes (class all), in the quantity's unit",
+                    ("class", "quantity", "unit", "n", "mae", "bias", "worst", "worst_instance", "target", "within_target"), every_row, errors),
+    ]
+    section.summary = {"overall": {s.quantity: {"n": s.n, "mae": s.mae, "bias": s.bias, "worst": s.worst} for s in overall},
+                       "failures": result.failures}
+    return section
 
 
 def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, catalog: Path | str,
@@ -321,7 +358,8 @@ def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, c
 
     Args:
         run_dir: the run directory (or its open store, left open).
-        out_dir: where ``accuracy.md`` and ``accuracy.csv`` go (created).
+        out_dir: where ``accuracy.html``, ``accuracy.md``, ``accuracy.csv`` and
+            ``accuracy_overall.csv``/``.md`` go (created).
         catalog: the twin catalog the run used (for each class's shape).
         truth_rows: ``store.ground_truth()`` when the caller has read it already.
 
@@ -329,24 +367,10 @@ def write_accuracy_report(run_dir: Path | str | Store, out_dir: Path | str, *, c
         The summaries, failure counts, bias notes and the written paths.
     """
     if isinstance(run_dir, Store):
-        return _write_accuracy_report(run_dir, Path(out_dir), Path(catalog), truth_rows)
-    with Store(run_dir) as store:
-        return _write_accuracy_report(store, Path(out_dir), Path(catalog), truth_rows)
-
-
-def _write_accuracy_report(store: Store, out: Path, catalog: Path, truth_rows: list[dict] | None) -> AccuracyReport:
-    if truth_rows is None:
-        truth_rows = store.ground_truth()
-    if not truth_rows:
-        raise RocsError(f"{store.location}: no ground truth; only a run acquired on the twin records what the extractors should find")
-    min_depth = hollowness_min_depth(store)
-    items, failures = comparisons(store, class_shapes(catalog), min_depth=min_depth, truth_rows=truth_rows)
-    if not items:
-        raise RocsError(f"{store.location}: no extracted value has a ground truth to compare with")
-    summaries = summarise(items)
-    notes = _bias_notes(items, min_depth)
-    out.mkdir(parents=True, exist_ok=True)
-    md, csv_path = out / "accuracy.md", out / "accuracy.csv"
-    md.write_text(_markdown(summaries, failures, notes, store.location), encoding="utf-8")
-    csv_path.write_text(_csv(summaries), encoding="utf-8")
-    return AccuracyReport(summaries, failures, notes, [md, csv_path])
+        result = evaluate_accuracy(run_dir, catalog, truth_rows=truth_rows)
+    else:
+        with Store(run_dir) as store:
+            result = evaluate_accuracy(store, catalog, truth_rows=truth_rows)
+    page = Page("accuracy", "Extraction accuracy against the twin's ground truth", [f"Run: `{result.run}`"], [accuracy_section(result)])
+    paths = write_page(page, out_dir)
+    return AccuracyReport(result.run, result.summaries, result.failures, result.notes, paths)

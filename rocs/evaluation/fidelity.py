@@ -13,16 +13,19 @@ physical columns:
   their dominant quality; the fidelity goal is that both KBs agree on which classes share
   qualities. Quality labels are not compared across runs (their centroids differ); only
   the class-pair relation is.
+
+:func:`compare_runs` computes, :func:`fidelity_sections` describes the result as report
+sections, and :func:`write_fidelity_report` writes them as ``fidelity.html``,
+``fidelity.md`` and one CSV per table.
 """
 
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
+import dataclasses
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +34,9 @@ from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.evaluation.correlation import correlation_table
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
+from rocs.evaluation.section import UNAVAILABLE, Page, Section, write_page
 from rocs.evaluation.stability import stability_table
+from rocs.evaluation.table import RecordTable, Table, TextTable
 from rocs.knowledge.generation import generate, instance_values
 from rocs.properties import ALL
 from rocs.store import Store
@@ -89,19 +94,23 @@ def dominant_qualities(store: Store, config: KnowledgeConfig) -> dict[str, dict[
 
 
 @dataclass(frozen=True)
-class FidelityReport:
-    """What :func:`write_fidelity_report` found and wrote.
+class Fidelity:
+    """How a twin run compares with a real run.
 
     Attributes:
+        twin, real: the two stores' locations.
         classes: classes present in both runs.
         mean_diff, spread_diff: twin - real, shape (classes, columns).
         sign_agreement: share of column pairs with a sign in both runs whose signs agree.
         sign_pairs: ``(column a, column b, r_twin, r_real)`` of every pair.
         kb_agreement: ``{property: share of class pairs on which both KBs agree}``.
         kb_disagreements: ``{property: [(class a, class b, shares in twin, shares in real)]}``.
-        paths: files written.
+        stability: ``{"twin": table, "real": table}``, the paper's Table 2 of each run, or
+            why a run has none (one repetition per instance has no variance).
     """
 
+    twin: str
+    real: str
     classes: list[str]
     mean_diff: np.ndarray
     spread_diff: np.ndarray
@@ -109,32 +118,26 @@ class FidelityReport:
     sign_pairs: list[tuple[str, str, float, float]]
     kb_agreement: dict[str, float]
     kb_disagreements: dict[str, list[tuple[str, str, bool, bool]]]
-    paths: list[Path]
+    stability: dict[str, Table | str]
 
 
-def _matrix_csv(name: str, classes: list[str], values: np.ndarray) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["class", *COLUMNS])
-    for cls, row in zip(classes, values):
-        writer.writerow([cls, *("" if math.isnan(v) else repr(float(v)) for v in row)])
-    return buf.getvalue()
+@dataclass(frozen=True)
+class FidelityReport(Fidelity):
+    """What :func:`write_fidelity_report` found, and the files it wrote."""
+
+    paths: list[Path] = field(default_factory=list)
 
 
-def _matrix_md(title: str, classes: list[str], values: np.ndarray, digits: int = 4) -> list[str]:
-    lines = [f"**{title}**", "", "| class | " + " | ".join(COLUMNS) + " |", "|---|" + "---:|" * len(COLUMNS)]
-    for cls, row in zip(classes, values):
-        lines.append(f"| {cls} | " + " | ".join("" if math.isnan(v) else f"{v:+.{digits}f}" for v in row) + " |")
-    return lines + [""]
+def _has_sign(r_twin: float, r_real: float) -> bool:
+    return abs(r_twin) >= _NO_SIGN and abs(r_real) >= _NO_SIGN
 
 
-def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, out_dir: Path | str, *, knowledge: KnowledgeConfig | None = None) -> FidelityReport:
-    """Compare a twin run with a real run and write ``fidelity.md`` and CSVs into ``out_dir``.
+def compare_runs(twin: Path | str | Store, real: Path | str | Store, *, knowledge: KnowledgeConfig | None = None) -> Fidelity:
+    """Compare a twin run with a real run.
 
     Args:
         twin: the twin run directory (or store).
         real: the real run directory (or store), e.g. ``data/rocs-dataset`` imported.
-        out_dir: output directory (created).
         knowledge: the knowledge configuration both KBs are built with (default: defaults).
 
     Raises:
@@ -158,12 +161,13 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
         for a, b in itertools.combinations(range(len(COLUMNS)), 2):
             rt, rr = corr[0].values[a, b], corr[1].values[a, b]
             pairs.append((COLUMNS[a], COLUMNS[b], float(rt), float(rr)))
-            if abs(rt) >= _NO_SIGN and abs(rr) >= _NO_SIGN:
+            if _has_sign(rt, rr):
                 signed += 1
                 agree += int(np.sign(rt) == np.sign(rr))
         sign_agreement = agree / signed if signed else math.nan
 
         dominant = [dominant_qualities(s, knowledge) for s in stores]
+        locations = [s.location for s in stores]
     kb_agreement: dict[str, float] = {}
     kb_disagreements: dict[str, list] = {}
     for prop in ALL:
@@ -182,48 +186,77 @@ def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, ou
             kb_agreement[prop] = same / total
             kb_disagreements[prop] = wrong
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, values in (("fidelity_mean_diff", mean_diff), ("fidelity_spread_diff", spread_diff)):
-        path = out / f"{name}.csv"
-        path.write_text(_matrix_csv(name, common, values), encoding="utf-8")
-        paths.append(path)
-    path = out / "fidelity_correlation_signs.csv"
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["column_a", "column_b", "r_twin", "r_real", "signs_agree"])
-    for a, b, rt, rr in pairs:
-        has = abs(rt) >= _NO_SIGN and abs(rr) >= _NO_SIGN
-        writer.writerow([a, b, repr(rt), repr(rr), (str(bool(np.sign(rt) == np.sign(rr))) if has else "no sign")])
-    path.write_text(buf.getvalue(), encoding="utf-8")
-    paths.append(path)
-    path = out / "fidelity_kb_agreement.csv"
-    path.write_text("property,class_pairs_agreeing\n" + "".join(f"{p},{v!r}\n" for p, v in kb_agreement.items()), encoding="utf-8")
-    paths.append(path)
-
-    stab = []
-    for s in samples:
+    stab: dict[str, Table | str] = {}
+    for label, s in zip(("twin", "real"), samples):
         try:
-            stab.append(stability_table(s))
+            stab[label] = stability_table(s)
         except RocsError as exc:  # one repetition per instance has no variance
-            stab.append(str(exc))
-    lines = ["# Twin fidelity", "", f"Twin run: `{stores[0].location}`; real run: `{stores[1].location}`; classes compared: {len(common)}.", ""]
-    lines += ["## Knowledge agreement", "", "Share of class pairs on which both KBs agree whether the two classes share their dominant quality:", ""]
-    lines += ["| property | agreement | pairs that disagree (twin shares / real shares) |", "|---|---:|---|"]
-    for prop, value in kb_agreement.items():
-        wrong = "; ".join(f"{a}-{b} ({'y' if t else 'n'}/{'y' if r else 'n'})" for a, b, t, r in kb_disagreements[prop][:6])
-        more = f" and {len(kb_disagreements[prop]) - 6} more" if len(kb_disagreements[prop]) > 6 else ""
-        lines.append(f"| {prop} | {value:.0%} | {wrong}{more} |")
-    lines += ["", "## Correlation signs", "", f"Signs agree on {agree} of {signed} column pairs with |r| >= {_NO_SIGN} in both runs ({sign_agreement:.0%}).", ""]
-    lines += ["| pair | r twin | r real |", "|---|---:|---:|"] + [f"| {a} / {b} | {rt:+.2f} | {rr:+.2f} |" for a, b, rt, rr in pairs] + [""]
-    lines += ["## Class means and spreads", ""]
-    lines += _matrix_md("Difference of class means (twin - real) of the per-instance means", common, mean_diff)
-    lines += _matrix_md("Difference of class spreads (twin - real), standard deviation over instances", common, spread_diff)
-    lines += ["## Stability (paper Table 2), twin beside real", ""]
-    for label, table in zip(("twin", "real"), stab):
-        lines += [f"*{label}*", "", table if isinstance(table, str) else table.to_markdown(), ""]
-    md = out / "fidelity.md"
-    md.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    paths.insert(0, md)
-    return FidelityReport(common, mean_diff, spread_diff, sign_agreement, pairs, kb_agreement, kb_disagreements, paths)
+            stab[label] = str(exc)
+    return Fidelity(locations[0], locations[1], common, mean_diff, spread_diff, sign_agreement, pairs, kb_agreement, kb_disagreements, stab)
+
+
+def fidelity_sections(result: Fidelity) -> list[Section]:
+    """The comparison as report sections: knowledge agreement, correlation signs, class
+    means and spreads, and stability side by side.
+
+    Tables (CSV columns): ``fidelity_kb_agreement`` (property, class_pairs_agreeing),
+    ``fidelity_kb_disagreements`` (property, class_a, class_b, twin_shares, real_shares),
+    ``fidelity_correlation_signs`` (column_a, column_b, r_twin, r_real, signs_agree: True,
+    False or "no sign"), ``fidelity_mean_diff`` and ``fidelity_spread_diff`` (class, then
+    the physical columns, twin - real), ``fidelity_stability_twin`` and
+    ``fidelity_stability_real`` (the paper's Table 2 of each run).
+    """
+    props = list(result.kb_agreement)
+    knowledge = Section("knowledge", "Knowledge agreement", "A KB is built from each run with the same knowledge configuration; for every "
+                        "property, the share of class pairs on which both KBs agree whether the two classes share their dominant quality. "
+                        "Quality labels are not compared across runs (their centroids differ); only the class-pair relation is.")
+    knowledge.tables += [
+        Table("fidelity_kb_agreement", "Share of class pairs on which both KBs agree", "property", tuple(props), ("class_pairs_agreeing",),
+              np.array([[result.kb_agreement[p]] for p in props]).reshape(-1, 1), digits=2),
+        TextTable("fidelity_kb_disagreements", "Class pairs on which the KBs disagree (does the pair share its dominant quality?)",
+                  ("property", "class_a", "class_b", "twin_shares", "real_shares"),
+                  tuple((p, a, b, str(t), str(r)) for p in props for a, b, t, r in result.kb_disagreements[p])),
+    ]
+    signed = [(rt, rr) for _, _, rt, rr in result.sign_pairs if _has_sign(rt, rr)]
+    agree = sum(int(np.sign(rt) == np.sign(rr)) for rt, rr in signed)
+    signs = Section("correlation_signs", "Correlation signs", "Pearson's r between the physical columns over the per-instance means, "
+                    f"in each run; pairs with |r| < {_NO_SIGN} in either run have no sign worth comparing.")
+    signs.notes.append(f"Signs agree on {agree} of {len(signed)} column pairs with |r| >= {_NO_SIGN} in both runs ({result.sign_agreement:.0%}).")
+    signs.tables.append(RecordTable(
+        "fidelity_correlation_signs", "Pearson's r of each pair of columns, twin and real",
+        ("column_a", "column_b", "r_twin", "r_real", "signs_agree"),
+        tuple((a, b, rt, rr, str(bool(np.sign(rt) == np.sign(rr))) if _has_sign(rt, rr) else "no sign") for a, b, rt, rr in result.sign_pairs),
+        {"r_twin": "+.2f", "r_real": "+.2f"},
+    ))
+    means = Section("class_means", "Class means and spreads", "Per class and physical column, over the per-instance means (over repetitions): "
+                    "the twin's class mean minus the real one, and the same for the spread (standard deviation over instances, n - 1).")
+    means.tables += [
+        Table("fidelity_mean_diff", "Difference of class means (twin - real) of the per-instance means", "class", tuple(result.classes), COLUMNS,
+              result.mean_diff, digits=4, signed=True),
+        Table("fidelity_spread_diff", "Difference of class spreads (twin - real), standard deviation over instances", "class", tuple(result.classes),
+              COLUMNS, result.spread_diff, digits=4, signed=True),
+    ]
+    stab = Section("stability", "Stability (paper Table 2), twin beside real", "The paper's Table 2 computed from each run: the mean over a "
+                   "class's instances of the sample variance (n - 1) of their repetitions.")
+    for label, table in result.stability.items():
+        if isinstance(table, str):
+            stab.notes.append(f"The {label} run: {table}.")
+        else:
+            stab.tables.append(dataclasses.replace(table, name=f"fidelity_stability_{label}", title=f"{table.title}, {label} run"))
+    if not stab.tables:
+        stab.status, stab.reason = UNAVAILABLE, " ".join(stab.notes)
+    return [knowledge, signs, means, stab]
+
+
+def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, out_dir: Path | str, *, knowledge: KnowledgeConfig | None = None) -> FidelityReport:
+    """Compare a twin run with a real run and write ``fidelity.html``, ``fidelity.md`` and
+    the CSVs of :func:`fidelity_sections` into ``out_dir`` (created).
+
+    Raises:
+        RocsError: when the runs share no class.
+    """
+    result = compare_runs(twin, real, knowledge=knowledge)
+    page = Page("fidelity", "Twin fidelity", [f"Twin run: `{result.twin}`; real run: `{result.real}`; classes compared: {len(result.classes)}."],
+                fidelity_sections(result))
+    paths = write_page(page, out_dir)
+    return FidelityReport(**{f.name: getattr(result, f.name) for f in dataclasses.fields(Fidelity)}, paths=paths)

@@ -9,25 +9,21 @@ instead of failing; only bad input (no store, no measurements at all) is an erro
 
 from __future__ import annotations
 
-import base64
 import datetime as _dt
 import json
-import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from importlib import resources
+from dataclasses import dataclass
 from pathlib import Path
 
-import jinja2
 import numpy as np
 
 from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
+from rocs.evaluation import accuracy, conceptual, correlation, coverage, figures, semantics, stability, substitution
 from rocs.evaluation import comparison as compare
-from rocs.evaluation import conceptual, correlation, coverage, figures, semantics, stability, substitution
 from rocs.evaluation.paper_tables import CITATION, DOI_URL, TABLE2, TABLE3
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
-from rocs.evaluation.table import Table, TextTable
+from rocs.evaluation.section import UNAVAILABLE, Figure, Page, Section, write_page
 from rocs.knowledge import KnowledgeBase, instance_values, load_kb
 from rocs.knowledge.generation import PropertyTable
 from rocs.store import Store
@@ -35,32 +31,6 @@ from rocs.store import Store
 # The paper states no tolerance for Table 3; 0.08 is the acceptance bound of issue 7, the
 # largest gap the public data shows (hollowness x size_width, 0.079).
 CORRELATION_TOLERANCE = 0.08
-OK = "ok"
-UNAVAILABLE = "unavailable"
-
-
-@dataclass
-class Figure:
-    """A PNG beside the report (``file`` relative to the report's directory) and its caption."""
-
-    file: str
-    caption: str
-
-
-@dataclass
-class Section:
-    """One experiment's results; ``status`` is ``"unavailable"`` with a ``reason`` when the
-    run lacks what it needs."""
-
-    key: str
-    title: str
-    status: str = OK
-    reason: str = ""
-    notes: list[str] = field(default_factory=list)
-    comparisons: list[compare.Comparison] = field(default_factory=list)
-    tables: list[Table | TextTable] = field(default_factory=list)
-    figures: list[Figure] = field(default_factory=list)
-    summary: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -99,8 +69,7 @@ INTRO = {
     "substitution": "Paper section 4.4, the ERSATZ figure (d). One scenario per class as the missing tool, with randomly drawn "
     "available classes (seeded), answered by the ERSATZ-style reasoning layer without a task. The paper compares with "
     "21 human experts; their answers are not public, so only the reasoner's side is shown.",
-    "accuracy": "Extracted values against the twin's ground truth, per class and property (issue 4). Only a run "
-    "acquired on the twin has ground truth.",
+    "accuracy": accuracy.INTRO,
 }
 
 TITLES = {
@@ -110,12 +79,12 @@ TITLES = {
     "semantics": "Property semantics (the pyramid)",
     "conceptual": "Conceptual knowledge",
     "substitution": "Tool substitution",
-    "accuracy": "Accuracy against ground truth",
+    "accuracy": accuracy.TITLE,
 }
 
 
 def _stability(ctx: _Context) -> Section:
-    section = Section("stability", TITLES["stability"])
+    section = _section("stability")
     table = stability.stability_table(ctx.samples)
     section.tables.append(table)
     paper_classes = {r for r in TABLE2.rows if r != stability.MEAN_ROW}
@@ -149,7 +118,7 @@ def _stability(ctx: _Context) -> Section:
 
 
 def _coverage(ctx: _Context) -> Section:
-    section = Section("coverage", TITLES["coverage"])
+    section = _section("coverage")
     section.tables.append(coverage.coverage_table(ctx.samples))
     panels = {f"{c} (kg)" if c == "heaviness" else c: v for c, v in coverage.coverage_values(ctx.samples).items()}
     path = figures.class_boxplots(panels, ctx.colors, ctx.figure("coverage_boxplots"), log=False, ylabel="per-instance mean", title="Per-instance means per class")
@@ -158,7 +127,7 @@ def _coverage(ctx: _Context) -> Section:
 
 
 def _correlation(ctx: _Context) -> Section:
-    section = Section("correlation", TITLES["correlation"])
+    section = _section("correlation")
     table = correlation.correlation_table(ctx.samples)
     section.tables.append(table)
     cmp = compare.within(table, TABLE3, CORRELATION_TOLERANCE)
@@ -187,7 +156,7 @@ def _correlation(ctx: _Context) -> Section:
 
 
 def _semantics(ctx: _Context) -> Section:
-    section = Section("semantics", TITLES["semantics"])
+    section = _section("semantics")
     ev = ctx.config.evaluation
     pyramids = semantics.pyramids(ctx.samples, ctx.tables, ctx.classes, list(ev.semantics_k), ctx.config.knowledge, ev.seed)
     if not pyramids:
@@ -206,7 +175,7 @@ def _semantics(ctx: _Context) -> Section:
 
 
 def _conceptual(ctx: _Context) -> Section:
-    section = Section("conceptual", TITLES["conceptual"])
+    section = _section("conceptual")
     kb = ctx.require_kb()
     for kind in ("physical", "functional"):
         table = conceptual.membership_table(kb, kind)
@@ -227,7 +196,7 @@ def _conceptual(ctx: _Context) -> Section:
 
 
 def _substitution(ctx: _Context) -> Section:
-    section = Section("substitution", TITLES["substitution"])
+    section = _section("substitution")
     kb = ctx.require_kb()
     ev = ctx.config.evaluation
     scenarios = substitution.scenarios(kb.classes, ev.substitution_choices, ev.seed)
@@ -252,14 +221,11 @@ def _substitution(ctx: _Context) -> Section:
 
 
 def _accuracy(ctx: _Context) -> Section:
-    section = Section("accuracy", TITLES["accuracy"])
     truth = ctx.store.ground_truth()
     if not truth:
         backends = sorted({o["backend"] for o in ctx.store.observations()})
         raise RocsError(f"this run has no ground truth (its observations come from: {', '.join(backends) or 'nothing'}); "
                         "only a run acquired on the twin records what the extractors should find")
-    from rocs.evaluation import accuracy
-
     # The catalog the run was acquired with gives each class's shape; the current config's
     # only when the run did not record one.
     acquired = [r for r in ctx.store.runs("acquire") if r.config.get("acquisition", {}).get("catalog")]
@@ -267,26 +233,9 @@ def _accuracy(ctx: _Context) -> Section:
     if not catalog.is_file():
         raise RocsError(f"the run's twin catalog {catalog} is not readable from here (it gives each class's shape); "
                         "run `rocs evaluate accuracy` from the directory the run was made in")
-    result = accuracy.write_accuracy_report(ctx.store, ctx.out_dir, catalog=catalog, truth_rows=truth)
-    overall = [s for s in result.summaries if s.class_name == "all"]
-    rows = []
-    for s in overall:
-        unit, _, _, target = accuracy.QUANTITIES[s.quantity]
-        rows.append((s.quantity, unit or "-", str(s.n), f"{s.mae:.4g}", f"{s.bias:+.4g}", f"{s.worst:.4g}", s.worst_instance, target,
-                     "" if math.isnan(s.within) else f"{s.within:.0%}"))
-    section.tables.append(TextTable("accuracy_overall", "Extracted against true values over all classes (errors in the quantity's unit)",
-                                    ("quantity", "unit", "n", "MAE", "bias", "worst", "worst instance/repetition", "target", "within target"), tuple(rows)))
-    per_class = [s for s in result.summaries if s.class_name != "all"]
-    section.tables.append(Table("accuracy_per_class", "Mean absolute error, bias and worst error per class and quantity (the quantity's unit)",
-                                "class/quantity", tuple(f"{s.class_name}/{s.quantity}" for s in per_class), ("n", "mae", "bias", "worst"),
-                                np.array([[s.n, s.mae, s.bias, s.worst] for s in per_class]).reshape(-1, 4), digits=4, counts=("n",)))
-    # The accuracy module writes Markdown emphasis; the HTML shows plain text.
-    section.notes += [n.replace("**", "") for n in result.notes]
-    if result.failures:
-        section.notes.append("Failed measurements: " + ", ".join(f"{p} {n}" for p, n in sorted(result.failures.items())) + ".")
-    section.notes.append("The accuracy module's own copies: accuracy.md, accuracy.csv.")
-    section.summary = {"catalog": str(catalog), "overall": {s.quantity: {"n": s.n, "mae": s.mae, "bias": s.bias, "worst": s.worst} for s in overall},
-                       "failures": result.failures}
+    result = accuracy.evaluate_accuracy(ctx.store, catalog, truth_rows=truth)
+    section = accuracy.accuracy_section(result)
+    section.summary["catalog"] = str(catalog)
     return section
 
 
@@ -299,6 +248,10 @@ BUILDERS: dict[str, Callable[[_Context], Section]] = {
     "substitution": _substitution,
     "accuracy": _accuracy,
 }
+
+
+def _section(key: str) -> Section:
+    return Section(key, TITLES[key], INTRO[key])
 
 
 def _rel(ctx: _Context, path: Path) -> str:
@@ -336,7 +289,7 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Ca
         try:
             sections.append(build(ctx))
         except RocsError as exc:
-            sections.append(Section(key, TITLES[key], status=UNAVAILABLE, reason=str(exc)))
+            sections.append(Section(key, TITLES[key], INTRO[key], status=UNAVAILABLE, reason=str(exc)))
     facts = {
         "store": store.location,
         "counts": store.counts(),
@@ -375,18 +328,14 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
     else:
         with Store(store_or_run_dir) as store:
             sections, facts = build_sections(store, config, out_dir, progress, kb=kb, values=values)
-    written: list[Path] = []
-    for section in sections:
-        for table in section.tables:
-            written += table.write(out_dir)
-        for cmp in section.comparisons:
-            for table in _comparison_tables(cmp):
-                written += table.write(out_dir)
     generated = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-    html_path = out_dir / "report.html"
-    html_path.write_text(render_html(sections, facts, config, out_dir, generated), encoding="utf-8")
-    md_path = out_dir / "report.md"
-    md_path.write_text(render_markdown(sections, facts, generated), encoding="utf-8")
+    page = Page("report", "RoCS evaluation report", [
+        f"Store `{facts['store']}`: {facts['classes']} classes, {facts['instances']} instances, up to {facts['repetitions']} repetitions. Generated {generated}.",
+        f"Paper: {CITATION}.",
+    ], sections, template="report.html.j2", context={
+        "facts": facts, "citation": CITATION, "doi": DOI_URL, "evaluation": config.evaluation.model_dump(), "knowledge": config.knowledge.model_dump(),
+    })
+    *written, html_path, md_path = write_page(page, out_dir, generated)
     figures_written = [out_dir / f.file for s in sections for f in s.figures]
     summary = {
         "out_dir": str(out_dir),
@@ -403,116 +352,4 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
     return summary
 
 
-# -- rendering --------------------------------------------------------------------------
-
-
-def _comparison_tables(cmp: compare.Comparison) -> list[Table]:
-    name = cmp.computed.name
-    paper = Table(f"{name}_paper", f"The paper's {'Table 2' if cmp.paper.name == 'table2' else 'Table 3'} as printed ({CITATION})", cmp.computed.index,
-                  cmp.paper.rows, cmp.paper.columns, cmp.paper.values, digits=cmp.paper.decimals)
-    diff = Table(f"{name}_difference", f"This run minus the paper ({cmp.rule}); empty where the paper prints nothing", cmp.computed.index,
-                 cmp.paper.rows, cmp.paper.columns, cmp.difference, digits=cmp.paper.decimals)
-    return [paper, diff]
-
-
-def _fmt(value: float, digits: int, sign: bool = False) -> str:
-    if math.isnan(value):
-        return ""
-    if round(value, digits) == 0:
-        value = 0.0  # no "-0.00000": a sign on a zero says nothing
-    return f"{value:+.{digits}f}" if sign else f"{value:.{digits}f}"
-
-
-def comparison_cells(cmp: compare.Comparison) -> list[dict]:
-    """Rows of cells for the side-by-side HTML table: computed, printed, difference, verdict."""
-    values = cmp.computed_values()
-    digits = cmp.paper.decimals
-    rows = []
-    for i, label in enumerate(cmp.paper.rows):
-        cells = []
-        for j in range(len(cmp.paper.columns)):
-            printed = cmp.paper.printed[i][j]
-            v = values[i, j]
-            if not cmp.compared[i, j]:
-                # Shown but not compared (an excluded row): the value without a verdict.
-                shown = _fmt(v, digits) if printed is not None else ""
-                cells.append({"state": "none", "computed": shown, "paper": printed or "", "diff": "", "title": ""})
-                continue
-            cells.append({
-                "state": "agree" if cmp.agree[i, j] else "differ",
-                "computed": _fmt(v, digits),
-                "paper": printed,
-                # A difference that rounds to nothing at the table's precision reads as "=".
-                "diff": "=" if round(float(cmp.difference[i, j]), digits) == 0 else _fmt(float(cmp.difference[i, j]), digits, sign=True),
-                "title": f"computed {v!r}, paper {printed}, difference {cmp.difference[i, j]:+.6g}",
-            })
-        rows.append({"label": label, "cells": cells})
-    return rows
-
-
-def _table_rows(table: Table | TextTable) -> tuple[list[str], list[list[str]]]:
-    if isinstance(table, TextTable):
-        return list(table.columns), [list(r) for r in table.rows]
-    return [table.index, *table.columns], [[label, *(table.format(v, c) for v, c in zip(row, table.columns))] for label, row in zip(table.rows, table.values)]
-
-
-def _environment() -> jinja2.Environment:
-    return jinja2.Environment(
-        loader=jinja2.FunctionLoader(lambda name: resources.files("rocs.evaluation").joinpath("templates", name).read_text(encoding="utf-8")),
-        autoescape=jinja2.select_autoescape(default=True, default_for_string=True),
-        undefined=jinja2.StrictUndefined,
-        trim_blocks=True,
-        lstrip_blocks=True,
-    )
-
-
-def render_html(sections: list[Section], facts: dict, config: RocsConfig, out_dir: Path, generated: str) -> str:
-    """The report as one HTML page; figures are embedded as base64 PNG so it travels alone."""
-    views = []
-    for s in sections:
-        tables = []
-        for t in s.tables:
-            header, body = _table_rows(t)
-            # Long or wide tables fold away: the figures above them say the same at a glance.
-            tables.append({"name": t.name, "title": t.title, "header": header, "body": body, "text": isinstance(t, TextTable),
-                           "collapsed": len(body) > 25 or len(header) > 14})
-        views.append({
-            "key": s.key, "title": s.title, "intro": INTRO[s.key], "status": s.status, "reason": s.reason, "notes": s.notes,
-            "comparisons": [{
-                "name": c.computed.name,
-                "paper_name": "Table 2" if c.paper.name == "table2" else "Table 3",
-                "caption": c.paper.caption, "rule": c.rule, "columns": list(c.paper.columns), "index": c.computed.index,
-                "rows": comparison_cells(c), "agree": int((c.agree & c.compared).sum()), "compared": int(c.compared.sum()),
-            } for c in s.comparisons],
-            "tables": tables,
-            "figures": [{"file": f.file, "caption": f.caption, "data": base64.b64encode((out_dir / f.file).read_bytes()).decode("ascii")} for f in s.figures],
-        })
-    return _environment().get_template("report.html.j2").render(
-        sections=views, facts=facts, citation=CITATION, doi=DOI_URL, generated=generated,
-        evaluation=config.evaluation.model_dump(), knowledge=config.knowledge.model_dump(),
-    )
-
-
-def render_markdown(sections: list[Section], facts: dict, generated: str) -> str:
-    lines = ["# RoCS evaluation report", "", f"Store `{facts['store']}`: {facts['classes']} classes, {facts['instances']} instances, "
-             f"up to {facts['repetitions']} repetitions. Generated {generated}.", "", f"Paper: {CITATION}.", ""]
-    for s in sections:
-        lines += [f"## {s.title}", "", INTRO[s.key], ""]
-        if s.status != OK:
-            lines += [f"**Not available:** {s.reason}", ""]
-            continue
-        lines += [f"- {n}" for n in s.notes] + ([""] if s.notes else [])
-        for c in s.comparisons:
-            for table in (c.computed, *_comparison_tables(c)):
-                lines += [table.to_markdown()]
-            lines += [f"Disagreeing cells ({c.rule}): " + (", ".join(f"{r} / {col}" for r, col, _, _ in c.disagreements()) or "none"), ""]
-        shown = {c.computed.name for c in s.comparisons}
-        for t in s.tables:
-            if t.name not in shown:
-                lines += [t.to_markdown()]
-        for f in s.figures:
-            lines += [f"![{f.caption}]({f.file})", ""]
-    return "\n".join(lines)
-
-
-__all__ = ["CORRELATION_TOLERANCE", "Section", "build_sections", "render_html", "render_markdown", "write_report"]
+__all__ = ["CORRELATION_TOLERANCE", "Section", "build_sections", "write_report"]

@@ -1,7 +1,10 @@
-"""A labelled numeric table and its CSV and Markdown copies.
+"""The tables of a report section and their CSV and Markdown copies.
 
-Every table of the report is one :class:`Table`: CSV keeps full precision (so that a
-reader can recompute and compare), Markdown and HTML round to the table's ``digits``.
+Three kinds: :class:`Table` (a labelled numeric matrix), :class:`TextTable` (strings) and
+:class:`RecordTable` (rows mixing text, counts and numbers, such as one row per class and
+quantity). Every kind keeps full precision in CSV (so that a reader can recompute and
+compare) and rounds in Markdown and HTML; :meth:`display` gives the rounded header and
+rows that a page shows.
 """
 
 from __future__ import annotations
@@ -9,7 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +33,7 @@ class Table:
         values: array of shape (len(rows), len(columns)).
         digits: decimals shown in Markdown and HTML.
         counts: columns holding counts, shown without decimals.
+        signed: show a sign on every value (differences).
     """
 
     name: str
@@ -40,6 +44,7 @@ class Table:
     values: np.ndarray
     digits: int = 5
     counts: tuple[str, ...] = ()
+    signed: bool = False
 
     def __post_init__(self) -> None:
         values = np.asarray(self.values, dtype=float)
@@ -56,7 +61,13 @@ class Table:
     def format(self, value: float, column: str | None = None) -> str:
         if math.isnan(value):
             return ""
-        return f"{value:.0f}" if column in self.counts else f"{value:.{self.digits}f}"
+        if column in self.counts:
+            return f"{value:.0f}"
+        return f"{value:+.{self.digits}f}" if self.signed else f"{value:.{self.digits}f}"
+
+    def display(self) -> tuple[list[str], list[list[str]]]:
+        """Header and rows as shown (rounded), the row labels first."""
+        return [self.index, *self.columns], [[label, *(self.format(v, c) for v, c in zip(row, self.columns))] for label, row in zip(self.rows, self.values)]
 
     def to_csv(self) -> str:
         """Header ``index,columns...``, one line per row, values at full precision (``repr``)."""
@@ -79,7 +90,7 @@ class Table:
         return _write_copies(self, out_dir)
 
 
-def _write_copies(table: "Table | TextTable", out_dir: Path) -> list[Path]:
+def _write_copies(table: "Table | TextTable | RecordTable", out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     csv_path, md_path = out_dir / f"{table.name}.csv", out_dir / f"{table.name}.md"
     csv_path.write_text(table.to_csv(), encoding="utf-8")
@@ -109,6 +120,74 @@ class TextTable:
 
         lines = [f"**{self.title}**", "", "| " + " | ".join(self.columns) + " |", "|" + "---|" * len(self.columns)]
         lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in self.rows]
+        return "\n".join(lines) + "\n"
+
+    def display(self) -> tuple[list[str], list[list[str]]]:
+        """Header and rows as shown."""
+        return list(self.columns), [list(r) for r in self.rows]
+
+    def write(self, out_dir: Path) -> list[Path]:
+        """Write ``<name>.csv`` and ``<name>.md`` into ``out_dir``; returns their paths."""
+        return _write_copies(self, out_dir)
+
+
+Cell = str | int | float | None
+
+
+@dataclass(frozen=True)
+class RecordTable:
+    """Rows of cells that mix text, counts and numbers, under named columns.
+
+    CSV writes text as it is, integers as integers, floats at full precision (``repr``)
+    and NaN or None as an empty cell; Markdown and HTML show a float by its column's format
+    specification in ``formats`` (``".4g"`` when the column has none).
+
+    Attributes:
+        name: file stem of its copies.
+        title: one line saying what it is.
+        columns: column headers.
+        rows: one tuple of cells per row, as long as ``columns``.
+        formats: ``{column: format spec}`` for the floats of a column (``"+.2f"``, ``".0%"``).
+    """
+
+    name: str
+    title: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[Cell, ...], ...]
+    formats: dict[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for i, row in enumerate(self.rows):
+            if len(row) != len(self.columns):
+                raise RocsError(f"table {self.name}: row {i} has {len(row)} cells for {len(self.columns)} columns")
+
+    @staticmethod
+    def _csv_cell(value: Cell) -> str:
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            return ""
+        return repr(float(value)) if isinstance(value, float) else str(value)
+
+    def _shown(self, value: Cell, column: str) -> str:
+        if value is None or (isinstance(value, float) and math.isnan(value)):
+            return ""
+        return format(value, self.formats.get(column, ".4g")) if isinstance(value, float) else str(value)
+
+    def to_csv(self) -> str:
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        writer.writerow(self.columns)
+        writer.writerows([self._csv_cell(v) for v in row] for row in self.rows)
+        return buf.getvalue()
+
+    def display(self) -> tuple[list[str], list[list[str]]]:
+        """Header and rows as shown (floats by their column's format)."""
+        return list(self.columns), [[self._shown(v, c) for v, c in zip(row, self.columns)] for row in self.rows]
+
+    def to_markdown(self) -> str:
+        header, body = self.display()
+        numeric = [any(isinstance(row[j], (int, float)) for row in self.rows) for j in range(len(self.columns))]
+        lines = [f"**{self.title}**", "", "| " + " | ".join(header) + " |", "|" + "".join("---:|" if n else "---|" for n in numeric)]
+        lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
         return "\n".join(lines) + "\n"
 
     def write(self, out_dir: Path) -> list[Path]:

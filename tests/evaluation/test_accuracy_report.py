@@ -83,9 +83,19 @@ def test_report_files_and_cli(twin_run, tmp_path):
     report = write_accuracy_report(store, tmp_path / "out", catalog=catalog)
     md = (tmp_path / "out" / "accuracy.md").read_text()
     assert "Size length is short by design" in md and "Rigidity includes the pad" in md
-    rows = list(csv.DictReader((tmp_path / "out" / "accuracy.csv").open()))
+    reader = csv.DictReader((tmp_path / "out" / "accuracy.csv").open())
+    rows = list(reader)
+    # The columns users' scripts read; numbers at full precision.
+    assert reader.fieldnames == ["class", "quantity", "unit", "n", "mae", "bias", "worst", "worst_instance", "target", "within_target"]
     assert {r["quantity"] for r in rows} >= {"heaviness", "extent_width", "hollowness", "rigidity_tool", "flatness"}
+    box_height = next(r for r in rows if (r["class"], r["quantity"]) == ("box", "extent_height"))
+    assert float(box_height["mae"]) == report.summaries[[(s.class_name, s.quantity) for s in report.summaries].index(("box", "extent_height"))].mae
+    assert (box_height["unit"], box_height["n"], box_height["target"], box_height["within_target"]) == ("mm", "2", "3.0", "0.0")
     assert report.overall("heaviness").n == 4
+    # The same section as a page of its own: the notes and both tables.
+    page = (tmp_path / "out" / "accuracy.html").read_text()
+    assert "Size length is short by design" in page and "Errors per class and quantity" in page and "box_1/" in page
+    assert {p.name for p in report.paths} == {"accuracy.csv", "accuracy.md", "accuracy.html", "accuracy_overall.csv", "accuracy_overall.md"}
     result = CliRunner().invoke(app, ["evaluate", "accuracy", store.location, "--out", str(tmp_path / "cli"), "--catalog", str(catalog)])
     assert result.exit_code == 0, result.output
     assert "extent_height" in result.output and (tmp_path / "cli" / "accuracy.csv").exists()
@@ -126,6 +136,15 @@ def test_fidelity_sees_a_known_shift_in_one_class(tmp_path):
     assert report.sign_agreement == 1.0
     assert set(report.kb_agreement.values()) == {1.0}
     assert (tmp_path / "fid" / "fidelity.md").read_text().startswith("# Twin fidelity")
+    headers = {name: next(csv.reader((tmp_path / "fid" / f"{name}.csv").open())) for name in (
+        "fidelity_mean_diff", "fidelity_spread_diff", "fidelity_correlation_signs", "fidelity_kb_agreement")}
+    assert headers == {"fidelity_mean_diff": ["class", *COLUMNS], "fidelity_spread_diff": ["class", *COLUMNS],
+                       "fidelity_correlation_signs": ["column_a", "column_b", "r_twin", "r_real", "signs_agree"],
+                       "fidelity_kb_agreement": ["property", "class_pairs_agreeing"]}
+    kb = {r["property"]: float(r["class_pairs_agreeing"]) for r in csv.DictReader((tmp_path / "fid" / "fidelity_kb_agreement.csv").open())}
+    assert kb == report.kb_agreement
+    page = (tmp_path / "fid" / "fidelity.html").read_text()
+    assert page.count("<section id=") == 4 and "Difference of class means (twin - real)" in page
 
 
 def test_fidelity_with_one_repetition_notes_that_stability_needs_more(tmp_path):
@@ -140,4 +159,5 @@ def test_fidelity_with_one_repetition_notes_that_stability_needs_more(tmp_path):
     text = (tmp_path / "fid" / "fidelity.md").read_text()
     assert "stability needs repetitions" in text  # the twin side, one repetition
     assert "**Mean variance" in text  # the real side's table
+    assert (tmp_path / "fid" / "fidelity_stability_real.csv").is_file() and not (tmp_path / "fid" / "fidelity_stability_twin.csv").exists()
     assert "KB agreement" in result.output
