@@ -9,12 +9,16 @@ STAMP := $(VENV)/.installed
 
 install: $(STAMP)
 
+# The import check stops the install when a library or a system library it links against is
+# missing, rather than the tests later. Open3D comes with the test extra only (the tests read
+# `rocs inspect`'s PLY files with it; RoCS never imports it) and needs system-deps.sh's GL
+# libraries.
 $(STAMP): pyproject.toml scripts/system-deps.sh
 	bash scripts/system-deps.sh
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e '.[test]'
-	$(BIN)/python -c "import open3d, pybullet, clingo, rdflib, cv2, sklearn" 
+	$(BIN)/python -c "import open3d, pybullet, clingo, rdflib, cv2, sklearn"
 	touch $(STAMP)
 
 # The main job on the twin, quick profile: every class, 2 instances, 2 repetitions.

@@ -62,7 +62,10 @@ class ExtractionResult:
         status: ``"ok"`` when at least one value was measured, else ``"failed"``.
         reason: the failures' reasons, when every value failed.
         features: the feature data behind the values, by name, for diagnostics and the
-            accuracy report (not stored).
+            accuracy report (not stored). The visual experiment's include, as far as
+            it got, each camera's cloud, table and object points (``side_cloud``,
+            ``side_table``, ``side_object``, and the same for ``top``), which
+            ``rocs inspect`` writes out.
     """
 
     values: Values
@@ -114,9 +117,9 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
         failures["side"] = f"reference marker {data.reference_marker.marker_id} not seen by the side camera"
     else:
         def side_box():
-            cloud = depth_to_cloud(data.side)
-            table = find_table(cloud, side_ref.world_position, **geometry)
-            obj = object_points(cloud, table, side_ref.world_position, **roi)
+            cloud = features["side_cloud"] = depth_to_cloud(data.side)
+            table = features["side_table"] = find_table(cloud, side_ref.world_position, **geometry)
+            obj = features["side_object"] = object_points(cloud, table, side_ref.world_position, **roi)
             return bounding_box(obj, table, edge_correction=params.edge_correction)
 
         box = _attempt("side", failures, side_box)
@@ -129,11 +132,11 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     if top_ref is None:
         failures["top"] = f"reference marker {data.reference_marker.marker_id} not seen by the top camera"
     else:
-        top_cloud = depth_to_cloud(data.top)
-        top_table = _attempt("top", failures, lambda: find_table(top_cloud, top_ref.world_position, **geometry))
+        top_cloud = features["top_cloud"] = depth_to_cloud(data.top)
+        top_table = features["top_table"] = _attempt("top", failures, lambda: find_table(top_cloud, top_ref.world_position, **geometry))
         if top_table is not None:
             def top_plane():
-                obj = object_points(top_cloud, top_table, top_ref.world_position, **roi)
+                obj = features["top_object"] = object_points(top_cloud, top_table, top_ref.world_position, **roi)
                 return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
 
             plane = _attempt("top", failures, top_plane)

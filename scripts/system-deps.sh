@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages RoCS needs that PyPI cannot provide:
-#   - libusb/libgl/libegl/libgomp: Open3D's wheel links against them (import fails without);
+#   - libusb/libgl/libegl/libgomp: Open3D's wheel links against them (import fails without).
+#     Open3D is only in the `open3d` and `test` extras (RoCS never imports it; the tests
+#     read `rocs inspect`'s PLY files with it): ROCS_WITHOUT_OPEN3D=1 leaves them out;
 #   - default-jre-headless: owlready2 runs the HermiT reasoner on Java;
 #   - swi-prolog-nox: the semweb/rdf_db test loads our Turtle as KnowRob would;
 #   - postgresql: the shared-store tests start their own server;
@@ -10,8 +12,10 @@
 # As root it installs what is missing; otherwise it prints the exact apt line and fails,
 # because a half-installed machine gives confusing errors much later.
 set -euo pipefail
-PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1 default-jre-headless swi-prolog-nox postgresql
+PKGS=(default-jre-headless swi-prolog-nox postgresql
       ros-core python3-rospy python3-sensor-msgs python3-std-msgs python3-geometry-msgs python3-trajectory-msgs)
+OPEN3D_PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1)
+[ "${ROCS_WITHOUT_OPEN3D:-0}" = 1 ] || PKGS+=("${OPEN3D_PKGS[@]}")
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -41,6 +41,8 @@ class TopPlane:
             accepts the plane when it reaches ``normal_agreement``.
         tilt: angle between the plane normal and the table normal, radians.
         top: height of the object's highest point above the table, metres.
+        on_plane: which object points are the plane points, boolean, shape
+            (object_points,); None when not kept.
     """
 
     plane_points: int
@@ -48,6 +50,7 @@ class TopPlane:
     agreement: float
     tilt: float
     top: float
+    on_plane: np.ndarray | None = None
 
 
 def surface_normals(
@@ -144,6 +147,6 @@ def top_level_plane(
         agrees = np.abs(normals @ plane.normal) >= np.cos(normal_angle)
         # Weighted by depth pixels, as a noise-free labelled render counts them.
         share = float(np.average(agrees, weights=grid.counts[tested]))
-    plane_pixels = int(on_plane[grid.voxel_of_point].sum())
+    plane_pixels = on_plane[grid.voxel_of_point]
     tilt = float(np.arccos(min(1.0, abs(float(plane.normal @ table.plane.normal)))))
-    return TopPlane(plane_pixels, len(obj), share, tilt, top)
+    return TopPlane(int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels)
