@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import base64
 import datetime as _dt
-import html
 import math
 import re
 from dataclasses import dataclass, field
@@ -21,7 +20,7 @@ from importlib import resources
 from pathlib import Path
 
 import jinja2
-from markupsafe import Markup
+from markupsafe import Markup, escape
 
 from rocs.evaluation import comparison as compare
 from rocs.evaluation.paper_tables import CITATION
@@ -176,9 +175,10 @@ def comparison_cells(cmp: compare.Comparison) -> list[dict]:
     return rows
 
 
-def _inline_code(text: str) -> str:
-    """Markdown's inline ``code`` as HTML, everything else escaped."""
-    return re.sub(r"`([^`]*)`", r"<code>\1</code>", html.escape(text, quote=False))
+def _inline_code(text: str, style: str = "") -> Markup:
+    """Markdown's inline ``code`` as HTML, everything else escaped as Jinja escapes it."""
+    tag = f'<code style="{escape(style)}">' if style else "<code>"
+    return Markup(re.sub(r"`([^`]*)`", lambda m: f"{tag}{m.group(1)}</code>", str(escape(text))))
 
 
 def _environment() -> jinja2.Environment:
@@ -189,7 +189,7 @@ def _environment() -> jinja2.Environment:
         trim_blocks=True,
         lstrip_blocks=True,
     )
-    env.filters["inline_code"] = lambda text: Markup(_inline_code(text))
+    env.filters["inline_code"] = _inline_code
     return env
 
 
@@ -198,8 +198,10 @@ def _section_view(s: Section, out_dir: Path) -> dict:
     for t in s.tables:
         header, body = t.display()
         # Long or wide tables fold away: the figures above them say the same at a glance.
+        # A mixed table's text columns read from the left, like a text table's.
+        left = t.text_columns() if isinstance(t, RecordTable) else [False] * len(header)
         tables.append({"name": t.name, "title": t.title, "header": header, "body": body, "text": isinstance(t, TextTable),
-                       "collapsed": len(body) > 25 or len(header) > 14})
+                       "collapsed": len(body) > 25 or len(header) > 14, "left": left})
     return {
         "key": s.key, "title": s.title, "intro": s.intro, "status": s.status, "reason": s.reason, "notes": s.notes,
         "comparisons": [{

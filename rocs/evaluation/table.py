@@ -183,10 +183,13 @@ class RecordTable:
         """Header and rows as shown (floats by their column's format)."""
         return list(self.columns), [[self._shown(v, c) for v, c in zip(row, self.columns)] for row in self.rows]
 
+    def text_columns(self) -> list[bool]:
+        """For each column, whether it holds no number (it is aligned left)."""
+        return [not any(isinstance(row[j], (int, float)) for row in self.rows) for j in range(len(self.columns))]
+
     def to_markdown(self) -> str:
         header, body = self.display()
-        numeric = [any(isinstance(row[j], (int, float)) for row in self.rows) for j in range(len(self.columns))]
-        lines = [f"**{self.title}**", "", "| " + " | ".join(header) + " |", "|" + "".join("---:|" if n else "---|" for n in numeric)]
+        lines = [f"**{self.title}**", "", "| " + " | ".join(header) + " |", "|" + "".join("---|" if text else "---:|" for text in self.text_columns())]
         lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
         return "\n".join(lines) + "\n"
 
