@@ -16,7 +16,7 @@ physical columns:
 
 :func:`compare_runs` computes, :func:`fidelity_sections` describes the result as report
 sections, and :func:`write_fidelity_report` writes them as ``fidelity.html``,
-``fidelity.md`` and one CSV per table.
+``fidelity.md`` and a CSV and Markdown copy of every table.
 """
 
 from __future__ import annotations
