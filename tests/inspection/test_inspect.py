@@ -30,7 +30,7 @@ def tray_run(tmp_path_factory):
     run = tmp_path_factory.mktemp("tray")
     acquire(config, run, classes=["tray"], instances=1, repetitions=1, keep_raw=True)
     with Store(run) as store:
-        stored = {(m["property"], m["dimension"]): m["value"] for m in store.measurements(include_failed=True) if m["repetition"] == 1}
+        stored = {(m.property, m.dimension): m.value for m in store.measurements(include_failed=True) if m.repetition == 1}
     return run, stored
 
 
