@@ -16,7 +16,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from rocs.core.errors import RocsError
-from rocs.properties import ALL, FUNCTIONAL
+from rocs.core.definitions import ALL, FUNCTIONAL
 
 DEFAULT_CONFIG = Path("config/rocs.yaml")
 

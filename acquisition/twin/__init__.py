@@ -1,0 +1,1 @@
+"""The PyBullet twin of the paper's set-up: the only code that imports pybullet."""
