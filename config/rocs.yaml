@@ -37,6 +37,51 @@ substitution:
     push: {needs: [movability]}
     stop: {needs: [blockage]}
 
+# The task vocabulary (RoCS extension): what a substitute must have (requires: hard bounds on
+# a property, in its units: capacity in ml, top_area in m2, cavity_depth and extent in m) and
+# what counts more in its score (needs: functional properties weighted by task_weight;
+# prefers: per-property weights). A class meets a requirement when at least `share` (default
+# 0.5) of its instances hold a quality whose centroid does. Requirements on the absolute
+# extensions (extent, top_area, cavity_depth, capacity) cannot be decided on a KB without
+# them (the published dataset has none): they are reported as not evaluable there. Add your
+# own tasks here; `rocs substitute RUN --task NAME`.
+tasks:
+  hold_liquid:
+    description: contain and carry a liquid (soup, water, coffee)
+    needs: [containment]
+    requires:
+      - {property: hollowness, at_least: 0.5}     # open and mostly hollow
+      - {property: cavity_depth, at_least: 0.04}  # m: deep enough not to spill when carried
+      - {property: capacity, at_least: 150}       # ml: a serving
+  serve_food:
+    description: carry solid food to eat from (sliced fruit, toast, cake)
+    needs: [support]
+    requires:
+      - {property: hollowness, at_least: 0.5}     # a dish, not a board or a closed box
+      - {property: top_area, at_least: 0.015}     # m2: room for a portion (a 14 cm dish)
+      - {property: cavity_depth, at_least: 0.01}  # m: a rim keeps the food on
+    prefers: {top_area: 2}
+  carry_items:
+    description: carry several items at once on a flat surface (drinks)
+    needs: [support]
+    requires:
+      - {property: flatness, at_least: 0.5}       # a flat top to stand things on
+      - {property: top_area, at_least: 0.06}      # m2: room for four cups' bases and more
+    prefers: {top_area: 2}
+  pack_items:
+    description: enclose items to move them
+    needs: [containment]
+    requires:
+      - {property: flatness, at_least: 0.5}       # a closed, flat top
+      - {property: hollowness, at_most: 0.2}      # closed, not an open vessel
+      - {property: extent, dimension: height, at_least: 0.06}  # m: room inside for more than one layer
+      - {property: top_area, at_least: 0.012}     # m2
+  wipe:
+    description: wipe or scrub a surface (a dish sponge)
+    requires:
+      - {property: rigidity, at_least: 0.4}       # gives under the hand
+      - {property: extent, dimension: height, at_most: 0.05}  # m: flat enough to hold under the palm
+
 acquisition:
   catalog: config/catalog/household.yaml
   seed: 0

@@ -6,9 +6,11 @@ Fact schema (every program in ``reasoning/`` relies on exactly this):
 ``class(C)``                C is an object class
 ``instance(I)``             I is an observed object instance
 ``instance_of(I, C)``       instance I belongs to class C
-``property(P)``             P is one of the ten properties
+``property(P)``             P is one of the ten properties or an absolute extension
 ``physical(P)``             P is a physical property (size, flatness, ...)
 ``functional(P)``           P is a functional property (containment, support, ...)
+``absolute(P)``             P is an absolute-scale RoCS extension (extent, top_area,
+                            cavity_depth, capacity; not one of the paper's ten)
 ``quality(Q, P)``           Q is a quality of property P
 ``quality_index(Q, N)``     Q is the N-th quality of its property (0 = lowest centroid)
 ``holds(I, Q)``             instance I has quality Q
@@ -34,7 +36,7 @@ from pathlib import Path
 from kb_exporters.base import ExportOptions, ExportSource
 from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 
 _CONSTANT = re.compile(r"^_*[a-z][A-Za-z0-9_]*$")
 # Words clingo reserves; a class called "not" must be quoted.
@@ -95,7 +97,7 @@ def facts(kb: KnowledgeBase, options: ExportOptions = ExportOptions(), measureme
     properties = kb.properties  # recomputed from every quality on each access
     for prop in properties:
         lines.append(f"property({prop}).")
-        lines.append(f"{'physical' if ALL[prop].is_physical else 'functional'}({prop}).")
+        lines.append(f"{KNOWLEDGE[prop].kind}({prop}).")
     for prop in properties:
         for q in kb.qualities_of(prop):
             lines.append(f"quality({term(q.label)},{prop}).")

@@ -50,7 +50,7 @@ from kb_exporters.turtle import ntriples, turtle
 from kb_exporters.vocabulary import DUL, ROCS, VOCABULARY_IRI, tbox
 from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 
 # RDF/XML is XML 1.0: these characters cannot appear in it at all, and a raw CR comes back
 # from any XML parser as LF. Names holding them can go to every other format.
@@ -130,17 +130,22 @@ def triples(
 
     kb_props = kb.properties  # recomputed from every quality on each access
     present = set(kb_props) | {row.property for row in measurements or ()}
-    props = [p for p in ALL if p in present]
+    props = [p for p in KNOWLEDGE if p in present]
     for prop in props:
         iri = ns.property(prop)
-        yield from _individual(iri, ROCS.PhysicalProperty if ALL[prop].is_physical else ROCS.FunctionalProperty)
+        definition = KNOWLEDGE[prop]
+        # An absolute extension is measured by an experiment like a physical property; the
+        # comment (standard RDFS, so the vocabulary stays the paper's) says what sets it apart.
+        yield from _individual(iri, ROCS.FunctionalProperty if definition.composition else ROCS.PhysicalProperty)
         yield (iri, RDFS.label, Literal(prop))
-        for part in sorted({p for p, _, _ in ALL[prop].composition}):
+        if definition.is_absolute:
+            yield (iri, RDFS.comment, Literal(f"RoCS extension, not one of the paper's ten properties: absolute scale, unit {definition.unit}"))
+        for part in sorted({p for p, _, _ in definition.composition}):
             if part in props:
                 yield (iri, ROCS.composedOf, ns.property(part))
 
     for prop in kb_props:
-        dims = ALL[prop].dimensions
+        dims = KNOWLEDGE[prop].dimensions
         for q in kb.qualities_of(prop):
             iri = ns.quality(q.label)
             yield from _individual(iri, ROCS.Quality)

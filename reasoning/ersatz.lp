@@ -7,6 +7,10 @@
 %   missing(T)           the missing tool, a class
 %   available(X)         a candidate, a class or an observed instance
 %   task(K), needs(K,P)  optional: the task and the functional properties it needs
+%   prefer(P,W)          optional: the task's own weight W of property P (replaces the defaults)
+%   excluded(X)          optional: X misses a hard requirement of the task (reasoning/tasks.lp)
+%   requirements_decide  optional: the task has hard requirements, and meeting them all is
+%                        what makes a candidate adequate (the score then only ranks)
 %   weight(physical,W), weight(functional,W), weight(task,W)   integer weights
 %   adequacy(A)          per mille of the missing tool's self-similarity a substitute must reach
 % Output:
@@ -15,11 +19,13 @@
 %   contribution(X,P,C)  the part of score(X,_) that property P carried (weighted)
 %   shared(X,Q,O,C)      quality Q is shared by X and T with overlap O per mille, carrying C
 %   self_score(S)        the score of the missing tool against itself
-%   choose(X)            the candidate #maximize selects (one per optimal answer set, so
-%                        tied candidates come out as several optimal answer sets)
+%   eligible(X)          X is available and not excluded
+%   choose(X)            the eligible candidate #maximize selects (one per optimal answer
+%                        set, so tied candidates come out as several optimal answer sets)
 %   adequate             the chosen candidate reaches adequacy of the self-similarity
 %   substitute(X)        choose(X), when adequate
 %   declined             no adequate substitute
+%   none_eligible        every candidate misses a requirement (so none is chosen)
 
 % --- fuzzy memberships: a class has its proportions, an observed instance 1000 for what it holds
 object(T) :- missing(T).
@@ -29,10 +35,17 @@ m(X,Q,1000) :- object(X), instance(X), holds(X,Q).
 
 % --- weights: what an object is for (functional) above what it is like (physical),
 %     and what the task needs above the rest
+%     (an absolute extension weighs only where the task prefers it, so plain similarity
+%     stays the paper's ten)
+#defined prefer/2.
+#defined excluded/1.
+#defined requirements_decide/0.
 needed(P) :- task(K), needs(K,P), functional(P).
-weight_of(P,W) :- physical(P), weight(physical,W).
-weight_of(P,W) :- functional(P), not needed(P), weight(functional,W).
-weight_of(P,W) :- needed(P), weight(task,W).
+preferred(P) :- prefer(P,_).
+weight_of(P,W) :- physical(P), not preferred(P), weight(physical,W).
+weight_of(P,W) :- functional(P), not needed(P), not preferred(P), weight(functional,W).
+weight_of(P,W) :- needed(P), not preferred(P), weight(task,W).
+weight_of(P,W) :- prefer(P,W), property(P).
 
 % --- overlap quality by quality: min of the two memberships, weighted by its property
 shared(X,Q,M1,M1*W) :- available(X), missing(T), m(T,Q,M1), m(X,Q,M2), M1 <= M2,
@@ -43,14 +56,22 @@ contribution(X,P,C) :- available(X), property(P), C = #sum { V,Q : shared(X,Q,_,
 score(X,S) :- available(X), S = #sum { C,P : contribution(X,P,C) }.
 self_score(S) :- S = #sum { M*W,Q : missing(T), m(T,Q,M), quality(Q,P), weight_of(P,W) }.
 
-% --- selection: exactly one candidate, the best; a tie leaves several optimal answer sets
-1 { choose(X) : available(X) } 1.
+% --- selection: exactly one eligible candidate, the best; a tie leaves several optimal
+%     answer sets; none when every candidate misses a requirement
+eligible(X) :- available(X), not excluded(X).
+none_eligible :- not eligible(_).
+{ choose(X) : eligible(X) } 1.
+:- not choose(_), eligible(_).
 #maximize { S,X : choose(X), score(X,S) }.
 
-% --- adequacy: a robot must be able to decline
-adequate :- choose(X), score(X,S), self_score(T), adequacy(A), 1000*S >= A*T.
+% --- adequacy: a robot must be able to decline; a task's requirements, when it has any,
+%     decide instead of the likeness to the tool (a cup holds soup as a bowl does, however
+%     unlike a bowl it is)
+adequate :- choose(X), score(X,S), self_score(T), adequacy(A), 1000*S >= A*T, not requirements_decide.
+adequate :- choose(_), requirements_decide.
 substitute(X) :- choose(X), adequate.
 declined :- choose(_), not adequate.
+declined :- none_eligible.
 
 #show score/2.
 #show contribution/3.
@@ -60,3 +81,5 @@ declined :- choose(_), not adequate.
 #show adequate/0.
 #show substitute/1.
 #show declined/0.
+#show eligible/1.
+#show none_eligible/0.

@@ -12,8 +12,13 @@ The score of a candidate ``X`` for the missing tool ``T`` is::
 with memberships in per mille (a class's proportions; an observed instance has 1000 for
 each quality it holds). ``weight(P)`` is ``physical_weight`` for a physical property,
 ``functional_weight`` for a functional one and ``task_weight`` for a functional property
-the task needs. The best candidate is declined when its score is below ``adequacy`` times
-the missing tool's score against itself.
+the task needs; a task's ``prefers`` replace these for the properties it names, and an
+absolute-scale extension weighs 0 unless a task prefers it (plain similarity is the
+paper's, over the ten). A task's hard requirements (:mod:`reasoning.tasks`,
+``tasks.lp``) exclude the candidates that miss one, and the question is declined when
+every candidate is excluded; meeting them all is then what makes a candidate adequate.
+Without requirements, the best candidate is declined when its score is below
+``adequacy`` times the missing tool's score against itself.
 """
 
 from __future__ import annotations
@@ -25,12 +30,13 @@ from importlib import resources
 import clingo
 
 from kb_exporters.asp import _CLINGO_INT_MAX, facts, per_mille, symbol_name, term
-from rocs.config import SubstitutionConfig
+from rocs.config import SubstitutionConfig, TaskSpec
 from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 
 from reasoning.solving import Solver
+from reasoning.tasks import CompiledTask, compile_task, find_task, task_facts, tasks_program
 
 CLASS = "class"
 INSTANCE = "instance"
@@ -54,6 +60,7 @@ class Request:
         needs: the functional properties the task needs (empty without a task).
         weights: ``{"physical": w, "functional": w, "task": w}``, integers.
         adequacy: the configured fraction of the self-similarity a substitute must reach.
+        compiled: the task compiled against the KB (requirements, preferences), or ``None``.
     """
 
     missing: str
@@ -62,14 +69,28 @@ class Request:
     needs: tuple[str, ...]
     weights: dict[str, int]
     adequacy: float
+    compiled: CompiledTask | None = None
 
     @property
     def adequacy_per_mille(self) -> int:
         # clingo has no floats: the fraction is compared in per mille on both sides.
         return per_mille(self.adequacy)
 
+    @property
+    def prefers(self) -> dict[str, int]:
+        return self.compiled.prefers if self.compiled is not None else {}
+
+    @property
+    def requirements(self):
+        return self.compiled.requirements if self.compiled is not None else ()
+
     def weight_of(self, prop: str) -> int:
-        if ALL[prop].is_physical:
+        if prop in self.prefers:
+            return self.prefers[prop]
+        definition = KNOWLEDGE[prop]
+        if definition.is_absolute:
+            return 0
+        if definition.is_physical:
             return self.weights["physical"]
         return self.weights["task"] if prop in self.needs else self.weights["functional"]
 
@@ -101,6 +122,8 @@ class RankedCandidate:
         score: the weighted overlap with the missing tool.
         contributions: ``{property: weighted overlap}`` for every property of the KB.
         shared: the shared qualities, largest contribution first.
+        meets: the task's requirements it meets, as they read.
+        misses: the task's requirements it misses; a candidate missing one is not chosen.
     """
 
     candidate: str
@@ -108,6 +131,12 @@ class RankedCandidate:
     score: int
     contributions: dict[str, int]
     shared: tuple[SharedQuality, ...]
+    meets: tuple[str, ...] = ()
+    misses: tuple[str, ...] = ()
+
+    @property
+    def eligible(self) -> bool:
+        return not self.misses
 
 
 @dataclass(frozen=True)
@@ -119,11 +148,16 @@ class Substitution:
         task: the task, or ``None``.
         substitute: the chosen candidate, ``None`` when none is adequate. With a tie it is
             the first of ``ties`` in name order, and ``ties`` says that it is one of several.
-        adequate: whether the best candidate reaches the adequacy threshold.
-        ties: the candidates with the best score (one when there is no tie).
-        ranking: all candidates, best first, equal scores in name order.
+        adequate: whether the best eligible candidate reaches the adequacy threshold.
+        ties: the eligible candidates with the best score (one when there is no tie, none
+            when every candidate misses a requirement).
+        ranking: the eligible candidates, best first, equal scores in name order; then
+            those that miss a requirement, in the same order.
         self_score: the missing tool's score against itself.
         adequacy: the fraction of ``self_score`` a substitute must reach.
+        requirements: the task's requirements the KB decided, as they read.
+        unevaluable: the task's requirements on properties the KB has no qualities for.
+        declined_reason: why no substitute was chosen; empty when one was.
     """
 
     missing: str
@@ -134,6 +168,9 @@ class Substitution:
     ranking: tuple[RankedCandidate, ...]
     self_score: int
     adequacy: float
+    requirements: tuple[str, ...] = ()
+    unevaluable: tuple[str, ...] = ()
+    declined_reason: str = ""
 
     @property
     def best_score(self) -> int:
@@ -149,12 +186,18 @@ class Substitution:
             "best_score": self.best_score,
             "self_score": self.self_score,
             "adequacy": self.adequacy,
+            "requirements": list(self.requirements),
+            "unevaluable": list(self.unevaluable),
+            "declined_reason": self.declined_reason,
             "ranking": [
                 {
                     "candidate": c.candidate,
                     "score": c.score,
                     "contributions": dict(c.contributions),
                     "shared": [{"quality": s.quality, "property": s.property, "overlap": s.overlap, "contribution": s.contribution} for s in c.shared],
+                    "eligible": c.eligible,
+                    "meets": list(c.meets),
+                    "misses": list(c.misses),
                 }
                 for c in self.ranking
             ],
@@ -177,8 +220,12 @@ def kind_of(kb: KnowledgeBase, name: str, what: str) -> str:
     raise RocsError(f"{what}: unknown object {name!r}; expected a class ({', '.join(kb.classes)}) or {instances}")
 
 
-def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None) -> Request:
+def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None,
+                 tasks: dict[str, TaskSpec] | None = None) -> Request:
     """Validate a substitution question against the knowledge base and the configuration.
+
+    ``task`` is looked up in ``tasks`` (the vocabulary, ``RocsConfig.tasks``) and then in
+    ``config.tasks`` (the weighting-only tasks).
 
     Raises:
         RocsError: unknown missing tool, candidate or task; an empty candidate list; the
@@ -207,11 +254,11 @@ def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = 
             raise RocsError(f"available: {name!r} is an instance of the missing tool {missing!r}, so the tool is not missing")
         candidates.append((name, kind))
     needs: tuple[str, ...] = ()
+    compiled = None
     if task is not None:
-        if task not in config.tasks:
-            known = ", ".join(sorted(config.tasks)) or "none configured"
-            raise RocsError(f"task: unknown task {task!r}; configured tasks (substitution.tasks): {known}")
-        needs = tuple(config.tasks[task].needs)
+        spec = find_task(task, tasks or {}, config)
+        needs = tuple(spec.needs)
+        compiled = compile_task(kb, task, spec)
     request = Request(
         missing=missing,
         candidates=tuple(candidates),
@@ -219,6 +266,7 @@ def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = 
         needs=needs,
         weights={"physical": config.physical_weight, "functional": config.functional_weight, "task": config.task_weight},
         adequacy=config.adequacy,
+        compiled=compiled,
     )
     bound = 1000 * sum(request.weight_of(p) * (1000 + len(kb.qualities_of(p))) for p in kb.properties)
     if bound > _CLINGO_INT_MAX:
@@ -238,7 +286,8 @@ def request_facts(request: Request) -> str:
         lines += [f"needs({term(request.task)},{p})." for p in request.needs]
     lines += [f"weight({kind},{w})." for kind, w in request.weights.items()]
     lines.append(f"adequacy({request.adequacy_per_mille}).")
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + task_facts(request.compiled) if request.compiled is not None else text
 
 
 def relevant_kb(kb: KnowledgeBase, request: Request) -> KnowledgeBase:
@@ -259,21 +308,25 @@ def relevant_kb(kb: KnowledgeBase, request: Request) -> KnowledgeBase:
     )
 
 
-def substitute(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None) -> Substitution:
+def substitute(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None,
+               tasks: dict[str, TaskSpec] | None = None) -> Substitution:
     """Rank the available objects as substitutes for the missing tool, with clingo.
 
     Args:
         kb: the knowledge base.
         missing: the missing tool, a class.
         available: names of available classes or observed instances.
-        task: a task of ``config.tasks``, or ``None``.
-        config: weights, adequacy and tasks; the defaults of :class:`SubstitutionConfig`
-            when ``None``.
+        task: a task of ``tasks`` or of ``config.tasks``, or ``None``.
+        config: weights, adequacy and weighting-only tasks; the defaults of
+            :class:`SubstitutionConfig` when ``None``.
+        tasks: the task vocabulary (``RocsConfig.tasks``): requirements and preferences.
 
     Returns:
-        The chosen substitute (or none), ties, and the ranking with explanations.
+        The chosen substitute (or none), ties, and the ranking with explanations: per
+        candidate the shared qualities that carried its score and the task's requirements
+        it meets and misses.
     """
-    request = make_request(kb, missing, available, task, config)
+    request = make_request(kb, missing, available, task, config, tasks)
     return solve(facts(relevant_kb(kb, request)), request, kb)
 
 
@@ -281,6 +334,8 @@ def solve(kb_facts: str, request: Request, kb: KnowledgeBase) -> Substitution:
     """Run ``ersatz.lp`` on KB facts (all of a KB or a part holding the question's objects)."""
     solver = Solver(["0", "--opt-mode=optN"])
     solver.add(ersatz_program(), "reasoning/ersatz.lp")
+    if request.requirements:
+        solver.add(tasks_program(), "reasoning/tasks.lp")
     solver.add(kb_facts, "KB facts")
     solver.add(request_facts(request), "substitution request")
     solver.ground()
@@ -290,6 +345,8 @@ def solve(kb_facts: str, request: Request, kb: KnowledgeBase) -> Substitution:
     self_score = 0
     adequate = False
     chosen: set[str] = set()
+    meets: dict[str, list[str]] = {}
+    misses: dict[str, list[str]] = {}
     best: list[tuple[str, clingo.Symbol]] = []
     # Converting a symbol is a round trip through clingo's C API, and the same candidate,
     # property and quality symbols recur in thousands of atoms.
@@ -323,17 +380,24 @@ def solve(kb_facts: str, request: Request, kb: KnowledgeBase) -> Substitution:
                 adequate = True
             elif atom.name == "choose":
                 chosen.add(name_of(args[0]))
-        top = max(scores.values(), default=None)
-        best = [(name, sym) for name, sym in best if scores[name] == top]
+            elif atom.name == "meets":
+                meets.setdefault(name_of(args[0]), []).append(name_of(args[1]))
+            elif atom.name == "misses":
+                misses.setdefault(name_of(args[0]), []).append(name_of(args[1]))
+        top = max((scores[n] for n in scores if n not in misses), default=None)
+        best = [(name, sym) for name, sym in best if scores[name] == top and name not in misses]
     if not scores:
         raise RocsError("reasoning/ersatz.lp has no answer set for this request (unsatisfiable); this is a bug in the program or its input facts")
-    return assemble(request, kb, scores, contributions, shared, chosen, adequate, self_score)
+    return assemble(request, kb, scores, contributions, shared, chosen, adequate, self_score, meets, misses)
 
 
-def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared, ties, adequate: bool, self_score: int) -> Substitution:
+def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared, ties, adequate: bool, self_score: int,
+             meets: dict[str, list[str]] | None = None, misses: dict[str, list[str]] | None = None) -> Substitution:
     """Build the :class:`Substitution` from per-candidate results (clingo's or NumPy's)."""
+    meets, misses = meets or {}, misses or {}
     kinds = dict(request.candidates)
-    order = sorted(scores, key=lambda name: (-scores[name], name))
+    names = [r.name for r in request.requirements]  # the task's order, not the solver's
+    order = sorted(scores, key=lambda name: (name in misses, -scores[name], name))
     ranking = tuple(
         RankedCandidate(
             candidate=name,
@@ -341,10 +405,21 @@ def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared,
             score=scores[name],
             contributions={p: contributions.get(name, {}).get(p, 0) for p in kb.properties},
             shared=tuple(sorted(shared.get(name, []), key=lambda s: (-s.contribution, s.quality))),
+            meets=tuple(r for r in names if r in meets.get(name, ())),
+            misses=tuple(r for r in names if r in misses.get(name, ())),
         )
         for name in order
     )
     ties = tuple(sorted(ties))
+    adequate = adequate and bool(ties)
+    reason = ""
+    if not ties:
+        reason = f"every candidate misses a requirement of task {request.task}: " + "; ".join(
+            f"{c.candidate} misses {', '.join(c.misses)}" for c in ranking
+        )
+    elif not adequate:
+        best = ranking[0]
+        reason = f"the best eligible candidate, {best.candidate}, scores {best.score} < {request.adequacy:g} x self-similarity {self_score}"
     return Substitution(
         missing=request.missing,
         task=request.task,
@@ -354,4 +429,7 @@ def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared,
         ranking=ranking,
         self_score=self_score,
         adequacy=request.adequacy,
+        requirements=tuple(names),
+        unevaluable=request.compiled.unevaluable if request.compiled is not None else (),
+        declined_reason=reason,
     )

@@ -7,16 +7,17 @@ library code takes these typed values, never dicts. A bad file raises
 
 from __future__ import annotations
 
+import builtins
 import hashlib
 import json
 from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from rocs.core.errors import RocsError
-from rocs.core.definitions import ALL, FUNCTIONAL
+from rocs.core.definitions import FUNCTIONAL, KNOWLEDGE
 
 DEFAULT_CONFIG = Path("config/rocs.yaml")
 
@@ -24,6 +25,9 @@ DEFAULT_CONFIG = Path("config/rocs.yaml")
 class _Strict(BaseModel):
     # Unknown keys are typos until proven otherwise.
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+ABSOLUTE_K_DEFAULT = 6
 
 
 class KnowledgeConfig(_Strict):
@@ -35,19 +39,25 @@ class KnowledgeConfig(_Strict):
     aggregation: Literal["mean", "median"] = Field("mean", description="how repetitions of an instance are aggregated")
     scaling: Literal["none", "standard", "minmax"] = Field("none", description="per-dimension scaling before clustering")
     n_init: int = Field(100, ge=1, description="k-means restarts; enough to find the lowest-inertia partition reliably")
+    k_absolute: int = Field(
+        ABSOLUTE_K_DEFAULT, ge=1,
+        description="number of qualities of each absolute-scale extension (RoCS, not the paper), unless k names it: most objects have "
+        "no cavity, and with 4 a plate's 2 cm cavity falls in the quality of none",
+    )
 
     @field_validator("k")
     @classmethod
     def _known_properties(cls, value: dict[str, int]) -> dict[str, int]:
         for name, k in value.items():
-            if name not in ALL:
-                raise ValueError(f"unknown property {name!r}; expected one of {sorted(ALL)}")
+            if name not in KNOWLEDGE:
+                raise ValueError(f"unknown property {name!r}; expected one of {sorted(KNOWLEDGE)}")
             if k < 1:
                 raise ValueError(f"k for {name!r} must be >= 1, got {k}")
         return value
 
     def k_for(self, prop: str) -> int:
-        return self.k.get(prop, self.k_default)
+        default = self.k_absolute if KNOWLEDGE[prop].is_absolute else self.k_default
+        return self.k.get(prop, default)
 
 
 class ExtractionConfig(_Strict):
@@ -91,9 +101,84 @@ class TaskConfig(_Strict):
     @field_validator("needs")
     @classmethod
     def _functional(cls, value: list[str]) -> list[str]:
-        for name in value:
-            if name not in FUNCTIONAL:
-                raise ValueError(f"{name!r} is not a functional property; expected one of {sorted(FUNCTIONAL)}")
+        return _functional_only(value)
+
+
+def _functional_only(value: list[str]) -> list[str]:
+    for name in value:
+        if name not in FUNCTIONAL:
+            raise ValueError(f"{name!r} is not a functional property; expected one of {sorted(FUNCTIONAL)}")
+    return value
+
+
+class RequirementConfig(_Strict):
+    """A hard requirement of a task: a bound on one dimension of a property, in its units.
+
+    A quality meets it when its centroid lies within the bounds; a class meets it when at
+    least ``share`` of its instances hold such a quality; an observed instance when the
+    quality it holds does.
+    """
+
+    property: str = Field(description="a property of the KB: one of the ten or an absolute extension")
+    dimension: str | None = Field(None, description="which dimension; may be left out for a one-dimensional property")
+    at_least: float | None = Field(None, description="lower bound, in the property's units (capacity in ml, areas in m2, lengths in m)")
+    at_most: float | None = Field(None, description="upper bound, in the property's units")
+    share: float = Field(0.5, gt=0.0, le=1.0, description="fraction of a class's instances that must meet it")
+
+    @model_validator(mode="after")
+    def _known(self) -> "RequirementConfig":
+        definition = KNOWLEDGE.get(self.property)
+        if definition is None:
+            raise ValueError(f"unknown property {self.property!r}; expected one of {sorted(KNOWLEDGE)}")
+        if self.dimension is None:
+            if len(definition.dimensions) != 1:
+                raise ValueError(f"{self.property} has dimensions {', '.join(definition.dimensions)}: name one with dimension")
+        elif self.dimension not in definition.dimensions:
+            raise ValueError(f"{self.property} has no dimension {self.dimension!r}; expected one of {', '.join(definition.dimensions)}")
+        if self.at_least is None and self.at_most is None:
+            raise ValueError("a requirement needs at_least, at_most or both")
+        if self.at_least is not None and self.at_most is not None and self.at_least > self.at_most:
+            raise ValueError(f"at_least {self.at_least} is above at_most {self.at_most}: nothing can meet it")
+        return self
+
+    # the field called "property" hides the builtin in this class's body
+    @builtins.property
+    def dim(self) -> str:
+        return self.dimension or KNOWLEDGE[self.property].dimensions[0]
+
+    def describe(self) -> str:
+        """``capacity >= 200 ml`` and the like."""
+        unit = KNOWLEDGE[self.property].unit
+        name = self.property if len(KNOWLEDGE[self.property].dimensions) == 1 else f"{self.property}.{self.dim}"
+        parts = []
+        if self.at_least is not None:
+            parts.append(f"{name} >= {self.at_least:g}{' ' + unit if unit else ''}")
+        if self.at_most is not None:
+            parts.append(f"{name} <= {self.at_most:g}{' ' + unit if unit else ''}")
+        return " and ".join(parts)
+
+
+class TaskSpec(_Strict):
+    """A task of the vocabulary: what a substitute must have, and what counts more in its score."""
+
+    description: str = ""
+    needs: list[str] = Field(default_factory=list, description="functional properties weighted by task_weight, as in substitution.tasks")
+    requires: list[RequirementConfig] = Field(default_factory=list, description="hard requirements: a candidate missing one is not chosen")
+    prefers: dict[str, int] = Field(default_factory=dict, description="per-property weights that replace the default weights (absolute extensions weigh 0 unless preferred)")
+
+    @field_validator("needs")
+    @classmethod
+    def _functional(cls, value: list[str]) -> list[str]:
+        return _functional_only(value)
+
+    @field_validator("prefers")
+    @classmethod
+    def _weights(cls, value: dict[str, int]) -> dict[str, int]:
+        for name, weight in value.items():
+            if name not in KNOWLEDGE:
+                raise ValueError(f"unknown property {name!r}; expected one of {sorted(KNOWLEDGE)}")
+            if weight < 0:
+                raise ValueError(f"weight of {name!r} must be >= 0, got {weight}")
         return value
 
 
@@ -237,13 +322,32 @@ class RocsConfig(_Strict):
     # Where results go is not what shapes them: the store is left out of the digest and of
     # the config a run records (which would otherwise copy a password into every store).
     store: StoreConfig = Field(StoreConfig(), exclude=True)
+    # The task vocabulary is a question asked of a KB, not what shapes one: left out of the
+    # digest too, so that adding a task changes no run id and no export.
+    tasks: dict[str, TaskSpec] = Field(default_factory=dict, exclude=True)
+
+    @model_validator(mode="after")
+    def _one_meaning_per_task(self) -> "RocsConfig":
+        both = sorted(set(self.tasks) & set(self.substitution.tasks))
+        if both:
+            raise ValueError(f"task {both[0]!r} is defined both in tasks and in substitution.tasks; keep one")
+        return self
 
     def digest(self) -> str:
         """A stable hash of the configuration, recorded with every run."""
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
 
     def canonical_json(self) -> str:
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        dumped = self.model_dump(mode="json")
+        # A setting added by a RoCS extension leaves the digest as it was before the extension
+        # while it keeps its default, so that the paper's runs keep their ids and exports.
+        for section, key, default in _EXTENSION_DEFAULTS:
+            if dumped.get(section, {}).get(key) == default:
+                del dumped[section][key]
+        return json.dumps(dumped, sort_keys=True)
+
+
+_EXTENSION_DEFAULTS = (("knowledge", "k_absolute", ABSOLUTE_K_DEFAULT),)
 
 
 def _format_location(loc: tuple) -> str:

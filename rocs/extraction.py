@@ -6,10 +6,12 @@ it. The visual experiment runs first for an instance and repetition; its
 :attr:`ExtractionResult.context` (the object's height) goes to the rigidity experiment
 of the same repetition, because ``ri = def / h`` needs the height ``h``.
 
-Besides the paper's properties, the visual experiment stores the auxiliary measurement
-``extent`` (dimensions length, width, height, in metres): the box before normalisation,
-which the accuracy report compares with the true dimensions and knowledge generation
-ignores (it is not one of the ten properties).
+Besides the paper's properties, the visual experiment stores the absolute-scale RoCS
+extensions (:data:`rocs.properties.ABSOLUTE`, :mod:`rocs.properties.absolute`): ``extent``
+(length, width, height in metres, the box before normalisation), ``top_area`` (m²),
+``cavity_depth`` (m) and ``capacity`` (ml), from the same features; knowledge generation
+builds qualities for them beside the ten, and a store without them (the published
+dataset) gives the paper's knowledge unchanged.
 """
 
 from __future__ import annotations
@@ -34,8 +36,8 @@ from rocs.features import (
     sliding_onset,
     top_level_plane,
 )
-from rocs.core.definitions import SIZE_DIMS, physical_of_experiment
-from rocs.properties import flatness, heaviness, hollowness, rigidity, roughness, size
+from rocs.core.definitions import SIZE_DIMS, absolute_of_experiment, physical_of_experiment
+from rocs.properties import absolute, flatness, heaviness, hollowness, rigidity, roughness, size
 from rocs.properties.value import PropertyValue
 from rocs.core.status import Status
 from rocs.core.records import MeasuredValue, ObservationRecord
@@ -98,10 +100,11 @@ def _attempt(name: str, failures: dict[str, str], step: Callable):
         return None
 
 
-def _extent_values(extent: tuple[float, float, float] | None, reason: str) -> Values:
-    if extent is None:
-        return {(EXTENT, d): (None, Status.FAILED, reason) for d in EXTENT_DIMS}
-    return {(EXTENT, d): (float(v), Status.OK, "") for d, v in zip(EXTENT_DIMS, extent)}
+def _failed_extensions(experiment: str, reason: str) -> Values:
+    values: Values = {}
+    for prop in absolute_of_experiment(experiment):
+        values.update(PropertyValue.failed(prop.name, reason).records())
+    return values
 
 
 def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyValue], Values, dict, dict]:
@@ -128,7 +131,7 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     # Top camera: table, object, top-level plane -> flatness; markers -> cavity floor.
     # Both markers come from one detection pass over the top image.
     top_ref, cavity_marker = find_markers(data.top, [data.reference_marker, data.cavity_marker], magnify=[1, CAVITY_MARKER_MAGNIFY])
-    top_table = plane = cavity = None
+    top_table = top_object = top_cloud = plane = cavity = None
     if top_ref is None:
         failures["top"] = f"reference marker {data.reference_marker.marker_id} not seen by the top camera"
     else:
@@ -140,6 +143,7 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
                 return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
 
             plane = _attempt("top", failures, top_plane)
+            top_object = features.get("top_object")
             if cavity_marker is None:
                 failures["cavity"] = f"cavity marker {data.cavity_marker.marker_id} not seen by the top camera"
             else:
@@ -157,8 +161,11 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     else:
         values.append(hollowness.extract(hollowness.HollownessFeatures(box.height, cavity.base), params))
     context = {"height": box.height} if box is not None else {}
-    extent = _extent_values(box.extent if box is not None else None, failures.get("side", ""))
-    return values, extent, context, features
+    extensions: Values = {}
+    absolute_features = absolute.AbsoluteFeatures(box, cavity, top_object, top_cloud, top_table, failures)
+    for value in absolute.extract(absolute_features, params):
+        extensions.update(value.records())
+    return values, extensions, context, features
 
 
 def _rigidity(data: RigidityData, params: ExtractionConfig, context: dict) -> tuple[PropertyValue, dict]:
@@ -208,8 +215,7 @@ def extract(observation: Observation, params: ExtractionConfig, context: dict | 
         values: Values = {}
         for name in props:
             values.update(PropertyValue.failed(name, reason).records())
-        if experiment == "visual":
-            values.update(_extent_values(None, reason))
+        values.update(_failed_extensions(experiment, reason))
         return ExtractionResult(values, {}, Status.FAILED, reason)
     if not isinstance(observation.data, _DATA_TYPES[experiment]):
         raise RocsError(

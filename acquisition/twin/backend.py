@@ -187,7 +187,8 @@ class TwinBackend:
             along, across, _ = rendered_extent(obj.shape, obj.spec, yaw)
             self._truth.update(
                 {"length": l, "width": w, "height": h, "yaw": yaw, "extent_along": along, "extent_across": across,
-                 "cavity_depth": obj.cavity_depth, "mass": obj.spec.mass}
+                 "cavity_depth": obj.cavity_depth, "mass": obj.spec.mass,
+                 "capacity": obj.capacity * 1e6, "top_area": obj.top_area}
             )
             marker_at = base + np.array([0, 0, obj.marker_height + MARKER_LIFT])
             p.resetBasePositionAndOrientation(rig.cavity_marker, marker_at.tolist(), _quat_yaw(yaw))
@@ -427,7 +428,8 @@ class TwinBackend:
         visual: length, width, height (m, of the rendered body, object frame; length along
         the side camera's view when yaw = 0), yaw (rad, about z, relative to that pose),
         extent_along, extent_across (m, the rendered body's extent along and across the side
-        camera's view in its placed pose, yaw included), cavity_depth (m),
+        camera's view in its placed pose, yaw included), cavity_depth (m), capacity (ml, the
+        cavity's volume below the rim), top_area (m², the outline of the top 2 cm),
         mass (kg), oracle_flatness; rigidity: deformation (m, the object's own, at the
         stop), pad_compression (m), press_force (N), contact_tool_z (m, plate height at
         first contact); roughness: onset_angle (rad, ramp angle when the object first

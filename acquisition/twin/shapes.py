@@ -44,6 +44,8 @@ class ObjectModel:
         cavity_depth: rendered top minus inner floor for vessels, 0 for closed objects, metres.
         extent: (length, width, height) of the rendered body in the object frame, metres
             (see :func:`rendered_extent`).
+        capacity: the cavity's volume below the rim, m³ (see :func:`capacity`).
+        top_area: the outline area of the top band seen from above, m² (see :func:`top_area`).
     """
 
     body: int
@@ -53,6 +55,8 @@ class ObjectModel:
     marker_height: float
     cavity_depth: float
     extent: tuple[float, float, float]
+    capacity: float = 0.0
+    top_area: float = 0.0
 
 
 def _quat_zy(yaw: float, tilt: float) -> tuple[float, float, float, float]:
@@ -220,6 +224,8 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
         marker_height=marker_height,
         cavity_depth=cavity,
         extent=extent,
+        capacity=capacity(cls.shape, spec),
+        top_area=top_area(cls.shape, spec),
     )
 
 
@@ -268,3 +274,76 @@ def rendered_extent(shape: str, spec: InstanceSpec, yaw: float = 0.0) -> tuple[f
 def com_offset(model: ObjectModel) -> np.ndarray:
     """Position of the body frame (its centre of mass) in the object frame, metres, (3,)."""
     return np.asarray(_parts(model.shape, model.spec)[2])
+
+
+# The top band whose outline is the top area: the inlier distance of the top-level plane
+# (config extraction.ransac_threshold, the paper's 2 cm).
+TOP_BAND = 0.02
+
+
+def top_area(shape: str, spec: InstanceSpec, band: float = TOP_BAND) -> float:
+    """True area of the outline of the rendered body's top band seen from above, m².
+
+    The top band is the body within ``band`` of its top; a ball's is the cap of that
+    depth, a box's or a tray's its whole top face, a round vessel's the rim's outline
+    (its walls flare outward, so nothing below the rim stands further out, except a
+    handle when it reaches into the band).
+    """
+    if shape == "ball":
+        r = spec.size[2] / 2
+        depth = min(band, 2 * r)
+        return math.pi * (2 * r * depth - depth**2)
+    if shape in ("box", "rect_vessel"):
+        return spec.size[0] * spec.size[1]
+    parts = [part for part in _parts(shape, spec)[0] if part.get("only") != "collision"]
+    up = np.array([0.0, 0.0, 1.0])
+    top = max(_support(part, up) for part in parts)
+    in_band = [part for part in parts if _support(part, up) >= top - band]
+    return _outline_area(in_band)
+
+
+def _outline_area(parts: list[dict], directions: int = 720) -> float:
+    """Area of the convex outline of parts projected on the table, from their support
+    function: the polygon of the support lines' consecutive intersections."""
+    angles = np.linspace(0.0, 2 * math.pi, directions, endpoint=False)
+    normals = np.column_stack([np.cos(angles), np.sin(angles)])
+    reach = np.array([max(_support(part, np.array([nx, ny, 0.0])) for part in parts) for nx, ny in normals])
+    following = np.roll(np.arange(directions), -1)
+    # vertex i: n_i . v = p_i and n_{i+1} . v = p_{i+1}
+    a, b = normals, normals[following]
+    det = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    vx = (reach * b[:, 1] - reach[following] * a[:, 1]) / det
+    vy = (a[:, 0] * reach[following] - b[:, 0] * reach) / det
+    return float(0.5 * abs(np.sum(vx * np.roll(vy, -1) - np.roll(vx, -1) * vy)))
+
+
+def capacity(shape: str, spec: InstanceSpec, steps: int = 400) -> float:
+    """True volume of the cavity between its floor and its rim, m³ (0 for closed shapes).
+
+    A round vessel's cavity is bounded by its ``WALL_SEGMENTS`` tilted wall boxes: at
+    height ``z`` a regular polygon whose apothem is the walls' inner face,
+    ``r_mid + (z - z_mid) tan(tilt) - t / (2 cos(tilt))``; the volume is its area
+    integrated from the floor's top to the rendered rim (Simpson's rule). A tray's is the
+    box inside its walls.
+    """
+    l, w, h = spec.size
+    if shape == "rect_vessel":
+        t = spec.wall
+        return (l - 2 * t) * (w - 2 * t) * (h - spec.floor)
+    if shape != "round_vessel":
+        return 0.0
+    rt = l / 2
+    rb = spec.bottom_ratio * rt
+    t = spec.wall
+    tilt = math.atan2(rt - rb, h)
+    r_mid = (rt + rb) / 2 - t / 2
+    lift = 0.003 + t / 2 * math.sin(tilt)
+    crown = h - t / 2 * math.sin(tilt)
+    z_mid = (lift + crown) / 2
+    rim = rendered_extent(shape, spec)[2]
+    z = np.linspace(spec.floor, rim, steps + 1)
+    apothem = r_mid + (z - z_mid) * math.tan(tilt) - t / (2 * math.cos(tilt))
+    area = WALL_SEGMENTS * math.tan(math.pi / WALL_SEGMENTS) * apothem**2
+    dz = (rim - spec.floor) / steps
+    simpson = area[0] + area[-1] + 4 * area[1:-1:2].sum() + 2 * area[2:-1:2].sum()
+    return float(simpson * dz / 3)

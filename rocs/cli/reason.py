@@ -32,7 +32,7 @@ def substitute_command(
     run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
     missing: str = typer.Option(..., "--missing", "-m", help="The missing tool, a class."),
     available: str = typer.Option(..., "--available", "-a", help="Comma-separated available classes or observed instances (plate,book,cup_3)."),
-    task: str = typer.Option(None, "--task", "-t", help="A task from the config's substitution.tasks (serve, push, ...)."),
+    task: str = typer.Option(None, "--task", "-t", help="A task of the config's task vocabulary (hold_liquid, serve_food, carry_items, pack_items, ...) or of substitution.tasks (serve, push, ...)."),
     store_url: str = StoreOption,
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
@@ -41,7 +41,7 @@ def substitute_command(
     from reasoning.substitution import substitute
 
     cfg = config(config_file)
-    result = substitute(_load(store_location(run_dir, store_url, cfg)), missing, _names(available, "--available"), task=task, config=cfg.substitution)
+    result = substitute(_load(store_location(run_dir, store_url, cfg)), missing, _names(available, "--available"), task=task, config=cfg.substitution, tasks=cfg.tasks)
     emit(result.to_json(), as_json, _human(result))
 
 
@@ -49,7 +49,13 @@ def _human(result) -> str:
     best = result.ranking[0]
     threshold = result.adequacy * result.self_score
     head = f"missing: {result.missing}" + (f" (task: {result.task})" if result.task else "")
-    if result.adequate:
+    if result.requirements:
+        head += "\nrequires: " + "; ".join(result.requirements)
+    if result.unevaluable:
+        head += "\nnot evaluable on this KB (no qualities for the property): " + "; ".join(result.unevaluable)
+    if not result.ties:
+        verdict = f"no adequate substitute: {result.declined_reason}"
+    elif result.adequate:
         # all weights 0 make every score, the self-similarity included, 0
         share = f"{best.score / result.self_score:.0%}" if result.self_score else "all"
         verdict = f"substitute: {result.substitute} (score {best.score}, {share} of the tool's self-similarity {result.self_score})"
@@ -60,7 +66,10 @@ def _human(result) -> str:
     lines = [head, verdict, "", f"{'rank':>4}  {'candidate':<20} {'score':>6}  carried by"]
     for n, c in enumerate(result.ranking, 1):
         top = ", ".join(f"{s.quality} {s.contribution}" for s in c.shared[:4])
-        lines.append(f"{n:>4}  {c.candidate:<20} {c.score:>6}  {top}")
+        rank = f"{n:>4}" if c.eligible else "   -"
+        lines.append(f"{rank}  {c.candidate:<20} {c.score:>6}  {top}")
+        if c.misses:
+            lines.append(f"{'':>6}{'':<20} {'':>6}  excluded: misses {', '.join(c.misses)}")
     return "\n".join(lines)
 
 

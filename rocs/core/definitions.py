@@ -3,6 +3,13 @@
 This is the one place that knows the property hierarchy of the paper (section 2): six
 physical properties measured by experiments, four functional ones composed from them.
 Dimension names follow the published RoCS dataset's CSV headers so that files round-trip.
+
+Beside the ten, :data:`ABSOLUTE` holds the RoCS extensions: measurements in absolute units
+(metres, square metres, millilitres) from the same observations. The ten are scale-free by
+design (size is normalised by the largest extent, hollowness is depth over height), so
+nothing in them says that a plate holds almost no soup; these do. They never replace or
+change the ten: :data:`ALL` stays the paper's ten, and a store without absolute
+measurements (the published dataset has none) gives exactly the paper's knowledge.
 """
 
 from __future__ import annotations
@@ -29,10 +36,16 @@ class PropertyDef:
     kind: str
     experiment: str | None = None
     composition: tuple[tuple[str, str, int], ...] = ()
+    unit: str = ""
 
     @property
     def is_physical(self) -> bool:
         return self.kind == "physical"
+
+    @property
+    def is_absolute(self) -> bool:
+        """A RoCS extension measured in absolute units, not one of the paper's ten."""
+        return self.kind == "absolute"
 
 
 SIZE_DIMS = ("length", "width", "height")
@@ -94,12 +107,37 @@ FUNCTIONAL: dict[str, PropertyDef] = {
 
 ALL: dict[str, PropertyDef] = {**PHYSICAL, **FUNCTIONAL}
 
+# RoCS extensions (not in the paper): absolute-scale measurements of the visual experiment.
+# Mass needs no extension: heaviness is already kilograms (the published data's unit).
+ABSOLUTE: dict[str, PropertyDef] = {
+    p.name: p
+    for p in (
+        # the side camera's box before size normalises it; length is the front only (one view)
+        PropertyDef("extent", SIZE_DIMS, "absolute", experiment="visual", unit="m"),
+        # the outline of the object's top band seen from above (rocs.features.footprint)
+        PropertyDef("top_area", ("top_area",), "absolute", experiment="visual", unit="m2"),
+        # h - b of hollowness, in metres
+        PropertyDef("cavity_depth", ("cavity_depth",), "absolute", experiment="visual", unit="m"),
+        # the cavity's opening area times its mean depth below the rim
+        PropertyDef("capacity", ("capacity",), "absolute", experiment="visual", unit="ml"),
+    )
+}
+
+# Every property a value can be measured for, and every property knowledge is built for.
+MEASURED: dict[str, PropertyDef] = {**PHYSICAL, **ABSOLUTE}
+KNOWLEDGE: dict[str, PropertyDef] = {**ALL, **ABSOLUTE}
+
 EXPERIMENTS: tuple[str, ...] = ("visual", "rigidity", "roughness", "weight")
 
 
 def physical_of_experiment(experiment: str) -> list[PropertyDef]:
     """The physical properties one experiment measures."""
     return [p for p in PHYSICAL.values() if p.experiment == experiment]
+
+
+def absolute_of_experiment(experiment: str) -> list[PropertyDef]:
+    """The absolute-scale extensions one experiment measures."""
+    return [p for p in ABSOLUTE.values() if p.experiment == experiment]
 
 
 def compose(functional: PropertyDef, physical_values: dict[str, dict[str, float]]) -> list[float] | None:

@@ -17,7 +17,7 @@ from rocs.dataset import instance_sort_key
 from rocs.core.errors import RocsError
 from rocs.knowledge.kb import KnowledgeBase, load_kb
 from rocs.knowledge.subcategorization import SubCategorizer
-from rocs.properties import ALL, PHYSICAL, compose
+from rocs.properties import KNOWLEDGE, PHYSICAL, compose
 from rocs.store import Store
 
 
@@ -61,13 +61,15 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
         for i in instances
     }
     tables: dict[str, PropertyTable] = {}
-    for prop in ALL.values():
+    # The absolute extensions are measured like physical properties; a store without them
+    # (the published dataset) gives the ten tables alone.
+    for prop in KNOWLEDGE.values():
         names, rows = [], []
         for i in instances:
             stored = aggregated[i].get(prop.name, {})
             if len(stored) == len(prop.dimensions):
                 vector = [stored[d] for d in prop.dimensions]
-            elif not prop.is_physical:
+            elif prop.composition:
                 vector = compose(prop, {p: aggregated[i][p] for p in PHYSICAL if p in aggregated[i]})
             else:
                 vector = None
@@ -92,7 +94,7 @@ def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: 
         ``(qualities, holds, memberships)`` as lists of store rows.
     """
     qualities, holds, memberships = [], [], []
-    for prop_name in ALL:
+    for prop_name in KNOWLEDGE:
         table = tables.get(prop_name)
         if table is None:
             continue

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from rocs.core.errors import RocsError
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 from rocs.store import Store
 
 
@@ -63,9 +63,10 @@ class KnowledgeBase:
 
     @property
     def properties(self) -> list[str]:
-        """Properties with qualities, in the canonical order of :data:`rocs.properties.ALL`."""
+        """Properties with qualities, in the canonical order of :data:`rocs.properties.KNOWLEDGE`
+        (the paper's ten, then the absolute extensions)."""
         present = {q.property for q in self.qualities.values()}
-        return [p for p in ALL if p in present]
+        return [p for p in KNOWLEDGE if p in present]
 
     def qualities_of(self, prop: str) -> list[Quality]:
         return sorted((q for q in self.qualities.values() if q.property == prop), key=lambda q: q.index)
@@ -94,12 +95,12 @@ class KnowledgeBase:
 
     def instance_json(self) -> dict[str, dict[str, str]]:
         """``{instance: {property: quality}}``, the published ``object_instance_knowledge.json``."""
-        return {i: {p: self.holds[i][p] for p in ALL if p in self.holds[i]} for i in sorted(self.holds)}
+        return {i: {p: self.holds[i][p] for p in KNOWLEDGE if p in self.holds[i]} for i in sorted(self.holds)}
 
 
 def _quality_key(kb: KnowledgeBase, label: str) -> tuple[int, int]:
     q = kb.qualities[label]
-    return (list(ALL).index(q.property), q.index)
+    return (list(KNOWLEDGE).index(q.property), q.index)
 
 
 def load_kb(store: Store) -> KnowledgeBase:

@@ -1,6 +1,7 @@
 """Properties: one module per physical property (a pure ``extract`` function each) and
-the definitions of the ten properties and their composition."""
+the definitions of the ten properties and their composition; :mod:`rocs.properties.absolute`
+holds the absolute-scale RoCS extensions."""
 
-from rocs.core.definitions import ALL, EXPERIMENTS, FUNCTIONAL, PHYSICAL, PropertyDef, compose
+from rocs.core.definitions import ABSOLUTE, ALL, EXPERIMENTS, FUNCTIONAL, KNOWLEDGE, MEASURED, PHYSICAL, PropertyDef, compose
 
-__all__ = ["ALL", "EXPERIMENTS", "FUNCTIONAL", "PHYSICAL", "PropertyDef", "compose"]
+__all__ = ["ABSOLUTE", "ALL", "EXPERIMENTS", "FUNCTIONAL", "KNOWLEDGE", "MEASURED", "PHYSICAL", "PropertyDef", "compose"]

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from rocs.core.errors import RocsError
 from rocs.core.records import MeasuredValue
-from rocs.core.definitions import PHYSICAL
+from rocs.core.definitions import MEASURED
 from rocs.core.status import Status
 
 
@@ -16,7 +16,7 @@ class PropertyValue:
     """One property's value vector, or why there is none.
 
     Attributes:
-        property: the property's name (a key of :data:`rocs.properties.PHYSICAL`).
+        property: the property's name (a key of :data:`rocs.properties.MEASURED`: a physical property or an absolute extension).
         value: components in the property's dimension order, or ``None`` when failed.
         status: ``"ok"``, ``"sanitized"`` (set by one of the paper's sanitizing rules) or
             ``"failed"``.
@@ -29,9 +29,9 @@ class PropertyValue:
     reason: str = ""
 
     def __post_init__(self) -> None:
-        prop = PHYSICAL.get(self.property)
+        prop = MEASURED.get(self.property)
         if prop is None:
-            raise RocsError(f"unknown physical property {self.property!r}; expected one of {sorted(PHYSICAL)}")
+            raise RocsError(f"unknown physical property {self.property!r}; expected a physical property or an absolute extension: {sorted(MEASURED)}")
         if self.status not in set(Status):
             raise RocsError(f"{self.property}: status must be one of {[s.value for s in Status]}, got {self.status!r}")
         if (self.value is None) != (self.status == Status.FAILED):
@@ -53,7 +53,7 @@ class PropertyValue:
 
     def records(self) -> dict[tuple[str, str], MeasuredValue]:
         """``{(property, dimension): MeasuredValue}`` for an ObservationRecord."""
-        dims = PHYSICAL[self.property].dimensions
+        dims = MEASURED[self.property].dimensions
         if self.value is None:
             return {(self.property, d): MeasuredValue(None, self.status, self.reason) for d in dims}
         return {(self.property, d): MeasuredValue(v, self.status, self.reason) for d, v in zip(dims, self.value)}

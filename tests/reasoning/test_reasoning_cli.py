@@ -19,7 +19,9 @@ def test_substitute_json_has_the_documented_shape(real_run):
     assert (report["missing"], report["task"], report["substitute"], report["adequate"], report["ties"]) == ("tray", None, "book", True, ["book"])
     assert [r["candidate"] for r in report["ranking"]] == ["book", "plate", "ball"]
     top = report["ranking"][0]
-    assert set(top) == {"candidate", "score", "contributions", "shared"}
+    # the fields of before, and the task's requirements (none without a task)
+    assert set(top) == {"candidate", "score", "contributions", "shared", "eligible", "meets", "misses"}
+    assert (top["eligible"], top["meets"], top["misses"]) == (True, [], [])
     assert sum(top["contributions"].values()) == top["score"] == sum(s["contribution"] for s in top["shared"])
 
 
