@@ -55,6 +55,14 @@ class KnowledgeConfig(_Strict):
                 raise ValueError(f"k for {name!r} must be >= 1, got {k}")
         return value
 
+    def recorded(self) -> dict:
+        """The parameters as a build records them: the extension's setting left out while at
+        its default, so that the paper's builds record (and export) what they did before."""
+        dumped = self.model_dump(mode="json")
+        if dumped["k_absolute"] == ABSOLUTE_K_DEFAULT:
+            del dumped["k_absolute"]
+        return dumped
+
     def k_for(self, prop: str) -> int:
         default = self.k_absolute if KNOWLEDGE[prop].is_absolute else self.k_default
         return self.k.get(prop, default)
@@ -338,16 +346,10 @@ class RocsConfig(_Strict):
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
 
     def canonical_json(self) -> str:
-        dumped = self.model_dump(mode="json")
         # A setting added by a RoCS extension leaves the digest as it was before the extension
         # while it keeps its default, so that the paper's runs keep their ids and exports.
-        for section, key, default in _EXTENSION_DEFAULTS:
-            if dumped.get(section, {}).get(key) == default:
-                del dumped[section][key]
+        dumped = {**self.model_dump(mode="json"), "knowledge": self.knowledge.recorded()}
         return json.dumps(dumped, sort_keys=True)
-
-
-_EXTENSION_DEFAULTS = (("knowledge", "k_absolute", ABSOLUTE_K_DEFAULT),)
 
 
 def _format_location(loc: tuple) -> str:

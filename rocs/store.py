@@ -14,6 +14,8 @@ Tables:
     qualities     generated qualities: label, property, index, centroid
     holds         (instance, property) -> quality
     memberships   (class, quality) -> proportion, count, class size
+    quality_fits  per property, the sub-categorizer's fit (scaling, offset, scale, scaled
+                  centroids), so that a new object can be attributed without re-clustering
 """
 
 from __future__ import annotations
@@ -137,6 +139,22 @@ ground_truth_table = sa.Table(
 )
 
 
+# The sub-categorizer's fit of each property (rocs.knowledge.subcategorization): what
+# attributing a new object to the stored qualities needs besides the centroids. Created on
+# first use, so stores built before it need no migration (with scaling "none", the default,
+# the centroids alone are the fit).
+quality_fits_table = sa.Table(
+    "quality_fits",
+    metadata_obj,
+    sa.Column("property", name_type(32), primary_key=True),
+    sa.Column("scaling", name_type(16), nullable=False),
+    sa.Column("offset", sa.Text, nullable=False),
+    sa.Column("scale", sa.Text, nullable=False),
+    sa.Column("centers", sa.Text, nullable=False),
+    sa.Column("run_id", name_type(36), nullable=False),
+)
+
+
 @dataclass(frozen=True, slots=True)
 class ObservationRow:
     """One stored observation (an experiment on an instance and repetition)."""
@@ -176,6 +194,23 @@ class QualityRow:
     idx: int
     centroid: list[float]
     run_id: str
+
+
+@dataclass(frozen=True, slots=True)
+class QualityFitRow:
+    """A property's sub-categorizer fit: scaling, per-dimension offset and scale, and the
+    centroids in the scaled space (shape (k, d), in label order)."""
+
+    property: str
+    scaling: str
+    offset: list[float]
+    scale: list[float]
+    centers: list[list[float]]
+    run_id: str
+
+    def fit(self) -> dict:
+        """The record :meth:`rocs.knowledge.SubCategorizer.from_fit` takes."""
+        return {"scaling": self.scaling, "offset": self.offset, "scale": self.scale, "centers": self.centers}
 
 
 @dataclass(frozen=True, slots=True)
@@ -497,17 +532,28 @@ class Store:
 
     # -- knowledge -----------------------------------------------------------------------
 
-    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[dict], memberships: list[dict]) -> None:
+    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[dict], memberships: list[dict],
+                          fits: list[dict] | None = None) -> None:
         """Replace the generated knowledge (inside the caller's transaction).
 
         ``qualities`` rows: label, property, idx, centroid (list of floats);
         ``holds`` rows: instance, property, quality;
-        ``memberships`` rows: class_name, quality, proportion, count, class_size.
+        ``memberships`` rows: class_name, quality, proportion, count, class_size;
+        ``fits`` rows: property, scaling, offset, scale, centers (lists of floats; centers
+        of shape (k, d) in the scaled space, in label order).
         """
         take_write_lock(conn)
+        quality_fits_table.create(conn, checkfirst=True)
+        conn.execute(quality_fits_table.delete())
         conn.execute(memberships_table.delete())
         conn.execute(holds_table.delete())
         conn.execute(qualities_table.delete())
+        if fits:
+            conn.execute(
+                quality_fits_table.insert(),
+                [{"property": f["property"], "scaling": f["scaling"], "offset": json.dumps(list(f["offset"])), "scale": json.dumps(list(f["scale"])),
+                  "centers": json.dumps([list(c) for c in f["centers"]]), "run_id": run_id} for f in fits],
+            )
         if qualities:
             conn.execute(qualities_table.insert(), [{**q, "centroid": json.dumps(list(q["centroid"])), "run_id": run_id} for q in qualities])
         if holds:
@@ -520,6 +566,50 @@ class Store:
         with self.engine.connect() as conn:
             rows = conn.execute(sa.select(qualities_table).order_by(q.property, q.idx))
             return [QualityRow(**{**r._mapping, "centroid": json.loads(r.centroid)}) for r in rows]
+
+    def quality_fits(self) -> dict[str, QualityFitRow]:
+        """``{property: QualityFitRow}`` of the last build; empty for a store built before
+        fits were stored."""
+        with self.engine.connect() as conn:
+            if not sa.inspect(conn).has_table("quality_fits"):
+                return {}
+            rows = conn.execute(sa.select(quality_fits_table))
+            return {r.property: QualityFitRow(r.property, r.scaling, json.loads(r.offset), json.loads(r.scale), json.loads(r.centers), r.run_id) for r in rows}
+
+    def add_holds(self, conn: sa.Connection, holds: list[dict]) -> None:
+        """Add ``{instance, property, quality}`` rows for instances the knowledge was not
+        built from (inside the caller's transaction); qualities and memberships stay.
+
+        Raises:
+            RocsError: an instance already holds a quality of that property.
+        """
+        take_write_lock(conn)
+        h = holds_table.c
+        names = sorted({row["instance"] for row in holds})
+        held: set[tuple[str, str]] = set()
+        for chunk in _chunks(names):
+            held.update((r.instance, r.property) for r in conn.execute(sa.select(h.instance, h.property).where(h.instance.in_(chunk))))
+        for row in holds:
+            if (row["instance"], row["property"]) in held:
+                raise RocsError(f"instance {row['instance']!r} already holds a quality of {row['property']}; rebuild the knowledge base to change it")
+        if holds:
+            conn.execute(holds_table.insert(), holds)
+
+    def observation_records(self, instances: Iterable[str] | None = None) -> list[ObservationRecord]:
+        """The stored observations (of ``instances``, or all) as records, with every
+        measurement, failed ones included: what :meth:`add_observations` takes."""
+        o, i = observations_table.c, instances_table.c
+        query = sa.select(observations_table, i.class_name).select_from(observations_table.join(instances_table, i.name == o.instance)).order_by(o.instance, o.repetition, o.experiment)
+        if instances is not None:
+            query = query.where(o.instance.in_(sorted(set(instances))))
+        with self.engine.connect() as conn:
+            rows = list(conn.execute(query))
+            values = self._values_of_many(conn, [r.id for r in rows])
+        return [
+            ObservationRecord(instance=r.instance, class_name=r.class_name, repetition=r.repetition, experiment=r.experiment, backend=r.backend,
+                              seed=r.seed, status=r.status, reason=r.reason, values=values[r.id])
+            for r in rows
+        ]
 
     def holds(self) -> list[HoldsRow]:
         h = holds_table.c
@@ -617,6 +707,7 @@ __all__ = [
     "MembershipRow",
     "ObservationRecord",
     "ObservationRow",
+    "QualityFitRow",
     "QualityRow",
     "RunInfo",
     "Store",

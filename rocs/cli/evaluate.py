@@ -50,3 +50,32 @@ def report_command(
     if corr:
         lines.append(f"  Table 3: {corr['agreeing_cells']} of {corr['compared_cells']} printed cells {corr['rule']}; largest |difference| {corr['max_abs_difference']:.4f}")
     emit(summary, as_json, "\n".join(lines))
+
+
+@evaluate_app.command("substitution")
+def substitution_command(
+    run_dirs: list[Path] = typer.Argument(..., help="Run directories with a built knowledge base (the real KB, a twin KB, ...)."),
+    out: Path = typer.Option(..., "--out", "-o", help="Directory for agreement.md, agreement.csv and agreement.json."),
+    scenarios: Path = typer.Option(Path("data/scenarios/coat_substitution.yaml"), "--scenarios", help="Held-out scenarios with human choices."),
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Agreement with human choices: plain similarity, tasks without and with the absolute properties."""
+    from rocs.evaluation.human_agreement import MODE_TITLES, evaluate, load_scenarios, write_report
+    from rocs.knowledge import load_kb
+    from rocs.store import Store
+
+    cfg = config(config_file)
+    questions = load_scenarios(scenarios)
+    results = {}
+    for run_dir in run_dirs:
+        with Store(run_dir) as store:
+            kb = load_kb(store)
+        results[str(run_dir)] = evaluate(kb, questions, cfg)
+    summary = write_report(results, out, str(scenarios))
+    lines = [f"wrote {out / 'agreement.md'}"]
+    for name, res in summary.items():
+        lines.append(f"{name}" + ("" if res["has_absolute"] else " (no absolute properties: the task's requirements on them are not evaluable)"))
+        for mode, n in res["agreement"].items():
+            lines.append(f"  {MODE_TITLES[mode]}: agrees in {n} of {res['n']}; declined {res['declines'][mode]} (people chose nothing in {res['expected_declines']})")
+    emit(summary, as_json, "\n".join(lines))

@@ -69,6 +69,37 @@ def build_kb_command(
          f"{len(kb.qualities)} qualities over {len(kb.properties)} properties, {report['memberships']} memberships")
 
 
+@app.command("attribute")
+def attribute_command(
+    run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
+    source: Path = typer.Option(None, "--from", help="Another run directory whose objects are copied in and attributed; without it, this store's instances the KB was not built from."),
+    instances: str = typer.Option(None, "--instances", "-i", help="Comma-separated instances to attribute (default: all of --from, or all not in the KB)."),
+    prefix: str = typer.Option("", "--prefix", help="Prepended to the copied instances' names (new_ makes cup_1 new_cup_1)."),
+    store_url: str = StoreOption,
+    config_file: Path = ConfigOption,
+    as_json: bool = JsonOption,
+) -> None:
+    """Attribute new objects to the stored qualities with the stored fit; memberships stay."""
+    from rocs.knowledge import attribute
+    from rocs.store import Store
+
+    cfg = config(config_file)
+    names = [n.strip() for n in instances.split(",")] if instances else None
+    if names is not None and not all(names):
+        raise RocsError(f"--instances {instances!r}: empty name in the comma-separated list")
+    with Store(store_location(run_dir, store_url, cfg)) as store:
+        if source is not None:
+            with Store(source) as other:
+                result = attribute(store, source=other, instances=names, prefix=prefix, config_json=cfg.model_dump(mode="json"),
+                                   config_hash=cfg.digest(), aggregation=cfg.knowledge.aggregation)
+        else:
+            result = attribute(store, instances=names, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest(), aggregation=cfg.knowledge.aggregation)
+    lines = [f"attributed {len(result.holds)} instance(s) in {store.location} (run {result.run_id}, {result.copied} observations copied); class memberships unchanged"]
+    for name, held in result.holds.items():
+        lines.append(f"  {name}: " + ", ".join(held.values()))
+    emit(result.to_json(), as_json, "\n".join(lines))
+
+
 @app.command("export")
 def export_command(
     fmt: str = typer.Argument(..., metavar="FORMAT", help="One of: " + ", ".join(sorted(FORMATS)) + "."),

@@ -7,6 +7,9 @@ substitution or an export needs) must not pay for scikit-learn, which only gener
 from importlib import import_module
 
 _WHERE = {
+    "attribute": "attribution",
+    "Attribution": "attribution",
+    "generate_with_fits": "generation",
     "build_kb": "generation",
     "generate": "generation",
     "instance_values": "generation",

@@ -81,8 +81,8 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
     return {i: classes[i] for i in instances}, tables
 
 
-def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
-    """Cluster each property and derive holds and memberships (no store involved).
+def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
+    """Cluster each property and derive holds, memberships and the fits (no store involved).
 
     Args:
         classes: ``{instance: class}``.
@@ -91,15 +91,16 @@ def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: 
         k: when given, the number of qualities for every property (overrides the config).
 
     Returns:
-        ``(qualities, holds, memberships)`` as lists of store rows.
+        ``(qualities, holds, memberships, fits)`` as lists of store rows.
     """
-    qualities, holds, memberships = [], [], []
+    qualities, holds, memberships, fits = [], [], [], []
     for prop_name in KNOWLEDGE:
         table = tables.get(prop_name)
         if table is None:
             continue
         model = SubCategorizer(k or config.k_for(prop_name), seed=config.seed, n_init=config.n_init, scaling=config.scaling).fit(table.values)
         labels = [f"{prop_name}_{i}" for i in range(model.k_)]
+        fits.append({"property": prop_name, **model.fit_record()})
         for idx, label in enumerate(labels):
             qualities.append({"label": label, "property": prop_name, "idx": idx, "centroid": [float(x) for x in model.centroids_[idx]]})
         class_size: dict[str, int] = defaultdict(int)
@@ -110,7 +111,12 @@ def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: 
             counts[(classes[instance], labels[idx])] += 1
         for (cls, label), count in sorted(counts.items()):
             memberships.append({"class_name": cls, "quality": label, "proportion": count / class_size[cls], "count": count, "class_size": class_size[cls]})
-    return qualities, holds, memberships
+    return qualities, holds, memberships, fits
+
+
+def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
+    """:func:`generate_with_fits` without the fits: ``(qualities, holds, memberships)``."""
+    return generate_with_fits(classes, tables, config, k)[:3]
 
 
 def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
@@ -125,9 +131,9 @@ def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, con
     classes, tables = values if values is not None else instance_values(store, config.aggregation)
     if not tables:
         raise RocsError(f"{store.location}: no measured values to build knowledge from")
-    qualities, holds, memberships = generate(classes, tables, config, k)
-    parameters = {**config.model_dump(mode="json"), "k_override": k}
+    qualities, holds, memberships, fits = generate_with_fits(classes, tables, config, k)
+    parameters = {**config.recorded(), "k_override": k}
     with store.transaction() as conn:
         run_id = store.begin_run(conn, "build-kb", config=config_json or {}, config_hash=config_hash, seeds={"kmeans": config.seed}, details={"parameters": parameters})
-        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships)
+        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships, fits=fits)
     return load_kb(store)

@@ -93,3 +93,25 @@ class SubCategorizer:
 
     def fit_transform(self, X: np.ndarray) -> np.ndarray:
         return self.fit(X).labels_
+
+    def fit_record(self) -> dict:
+        """What :meth:`from_fit` needs to transform as this fitted model does (the store's
+        ``quality_fits`` row, without the property)."""
+        return {
+            "scaling": self.scaling,
+            "offset": [float(x) for x in self.offset_],
+            "scale": [float(x) for x in self.scale_],
+            "centers": [[float(x) for x in c] for c in self.centers_scaled_],
+        }
+
+    @classmethod
+    def from_fit(cls, record: dict) -> "SubCategorizer":
+        """A fitted model back from :meth:`fit_record`: it transforms new values exactly as
+        the model that was fitted (no re-clustering)."""
+        model = cls(len(record["centers"]), scaling=record["scaling"])
+        model.offset_ = np.asarray(record["offset"], dtype=float)
+        model.scale_ = np.asarray(record["scale"], dtype=float)
+        model.centers_scaled_ = np.asarray(record["centers"], dtype=float)
+        model.centroids_ = model.centers_scaled_ * model.scale_ + model.offset_
+        model.k_ = len(model.centers_scaled_)
+        return model
