@@ -23,7 +23,10 @@ Truths, per observation (``Store.ground_truth()`` rows):
         than the sanitizing rule's ``hollowness_min_depth`` (1 cm by default) of the
         extracting run's config; rigidity: ``deformation / height``;
     roughness: ``onset_angle / (pi / 2)``, by ``onset_mode`` (slide, roll, tip);
-    flatness: ``oracle_flatness`` (noise-free labelled top view).
+    flatness: ``oracle_flatness`` (noise-free labelled top view);
+    the absolute extensions: ``cavity_depth`` (0 below the same 1 cm rule), ``top_area``
+        (m², the outline of the top 2 cm) and ``capacity`` (ml, the cavity below the rim,
+        compared for cavities the rule keeps), the last two as errors relative to the truth.
 """
 
 from __future__ import annotations
@@ -65,6 +68,10 @@ QUANTITIES: dict[str, tuple[str, float, float | None, str]] = {
     "roughness_roll": ("", 1.0, None, "reported separately (rolling)"),
     "roughness_tip": ("", 1.0, None, "reported separately (tipping)"),
     "flatness": ("", 1.0, 0.05, "within 0.05 of the oracle"),
+    # The absolute-scale RoCS extensions; areas and volumes as relative errors, in percent.
+    "cavity_depth": ("mm", 1000.0, 3.0, "within 3 mm (0 below the 1 cm rule)"),
+    "top_area": ("%", 1.0, 10.0, "relative, within 10 %"),
+    "capacity": ("%", 1.0, 10.0, "relative, within 10 % (cavities of 1 cm and more)"),
 }
 
 
@@ -210,7 +217,19 @@ def comparisons(store: Store, shapes: dict[str, str], *, min_depth: float | None
             mode = ONSET_MODES.get(int(t.get("onset_mode", 0)), "slide")
             add(f"roughness_{mode}", m.get(("roughness", "roughness")), t["onset_angle"] / (math.pi / 2))
         add("flatness", m.get(("flatness", "flatness")), t.get("oracle_flatness"))
+        if "cavity_depth" in t:
+            depth = t["cavity_depth"]
+            add("cavity_depth", m.get(("cavity_depth", "cavity_depth")), depth if depth >= min_depth else 0.0)
+            if depth >= min_depth and t.get("capacity", 0.0) > 0:
+                add("capacity", _percent(m.get(("capacity", "capacity")), t["capacity"]), 100.0)
+        if t.get("top_area", 0.0) > 0:
+            add("top_area", _percent(m.get(("top_area", "top_area")), t["top_area"]), 100.0)
     return out, dict(failures)
+
+
+def _percent(value: float | None, truth: float) -> float | None:
+    """``value`` in percent of ``truth``, so that the error is relative."""
+    return None if value is None else 100.0 * value / truth
 
 
 def summarise(items: list[Comparison]) -> list[Summary]:

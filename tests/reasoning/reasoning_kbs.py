@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rocs.knowledge import KnowledgeBase, Membership, Quality
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 
 
 def kb_from_instances(classes: dict[str, list[dict[str, int]]], k: dict[str, int] | None = None) -> KnowledgeBase:
@@ -13,7 +13,7 @@ def kb_from_instances(classes: dict[str, list[dict[str, int]]], k: dict[str, int
     conceptualization computes them. ``k`` gives each property's number of qualities
     (default: one more than the largest index used).
     """
-    props = [p for p in ALL if any(p in inst for insts in classes.values() for inst in insts)]
+    props = [p for p in KNOWLEDGE if any(p in inst for insts in classes.values() for inst in insts)]
     k = dict(k or {})
     for p in props:
         k.setdefault(p, 1 + max(inst[p] for insts in classes.values() for inst in insts if p in inst))
