@@ -26,6 +26,7 @@ from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
 from rocs.evaluation.section import UNAVAILABLE, Figure, Page, Section, write_page
 from rocs.knowledge import KnowledgeBase, instance_values, load_kb
 from rocs.knowledge.generation import PropertyTable
+from rocs.properties import ABSOLUTE
 from rocs.store import Store
 
 # The paper states no tolerance for Table 3; 0.08 is the acceptance bound of issue 7, the
@@ -298,6 +299,8 @@ def build_sections(store: Store, config: RocsConfig, out_dir: Path, progress: Ca
         "repetitions": samples.repetitions(),
         "runs": [{"id": r.id, "kind": r.kind, "started_at": r.started_at, "config_hash": r.config_hash} for r in store.runs()],
         "knowledge_base": kb.provenance.get("run_id") if kb else None,
+        # The RoCS extensions beside the paper's ten; a store of the published dataset has none.
+        "absolute_properties": [p for p in ABSOLUTE if p in tables],
     }
     return sections, facts
 
@@ -332,6 +335,7 @@ def write_report(store_or_run_dir: Store | Path | str, out_dir: Path | str, conf
     page = Page("report", "RoCS evaluation report", [
         f"Store `{facts['store']}`: {facts['classes']} classes, {facts['instances']} instances, up to {facts['repetitions']} repetitions. Generated {generated}.",
         f"Paper: {CITATION}.",
+        "Absolute-scale extensions (RoCS, not the paper): " + (", ".join(facts["absolute_properties"]) or "none measured (the published RoCS dataset has none)") + ".",
     ], sections, template="report.html.j2", context={
         "facts": facts, "citation": CITATION, "doi": DOI_URL, "evaluation": config.evaluation.model_dump(), "knowledge": config.knowledge.model_dump(),
     })
