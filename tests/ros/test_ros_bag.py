@@ -64,7 +64,8 @@ def test_ros_replay_gives_the_twin_values(twin_session, tmp_path):
     result = _acquire("--out", str(tmp_path / "replay"), "--backend", "rosbag", "--bags", str(twin_session / "bags"))
     assert result.exit_code == 0, result.output
     twin, replay = _values(twin_session / "twin"), _values(tmp_path / "replay")
-    assert len(twin) == 11 and replay == twin
+    # the ten's 8 dimensions, and the absolute extensions' 6 (extent's 3, top area, cavity depth, capacity)
+    assert len(twin) == 14 and replay == twin
     with Store(tmp_path / "replay") as store:
         assert {o.backend for o in store.observations()} == {"rosbag"}
 

@@ -117,7 +117,8 @@ def test_ros_live_robot_gives_the_direct_twin_values_and_records_them(ros_env, t
     # The operator was asked for each placement; the twin robot answered.
     assert done.stderr.count("then press Enter") == 4 and "put cup_1 on the scale" in done.stderr
     direct, live = _values(direct_twin), _values(tmp_path / "live")
-    assert len(direct) == 11
+    # the ten's 8 dimensions, and the absolute extensions' 6 (extent's 3, top area, cavity depth, capacity)
+    assert len(direct) == 14
     assert live == direct, {k: (direct.get(k), live.get(k)) for k in set(direct) | set(live) if direct.get(k) != live.get(k)}
     with Store(tmp_path / "live") as store:
         assert {o.backend for o in store.observations()} == {"ros"}
