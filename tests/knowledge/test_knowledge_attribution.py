@@ -39,7 +39,7 @@ def test_a_new_object_gets_the_stored_fits_qualities_and_memberships_stay(stores
     built, other = stores
     before = load_kb(built)
     fits = built.quality_fits()
-    assert fits["size"]["scaling"] == "standard" and len(fits["size"]["centers"]) == len(before.qualities_of("size"))
+    assert fits["size"].scaling == "standard" and len(fits["size"].centers) == len(before.qualities_of("size"))
     result = attribute(built, source=other, instances=["mug_1"], prefix="new_")
     after = load_kb(built)
     assert after.memberships == before.memberships and after.qualities == before.qualities
