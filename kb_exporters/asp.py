@@ -19,7 +19,7 @@ Fact schema (every program in ``reasoning/`` relies on exactly this):
 ``class_size(C, N)``        class C has N instances
 ``measured(I, P, D, R, V)`` (with ``--measurements``) repetition R of instance I measured
                             dimension D of P as V micro-units (an integer, value x 10^6)
-``provenance(K, V)``        run id, config hash, tool version, seeds, as strings
+``provenance(K, V)``        run id, config hash, tool version, seeds (and, for a transferred KB, whose terms and who measured), as strings
 ==========================  ===========================================================
 
 Names are never pasted: a name that is a safe clingo constant (lower-case start, letters,
@@ -140,6 +140,10 @@ def _flat_provenance(provenance: dict) -> dict[str, str]:
             out[key] = str(provenance[key])
     for key, value in sorted(provenance.get("seeds", {}).items()):
         out[f"seed_{key}"] = str(value)
+    # A transferred KB says whose terms its qualities are in and which robot measured.
+    for role in ("terms", "measured_by"):
+        for key, value in sorted(provenance.get(role, {}).items()):
+            out[f"{role}_{key}"] = str(value)
     return out
 
 

@@ -238,6 +238,12 @@ def _header(ns: DataNamespace, provenance: dict) -> Iterator[tuple]:
         yield (ont, ROCS.parameters, Literal(json.dumps(provenance["parameters"], sort_keys=True)))
     for run in provenance.get("source_runs", []):
         yield (ont, ROCS.sourceRun, Literal(str(run)))
+    if "terms" in provenance:
+        # Only a transferred KB has these: a robot's own KB exports as before.
+        terms, measured = provenance["terms"], provenance.get("measured_by", {})
+        yield (ont, RDFS.comment, Literal(
+            f"Qualities and class knowledge in the terms of robot {terms.get('robot')!r} (store {terms.get('store')}, knowledge run "
+            f"{terms.get('knowledge_run')}); the objects were measured by robot {measured.get('robot')!r} (store {measured.get('store')})"))
 
 
 def serialize(g: Graph, fmt: str) -> bytes:

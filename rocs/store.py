@@ -490,6 +490,30 @@ class Store:
                 out[r.observation_id][(r.property, r.dimension)] = MeasuredValue(r.value, r.status, r.reason)
         return out
 
+    def add_instances(self, conn: sa.Connection, classes: dict[str, str]) -> int:
+        """Insert instances ``{name: class}`` not stored yet (inside the caller's transaction),
+        for knowledge about objects this store has no observations of (a transfer's).
+
+        Raises:
+            RocsError: when an instance is stored with another class.
+
+        Returns:
+            The number inserted.
+        """
+        take_write_lock(conn)
+        i = instances_table.c
+        known: dict[str, str] = {}
+        names = sorted(classes)
+        for chunk in _chunks(names):
+            known.update(conn.execute(sa.select(i.name, i.class_name).where(i.name.in_(chunk))).all())
+        for name, cls in known.items():
+            if cls != classes[name]:
+                raise RocsError(f"instance {name!r} is stored as class {cls!r}, not {classes[name]!r}")
+        new = [{"name": n, "class_name": classes[n]} for n in names if n not in known]
+        if new:
+            conn.execute(instances_table.insert(), new)
+        return len(new)
+
     def observation_keys(self) -> set[tuple[str, int, str]]:
         """``(instance, repetition, experiment)`` of every stored observation."""
         o = observations_table.c

@@ -122,7 +122,8 @@ def load_kb(store: Store) -> KnowledgeBase:
     for m in store.memberships():
         memberships.setdefault(m.class_name, {})[m.quality] = Membership(m.class_name, m.quality, m.proportion, m.count, m.class_size)
     runs = store.runs()
-    builds = [r for r in runs if r.kind == "build-kb"]
+    # A transfer writes knowledge too: the source robot's qualities, the target's holds.
+    builds = [r for r in runs if r.kind in ("build-kb", "transfer")]
     provenance = {}
     if builds:
         run = builds[-1]
@@ -135,6 +136,12 @@ def load_kb(store: Store) -> KnowledgeBase:
             "parameters": run.details.get("parameters", {}),
             "source_runs": [r.id for r in runs if r.kind in ("import-rocs", "acquire")],
         }
+        if run.kind == "transfer":
+            # Whose terms the qualities are in and which robot measured the objects: the
+            # keys exist only here, so a robot's own KB keeps its provenance (and exports)
+            # as they were.
+            provenance.update(kind="transfer", terms=run.details["terms"], measured_by=run.details["measured_by"],
+                              source_runs=run.details.get("source_runs", []))
     instances = {i: c for i, c in store.instances().items() if i in holds}
     return KnowledgeBase(instances, qualities, holds, memberships, provenance)
 
