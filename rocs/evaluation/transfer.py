@@ -270,7 +270,7 @@ def _agreement_figure(result: TransferEvaluation, path: Path) -> Path:
     ax.axhline(0.9, color="#888888", linestyle=":", linewidth=1)
     ax.set_xticks(result.sizes)
     ax.set_xlabel("shared objects per class")
-    ax.set_ylabel("agreement with A's qualities (mean over properties)")
+    ax.set_ylabel("agreement (mean over properties)")
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
