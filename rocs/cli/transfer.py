@@ -38,7 +38,7 @@ def transfer_command(
     shared: str = typer.Option(None, "--shared", help="Comma-separated instances both robots measured to fit the map on (default: a seeded draw of --shared-per-class per class)."),
     per_class: int = typer.Option(2, "--shared-per-class", min=1, help="Without --shared: instances drawn per class among those both robots measured."),
     seed: int = typer.Option(0, "--seed", help="Without --shared: seed of the draw."),
-    method: str = typer.Option("isotonic", "--method", help="The map per dimension: isotonic (monotone, piecewise linear, clipped) or linear (least squares)."),
+    method: str = typer.Option("isotonic", "--method", help="The map per dimension: isotonic (monotone, piecewise linear, clipped), linear (least squares) or auto (per dimension the one of identity, line and isotonic map with the lowest leave-one-out error on the shared objects)."),
     out: str = typer.Option(None, "--out", "-o", help="Run directory (or store URL) for the transferred knowledge base (default: TARGET/transfer_from_<SOURCE name>)."),
     source_robot: str = SourceRobotOption,
     target_robot: str = TargetRobotOption,

@@ -33,7 +33,7 @@ from rocs.evaluation.section import Figure, Page, Section, write_page
 from rocs.evaluation.substitution import reasoner, scenarios
 from rocs.evaluation.table import RecordTable, Table, TextTable
 from rocs.knowledge.kb import KnowledgeBase
-from rocs.knowledge.transfer import ISOTONIC, LINEAR, Robot, attribute, common_instances, draw_shared, fit_mapping, load_robot
+from rocs.knowledge.transfer import AUTO, ISOTONIC, LINEAR, Robot, attribute, common_instances, draw_shared, fit_mapping, load_robot
 from rocs.store import Store
 
 TRANSFER, NO_MAPPING, OWN_KB = "transfer", "no_mapping", "own_kb"
@@ -111,11 +111,12 @@ class TransferEvaluation:
         sizes: shared objects per class of each setting.
         seeds: the shared-set draws.
         pairs: ``{(property, size, method, seed): (agreeing, pairs)}``; methods are
-            ``transfer``, ``no_mapping``, ``own_kb`` and ``linear`` (the map's comparison).
+            ``transfer``, ``no_mapping``, ``own_kb``, and ``linear`` and ``auto`` (the map's comparisons).
         substitution: the answered scenarios at :data:`MAIN_SIZE` objects per class.
         maps_example: the isotonic and linear maps of seed ``seeds[0]`` at :data:`MAIN_SIZE`,
             with the shared points, for the figure: ``{(property, dimension): (x, y, isotonic, linear)}``.
         common: the number of instances both robots measured.
+        auto_choices: how often the ``auto`` method chose each map, over dimensions, sizes and draws.
     """
 
     source: tuple[str, str]
@@ -127,6 +128,7 @@ class TransferEvaluation:
     substitution: list[SubstitutionCase] = field(default_factory=list)
     maps_example: dict = field(default_factory=dict)
     common: int = 0
+    auto_choices: dict[str, int] = field(default_factory=dict)
 
     def share(self, prop: str, size: int, method: str, seed: int) -> float:
         """Agreement of one setting and seed; ``all`` is the mean over the properties."""
@@ -165,8 +167,12 @@ def evaluate_transfer(source: Robot, target: Robot, *, sizes=SIZES, seeds=range(
                 raise RocsError(f"{size} shared object(s) per class leave no held-out object both robots measured ({len(common)} in common)")
             iso = fit_mapping(source, target, shared, ISOTONIC)
             lin = fit_mapping(source, target, shared, LINEAR)
+            auto = fit_mapping(source, target, shared, AUTO)
             predicted = {TRANSFER: attribute(source, target, iso), NO_MAPPING: no_mapping, OWN_KB: matched_holds(source, target, shared),
-                         LINEAR: attribute(source, target, lin)}
+                         LINEAR: attribute(source, target, lin), AUTO: attribute(source, target, auto)}
+            for maps in auto.maps.values():
+                for m in maps:
+                    result.auto_choices[m.method] = result.auto_choices.get(m.method, 0) + 1
             for method, holds in predicted.items():
                 for prop, counts in agreement(holds, source.kb.holds, held_out, props).items():
                     result.pairs[(prop, size, method, seed)] = counts
@@ -241,10 +247,10 @@ def by_property_table(result: TransferEvaluation, name: str = "transfer_by_prope
                  (*result.properties, ALL_PROPERTIES), columns, np.array(values), digits=3)
 
 
-def methods_table(result: TransferEvaluation) -> Table:
-    columns = tuple(f"{m} {s}/class" for s in result.sizes for m in ("isotonic", "linear"))
-    values = [[result.mean(p, s, m) for s in result.sizes for m in (TRANSFER, LINEAR)] for p in [*result.properties, ALL_PROPERTIES]]
-    return Table("transfer_map_methods", "Agreement with the isotonic map (the transfer) and with a least-squares line instead", "property",
+def methods_table(result: TransferEvaluation, name: str = "transfer_map_methods") -> Table:
+    columns = tuple(f"{m} {s}/class" for s in result.sizes for m in ("isotonic", "linear", "auto"))
+    values = [[result.mean(p, s, m) for s in result.sizes for m in (TRANSFER, LINEAR, AUTO)] for p in [*result.properties, ALL_PROPERTIES]]
+    return Table(name, "Agreement with the isotonic map (the transfer), a least-squares line, and the leave-one-out choice among identity, line and isotonic map", "property",
                  (*result.properties, ALL_PROPERTIES), columns, np.array(values), digits=3)
 
 
@@ -321,11 +327,16 @@ def transfer_sections(result: TransferEvaluation, reverse: TransferEvaluation | 
     _agreement_figure(result, out_dir / "figures" / "transfer_agreement.png")
     main.summary = {f"{m}_{s}": result.mean(ALL_PROPERTIES, s, m) for s in result.sizes for m in AGREEMENT_METHODS}
 
-    methods = Section("map_method", "The map: isotonic against linear",
+    methods = Section("map_method", "The map: isotonic against a line and a leave-one-out choice",
                       "The same shared objects, the same attribution; only the map differs: isotonic regression (monotone, piecewise linear, "
-                      "clipped outside the shared range) or a least-squares line.")
+                      "clipped outside the shared range), a least-squares line, or per dimension the one of identity, line and isotonic map with "
+                      "the lowest leave-one-out error on the shared objects (auto).")
     for size in result.sizes:
-        methods.notes.append(f"{size} shared per class: isotonic {result.mean(ALL_PROPERTIES, size, TRANSFER):.1%}, linear {result.mean(ALL_PROPERTIES, size, LINEAR):.1%}.")
+        methods.notes.append(f"{size} shared per class: isotonic {result.mean(ALL_PROPERTIES, size, TRANSFER):.1%}, linear {result.mean(ALL_PROPERTIES, size, LINEAR):.1%}, "
+                             f"auto {result.mean(ALL_PROPERTIES, size, AUTO):.1%}.")
+    total = sum(result.auto_choices.values())
+    if total:
+        methods.notes.append("auto chose " + ", ".join(f"{m} for {n / total:.0%}" for m, n in sorted(result.auto_choices.items())) + " of the dimensions.")
     methods.tables.append(methods_table(result))
     if result.maps_example:
         methods.figures.append(Figure("figures/transfer_maps.png", f"The maps of the first draw at {MAIN_SIZE} shared objects per class, physical dimensions"))
@@ -349,7 +360,10 @@ def transfer_sections(result: TransferEvaluation, reverse: TransferEvaluation | 
                               f"{reverse.mean(ALL_PROPERTIES, size, NO_MAPPING):.1%}, own KB matched {reverse.mean(ALL_PROPERTIES, size, OWN_KB):.1%}.")
         equal, total = reverse.substitution_equal()
         back.notes.append(f"Substitution: transfer gives {reverse.source[0]}'s answer in {equal} of {total} scenarios.")
-        back.tables += [agreement_table(reverse, "transfer_agreement_reverse"), by_property_table(reverse, "transfer_by_property_reverse")]
+        back.notes.append(f"{MAIN_SIZE} shared per class, the map's method: isotonic {reverse.mean(ALL_PROPERTIES, MAIN_SIZE, TRANSFER):.1%}, "
+                          f"linear {reverse.mean(ALL_PROPERTIES, MAIN_SIZE, LINEAR):.1%}, auto {reverse.mean(ALL_PROPERTIES, MAIN_SIZE, AUTO):.1%}.")
+        back.tables += [agreement_table(reverse, "transfer_agreement_reverse"), by_property_table(reverse, "transfer_by_property_reverse"),
+                        methods_table(reverse, "transfer_map_methods_reverse")]
         sections.append(back)
     return sections
 

@@ -19,7 +19,10 @@ cannot; clipping keeps a value outside the shared objects' range at the nearest 
 has seen instead of extrapolating a line into values A never measured. The fitted map is
 kept as its knots and applied with linear interpolation (:func:`numpy.interp`, which
 clips at the ends), so a stored map reproduces its values without scikit-learn.
-``method="linear"`` (least squares) is the comparison the evaluation reports.
+``method="linear"`` (least squares) is the comparison the evaluation reports;
+``method="auto"`` chooses per dimension between the identity, the line and the isotonic map
+by leave-one-out error on the shared objects, for robots whose scales already agree (the
+twin, calibrated from the real data, against the real robot).
 """
 
 from __future__ import annotations
@@ -38,7 +41,11 @@ from rocs.store import Store
 
 ISOTONIC = "isotonic"
 LINEAR = "linear"
-METHODS = (ISOTONIC, LINEAR)
+IDENTITY = "identity"
+# Per dimension, the one of identity, line and isotonic map that predicts the shared objects
+# best when each is left out in turn (leave-one-out squared error in the source's units).
+AUTO = "auto"
+METHODS = (ISOTONIC, LINEAR, AUTO)
 
 
 @dataclass(frozen=True)
@@ -48,8 +55,9 @@ class DimensionMap:
     Attributes:
         property: the property.
         dimension: the dimension of the property's value vector.
-        method: ``"isotonic"`` (knots, linear between them, clipped outside) or
-            ``"linear"`` (``knots_y = (intercept, slope)``, no clipping).
+        method: ``"isotonic"`` (knots, linear between them, clipped outside),
+            ``"linear"`` (``knots_y = (intercept, slope)``, no clipping) or ``"identity"``
+            (the values as they are).
         knots_x: for isotonic, the target robot's values at the knots, increasing.
         knots_y: for isotonic, the source robot's values there (non-decreasing); for
             linear, ``(intercept, slope)``.
@@ -66,6 +74,8 @@ class DimensionMap:
     def apply(self, values: np.ndarray) -> np.ndarray:
         """The source robot's value for each target value, shape as ``values``."""
         values = np.asarray(values, dtype=float)
+        if self.method == IDENTITY:
+            return values.copy()
         if self.method == LINEAR:
             intercept, slope = self.knots_y
             return intercept + slope * values
@@ -86,9 +96,13 @@ def fit_dimension(prop: str, dimension: str, x: np.ndarray, y: np.ndarray, metho
     Args:
         x: the target robot's per-instance values of the shared objects, shape (n,).
         y: the source robot's values of the same objects, shape (n,).
-        method: ``"isotonic"`` or ``"linear"``.
+        method: ``"isotonic"``, ``"linear"`` or ``"auto"`` (the best of identity, line and
+            isotonic map by leave-one-out squared error; with fewer than three objects the
+            isotonic map).
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if method == AUTO:
+        return _chosen_by_leave_one_out(prop, dimension, x, y)
     if method == LINEAR:
         if len(np.unique(x)) < 2:
             # One distinct value has no slope: map it to the mean of what A measured there.
@@ -101,6 +115,25 @@ def fit_dimension(prop: str, dimension: str, x: np.ndarray, y: np.ndarray, metho
 
     model = IsotonicRegression(increasing=True, out_of_bounds="clip").fit(x, y)
     return DimensionMap(prop, dimension, ISOTONIC, tuple(float(v) for v in model.X_thresholds_), tuple(float(v) for v in model.y_thresholds_), len(x))
+
+
+def _chosen_by_leave_one_out(prop: str, dimension: str, x: np.ndarray, y: np.ndarray) -> DimensionMap:
+    if len(x) < 3:
+        return fit_dimension(prop, dimension, x, y, ISOTONIC)
+    errors = {IDENTITY: float(np.mean((x - y) ** 2))}
+    for method in (LINEAR, ISOTONIC):
+        keep = np.ones(len(x), dtype=bool)
+        squared = []
+        for k in range(len(x)):
+            keep[k] = False
+            squared.append((fit_dimension(prop, dimension, x[keep], y[keep], method).apply(x[k : k + 1])[0] - y[k]) ** 2)
+            keep[k] = True
+        errors[method] = float(np.mean(squared))
+    # Ties go to the simpler map: identity, then the line.
+    best = min((IDENTITY, LINEAR, ISOTONIC), key=lambda m: errors[m])
+    if best == IDENTITY:
+        return DimensionMap(prop, dimension, IDENTITY, (), (), len(x))
+    return fit_dimension(prop, dimension, x, y, best)
 
 
 @dataclass(frozen=True)
@@ -344,7 +377,7 @@ def transfer(source: Robot, target: Robot, shared: list[str], method: str = ISOT
         source: robot A, whose terms the result is in.
         target: robot B, whose measurements are attributed.
         shared: instances both measured, to fit the maps on (validated by the caller).
-        method: ``"isotonic"`` or ``"linear"``.
+        method: ``"isotonic"``, ``"linear"`` or ``"auto"``.
         seed: the seed the shared set was drawn with, recorded in the provenance (None
             when it was given by name).
     """
@@ -398,7 +431,7 @@ def stored_mapping(store: Store) -> Mapping:
 
 
 __all__ = [
-    "ISOTONIC", "LINEAR", "METHODS", "Attributor", "DimensionMap", "Mapping", "Robot", "Transfer", "attribute", "check_shared",
+    "AUTO", "IDENTITY", "ISOTONIC", "LINEAR", "METHODS", "Attributor", "DimensionMap", "Mapping", "Robot", "Transfer", "attribute", "check_shared",
     "common_instances", "draw_shared", "fit_dimension", "fit_mapping", "load_robot", "robot_name", "stored_mapping",
     "terms_provenance", "transfer", "write_transfer",
 ]

@@ -46,6 +46,9 @@ def test_transfer_writes_a_kb_in_the_sources_terms(robot_a, robot_b, tmp_path):
     assert again.exit_code == 0, again.output
     with Store(out) as store:
         assert store.counts()["holds"] == 24 * 10
+    # A transferred KB is in another robot's terms: it is no robot's own to transfer from.
+    chained = _run("transfer", "--source", out, "--target", robot_b, "--out", tmp_path / "chained")
+    assert chained.exit_code == 2 and "not built from its own measurements" in chained.output
 
 
 def test_evaluate_transfer_writes_the_pinned_csv(robot_a, robot_b, tmp_path):

@@ -8,7 +8,7 @@ import pytest
 from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb, load_kb
-from rocs.knowledge.transfer import (DimensionMap, Mapping, attribute, check_shared, common_instances, draw_shared, fit_dimension,
+from rocs.knowledge.transfer import (DimensionMap, Mapping, attribute, check_shared, common_instances, draw_shared, fit_dimension, fit_mapping,
                                      load_robot, stored_mapping, transfer, write_transfer)
 from rocs.store import Store
 from reasoning.substitution import substitute
@@ -112,3 +112,12 @@ def test_hostile_shared_sets(robot_a, robot_b, tmp_path):
     with Store(tmp_path / "empty", create=True) as store:
         with pytest.raises(RocsError, match="no knowledge base yet"):
             load_robot(store)
+
+
+def test_auto_keeps_the_identity_where_the_robots_agree_and_maps_where_they_do_not(robot_a, robot_b):
+    a, b = _robots(robot_a, robot_b)
+    same = fit_mapping(a, a, common_instances(a, a), "auto")
+    assert {m.method for ms in same.maps.values() for m in ms} == {"identity"}
+    mapped = fit_mapping(a, b, draw_shared(a, b, 2, seed=0), "auto")
+    assert mapped.maps["rigidity"][0].method != "identity" and mapped.maps["hollowness"][0].method == "identity"
+    assert Mapping.from_json(mapped.to_json()) == mapped
