@@ -33,6 +33,7 @@ from rocs.evaluation.section import Figure, Page, Section, write_page
 from rocs.evaluation.substitution import reasoner, scenarios
 from rocs.evaluation.table import RecordTable, Table, TextTable
 from rocs.knowledge.kb import KnowledgeBase
+from rocs.properties import ALL
 from rocs.knowledge.transfer import AUTO, ISOTONIC, LINEAR, Robot, attribute, common_instances, draw_shared, fit_mapping, load_robot
 from rocs.store import Store
 
@@ -155,7 +156,9 @@ def evaluate_transfer(source: Robot, target: Robot, *, sizes=SIZES, seeds=range(
             held-out object.
     """
     common = common_instances(source, target)
-    props = [p for p in source.kb.properties if p in target.tables]
+    # The paper's ten: the pinned ``all`` row is their mean (absolute extensions are mapped
+    # by a transfer too, but not scored here).
+    props = [p for p in source.kb.properties if p in target.tables and p in ALL]
     result = TransferEvaluation((source.name, source.location), (target.name, target.location), props, tuple(sizes), tuple(seeds), common=len(common))
     no_mapping = attribute(source, target, None)
     substitute = reasoner()

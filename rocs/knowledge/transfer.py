@@ -33,10 +33,11 @@ import numpy as np
 
 from rocs.core.errors import RocsError
 from rocs.dataset import instance_sort_key
+from rocs.knowledge.attribution import stored_models
 from rocs.knowledge.generation import PropertyTable, instance_values
 from rocs.knowledge.kb import KnowledgeBase, load_kb
 from rocs.knowledge.subcategorization import SubCategorizer
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 from rocs.store import Store
 
 ISOTONIC = "isotonic"
@@ -166,24 +167,20 @@ class Mapping:
 
 @dataclass(frozen=True)
 class Attributor:
-    """One property's qualities as a nearest-centroid rule, in the space they were clustered in.
+    """One property's qualities as the stored sub-categorizer fit: the nearest centroid in
+    the space the qualities were clustered in.
 
     Attributes:
         labels: quality labels in index order.
-        centroids: shape (k, d), in the property's units.
-        offset, scale: shape (d,), the clustering's scaling (zeros and ones without scaling).
+        model: the fitted :class:`SubCategorizer` (:meth:`SubCategorizer.from_fit`).
     """
 
     labels: tuple[str, ...]
-    centroids: np.ndarray
-    offset: np.ndarray
-    scale: np.ndarray
+    model: SubCategorizer
 
     def attribute(self, values: np.ndarray) -> list[str]:
         """The label of the nearest centroid for each row of ``values`` (shape (n, d))."""
-        Z = (np.asarray(values, dtype=float) - self.offset) / self.scale
-        C = (self.centroids - self.offset) / self.scale
-        return [self.labels[i] for i in ((Z[:, None, :] - C[None, :, :]) ** 2).sum(axis=2).argmin(axis=1)]
+        return [self.labels[i] for i in self.model.transform(values)]
 
 
 @dataclass
@@ -231,9 +228,8 @@ def robot_name(store: Store) -> str:
 def load_robot(store: Store, name: str | None = None) -> Robot:
     """The KB, per-instance values and attribution rules of the robot behind ``store``.
 
-    The values are aggregated as the KB's build aggregated them (its recorded parameters),
-    and a scaled clustering's offset and scale are recomputed from those values, as
-    :class:`SubCategorizer` computed them.
+    The values are aggregated as the KB's build aggregated them (its recorded parameters);
+    the qualities attribute with the build's stored fit (:func:`stored_models`).
 
     Raises:
         RocsError: when the store has no knowledge base, or none built by ``rocs build-kb``.
@@ -244,17 +240,8 @@ def load_robot(store: Store, name: str | None = None) -> Robot:
         raise RocsError(f"{store.location}: its knowledge base was not built from its own measurements by `rocs build-kb`; "
                         "a transfer needs a robot's own knowledge base")
     classes, tables = instance_values(store, parameters.get("aggregation", "mean"))
-    scaling = parameters.get("scaling", "none")
-    attributors = {}
-    for prop in kb.properties:
-        qualities = kb.qualities_of(prop)
-        scaler = SubCategorizer(scaling=scaling)
-        if prop in tables:
-            scaler._fit_scaler(tables[prop].values)
-        else:
-            scaler._fit_scaler(np.zeros((1, len(qualities[0].centroid))))
-        attributors[prop] = Attributor(tuple(q.label for q in qualities), np.array([q.centroid for q in qualities], dtype=float),
-                                       scaler.offset_, scaler.scale_)
+    models = stored_models(store, kb)
+    attributors = {prop: Attributor(tuple(q.label for q in kb.qualities_of(prop)), models[prop]) for prop in kb.properties}
     return Robot(store.location, name or robot_name(store), kb, classes, tables, attributors, list(kb.provenance.get("source_runs", [])))
 
 
@@ -323,7 +310,7 @@ def fit_mapping(source: Robot, target: Robot, shared: list[str], method: str = I
         if len(usable) < 2:
             raise RocsError(f"{prop}: {len(usable)} shared object(s) have values in both robots; a map needs at least two")
         x, y = target.values_of(prop, usable), source.values_of(prop, usable)
-        maps[prop] = tuple(fit_dimension(prop, dim, x[:, j], y[:, j], method) for j, dim in enumerate(ALL[prop].dimensions))
+        maps[prop] = tuple(fit_dimension(prop, dim, x[:, j], y[:, j], method) for j, dim in enumerate(KNOWLEDGE[prop].dimensions))
     return Mapping(method, tuple(sorted(shared, key=instance_sort_key)), maps)
 
 

@@ -8,14 +8,14 @@ from collections.abc import Callable
 from pathlib import Path
 
 from rocs.core.records import MeasuredValue, ObservationRecord
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 from rocs.store import Store
 
 
 def physical_of(prop: str, dim: str) -> tuple[str, str, int]:
     """The physical (property, dimension) a dimension is made of, and its sign."""
-    definition = ALL[prop]
-    if definition.is_physical:
+    definition = KNOWLEDGE[prop]
+    if not definition.composition:
         return prop, dim, 1
     return definition.composition[definition.dimensions.index(dim)]
 
