@@ -89,6 +89,7 @@ def run_query(
     consts: dict[str, str] | None = None,
     max_models: int = 0,
     name: str = "<query>",
+    time_limit: float | None = None,
 ) -> QueryResult:
     """Run a query program with the KB facts.
 
@@ -99,10 +100,12 @@ def run_query(
         consts: ``#const`` overrides, values in clingo syntax (``{"target": "cup"}``).
         max_models: stop after this many answer sets; 0 for all. Programs with an
             optimization statement return their optimal answer sets only.
+        time_limit: seconds the search may take (grounding excluded), or ``None``.
 
     Raises:
         RocsError: a missing file, a syntax or grounding error (with clingo's location),
-            an unknown available object, or a program without answer sets.
+            an unknown available object, a program without answer sets, or a search
+            stopped at ``time_limit``.
     """
     if max_models < 0:
         raise RocsError(f"max_models must be >= 0, got {max_models}")
@@ -115,7 +118,7 @@ def run_query(
         except RuntimeError as exc:
             raise RocsError(f"--const {key}={val}: not a clingo term: {str(exc).strip()}") from None
         arguments += ["-c", f"{key}={val}"]
-    solver = Solver(arguments)
+    solver = Solver(arguments, time_limit=time_limit)
     if isinstance(program, Path):
         solver.load(program)
         label = str(program)

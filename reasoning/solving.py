@@ -8,6 +8,7 @@ logger's messages so that the error a user sees names the place in their program
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,11 +25,15 @@ class Solver:
     Attributes:
         arguments: clingo command-line arguments (``["0", "--opt-mode=optN"]``).
         messages: ``(code, text)`` of every message clingo logged, in order.
+        time_limit: seconds the search may take, or ``None``; past it the search is
+            interrupted and solving fails. Grounding is not covered (clingo cannot stop
+            it): callers that run untrusted programs bound it from outside.
     """
 
     arguments: list[str] = field(default_factory=list)
     messages: list[tuple[clingo.MessageCode, str]] = field(default_factory=list)
     exhausted: bool = False
+    time_limit: float | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -71,8 +76,13 @@ class Solver:
         (clingo also reports the improving ones on its way there). A model is only valid
         until the next one is requested. Sets :attr:`exhausted` when done.
         """
+        # interrupt() is the one clingo call meant for another thread: it ends the search
+        # at its next check, and the handle then reports the result as interrupted.
+        timer = threading.Timer(self.time_limit, self.control.interrupt) if self.time_limit is not None else None
         try:
             with self.control.solve(yield_=True) as handle:
+                if timer is not None:
+                    timer.start()
                 for model in handle:
                     if model.cost and not model.optimality_proven:
                         continue
@@ -80,6 +90,11 @@ class Solver:
                 result = handle.get()
         except RuntimeError as exc:
             raise RocsError(f"solving failed:\n{self._explain(exc)}") from None
+        finally:
+            if timer is not None:
+                timer.cancel()
+        if result.interrupted and timer is not None and timer.finished.is_set():
+            raise RocsError(f"solving stopped at the time limit of {self.time_limit:g} s")
         self.exhausted = bool(result.exhausted) or bool(result.unsatisfiable)
 
     def models(self) -> tuple[list[list[clingo.Symbol]], bool]:

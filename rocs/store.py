@@ -400,6 +400,14 @@ class Store:
         )
         return run_id
 
+    def latest_run_id(self, kind: str) -> str | None:
+        """The id of the last run of ``kind``, or ``None``: one indexed row, cheap enough to
+        ask every few seconds whether the knowledge was rebuilt."""
+        r = runs_table.c
+        query = sa.select(r.id).where(r.kind == kind).order_by(r.started_at.desc(), r.id.desc()).limit(1)
+        with self.engine.connect() as conn:
+            return conn.execute(query).scalar_one_or_none()
+
     def runs(self, kind: str | None = None) -> list[RunInfo]:
         query = sa.select(runs_table).order_by(runs_table.c.started_at, runs_table.c.id)
         if kind:
@@ -526,14 +534,18 @@ class Store:
             rows = conn.execute(sa.select(instances_table.c.name, instances_table.c.class_name).order_by(instances_table.c.name))
             return dict(rows.all())
 
-    def observations(self) -> list[ObservationRow]:
+    def observations(self, *, instance: str | None = None) -> list[ObservationRow]:
+        """Every observation (of one ``instance`` when given), in a stable order."""
         o = observations_table.c
+        query = sa.select(observations_table).order_by(o.instance, o.repetition, o.experiment)
+        if instance is not None:
+            query = query.where(o.instance == instance)
         with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(observations_table).order_by(o.instance, o.repetition, o.experiment))
-            return [ObservationRow(**r._mapping) for r in rows]
+            return [ObservationRow(**r._mapping) for r in conn.execute(query)]
 
-    def measurements(self, *, include_failed: bool = False) -> list[MeasurementRow]:
-        """Every measurement joined with its observation, in a stable order."""
+    def measurements(self, *, include_failed: bool = False, instance: str | None = None) -> list[MeasurementRow]:
+        """Every measurement joined with its observation (of one ``instance`` when given),
+        in a stable order."""
         o, m, i = observations_table.c, measurements_table.c, instances_table.c
         query = (
             sa.select(o.instance, i.class_name, o.repetition, o.experiment, m.property, m.dimension, m.value, m.status, m.reason)
@@ -542,6 +554,8 @@ class Store:
         )
         if not include_failed:
             query = query.where(m.status != Status.FAILED)
+        if instance is not None:
+            query = query.where(o.instance == instance)
         with self.engine.connect() as conn:
             return [MeasurementRow(*r) for r in conn.execute(query)]
 

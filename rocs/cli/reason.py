@@ -19,14 +19,6 @@ def _names(text: str, option: str) -> list[str]:
     return names
 
 
-def _load(location: Path | str):
-    from rocs.knowledge import load_kb
-    from rocs.store import Store
-
-    with Store(location) as store:
-        return load_kb(store)
-
-
 @app.command("substitute")
 def substitute_command(
     run_dir: Path = typer.Argument(None, help="Run directory with a built knowledge base."),
@@ -38,10 +30,12 @@ def substitute_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Rank the available objects as substitutes for a missing tool (clingo, ersatz.lp)."""
-    from reasoning.substitution import substitute
+    from rocs import api
 
     cfg = config(config_file)
-    result = substitute(_load(store_location(run_dir, store_url, cfg)), missing, _names(available, "--available"), task=task, config=cfg.substitution, tasks=cfg.tasks)
+    # The API answers the server and planners too: the JSON printed here is theirs.
+    with api.open(store_location(run_dir, store_url, cfg), config=cfg) as kb:
+        result = kb.substitute(missing, _names(available, "--available"), task=task)
     emit(result.to_json(), as_json, _human(result))
 
 
@@ -83,11 +77,12 @@ def query_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Run a planner's query program with the KB facts and print its answer sets."""
-    from reasoning.query import parse_consts, run_query
+    from reasoning.query import parse_consts
+    from rocs import api
 
-    kb = _load(run_dir)
     names = _names(available, "--available") if available is not None else []
-    result = run_query(kb, program, available=names, consts=parse_consts(const), max_models=models)
+    with api.open(run_dir) as kb:
+        result = kb.query(program, available=names, consts=parse_consts(const), max_models=models)
     lines = [f"{result.program}: {len(result.answer_sets)} answer set(s)" + ("" if result.exhausted else " (more exist)")]
     for n, atoms in enumerate(result.answer_sets, 1):
         lines.append(f"answer {n}: " + (" ".join(str(a) for a in atoms) or "(no shown atoms)"))
