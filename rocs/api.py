@@ -54,6 +54,10 @@ MEDIA_TYPES = {
 }
 
 
+class NotFound(RocsError):
+    """The name asked about is no class, instance, preview or export format of the KB."""
+
+
 def _plain(value):
     """Dataclass fields as JSON values: tuples as lists, recursively."""
     if isinstance(value, dict):
@@ -250,14 +254,14 @@ class KBHandle:
     def qualities(self, prop: str | None = None) -> list[QualityInfo]:
         """Every quality (of one property when given), in property and index order."""
         if prop is not None and prop not in self.kb.properties:
-            raise RocsError(f"unknown property {prop!r}; properties of this KB: {', '.join(self.kb.properties)}")
+            raise NotFound(f"unknown property {prop!r}; properties of this KB: {', '.join(self.kb.properties)}")
         props = [prop] if prop is not None else self.kb.properties
         return [QualityInfo(q.label, q.property, q.index, tuple(ALL[q.property].dimensions), tuple(q.centroid)) for p in props for q in self.kb.qualities_of(p)]
 
     def memberships(self, class_name: str | None = None) -> list[MembershipInfo]:
         """Memberships (of one class when given), by class, property and quality index."""
         if class_name is not None and class_name not in self.kb.memberships:
-            raise RocsError(f"unknown class {class_name!r}; known classes: {', '.join(self.kb.classes)}")
+            raise NotFound(f"unknown class {class_name!r}; known classes: {', '.join(self.kb.classes)}")
         names = [class_name] if class_name is not None else sorted(self.kb.memberships)
         order = {q.label: n for n, q in enumerate(self.qualities())}
         out = []
@@ -268,7 +272,7 @@ class KBHandle:
 
     def class_info(self, name: str) -> ClassInfo:
         if name not in self.kb.memberships:
-            raise RocsError(f"unknown class {name!r}; known classes: {', '.join(self.kb.classes)}")
+            raise NotFound(f"unknown class {name!r}; known classes: {', '.join(self.kb.classes)}")
         return ClassInfo(name, tuple(sorted(self.kb.instances_of(name))), tuple(self.memberships(name)))
 
     def instances(self, class_name: str | None = None) -> list[str]:
@@ -280,7 +284,7 @@ class KBHandle:
         """An instance's qualities, every measurement by repetition, and provenance."""
         if name not in self.kb.holds:
             examples = ", ".join(sorted(self.kb.holds)[:3])
-            raise RocsError(f"unknown instance {name!r}; instances are named like {examples}")
+            raise NotFound(f"unknown instance {name!r}; instances are named like {examples}")
         held = self.kb.holds[name]
         measurements = tuple(
             MeasurementInfo(r.repetition, r.experiment, r.property, r.dimension, r.value, str(r.status), r.reason or "")
@@ -312,7 +316,7 @@ class KBHandle:
         """The bytes of one of :attr:`InstanceInfo.previews`; any other name is refused
         (the name is looked up in the listing, never joined onto a path as given)."""
         if filename not in self._previews(instance):
-            raise RocsError(f"no preview {filename!r} of instance {instance!r}")
+            raise NotFound(f"no preview {filename!r} of instance {instance!r}")
         return (self.preview_dir() / filename).read_bytes()
 
     # -- reasoning --------------------------------------------------------------------
@@ -371,7 +375,7 @@ class KBHandle:
         from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 
         if fmt not in EXPORTERS:
-            raise RocsError(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
+            raise NotFound(f"unknown export format {fmt!r}; expected one of {', '.join(sorted(EXPORTERS))}")
         if fmt in self._exports:
             return self._exports[fmt]
         options = ExportOptions(base_iri=self.config.export.base_iri)
@@ -421,6 +425,7 @@ __all__ = [
     "KBHandle",
     "MeasurementInfo",
     "MembershipInfo",
+    "NotFound",
     "ObservationInfo",
     "QualityInfo",
     "open",

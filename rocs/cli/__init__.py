@@ -54,6 +54,7 @@ from rocs.cli import run as _run  # noqa: E402,F401
 from rocs.cli import evaluate_extraction as _evaluate_extraction  # noqa: E402,F401
 from rocs.cli import inspection as _inspection  # noqa: E402,F401
 from rocs.cli import transfer as _transfer  # noqa: E402,F401
+from rocs.cli import serve as _serve  # noqa: E402,F401
 
 
 def main() -> None:

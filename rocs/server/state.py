@@ -1,0 +1,97 @@
+"""What the server serves: the opened KB, its query workers, and the reload when the
+store's knowledge is rebuilt."""
+
+from __future__ import annotations
+
+import sys
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+from rocs import api
+from rocs.config import RocsConfig
+from rocs.core.errors import RocsError
+from rocs.server.workers import Limits, WorkerPool
+
+
+@dataclass(frozen=True)
+class ServeSettings:
+    """How ``rocs serve`` runs.
+
+    Attributes:
+        location: run directory or store URL.
+        config: the configuration.
+        token: the secret that enables the writing endpoints, or ``None`` (read-only).
+        limits: bounds of ASP and SPARQL queries.
+        workers: query worker processes (0: queries run in the server process with the
+            search time limit only, for tests that need no worker).
+        reload_interval: seconds between checks for a rebuilt KB.
+        max_body_bytes: the largest request body accepted.
+    """
+
+    location: Path | str
+    config: RocsConfig
+    token: str | None = None
+    limits: Limits = Limits()
+    workers: int = 2
+    reload_interval: float = 2.0
+    max_body_bytes: int = 64 * 1024
+
+
+class ServerState:
+    """The KB handle the requests read, swapped whole when a new build appears.
+
+    A request takes :attr:`handle` once and uses that handle to the end, so it sees one
+    build even when a reload happens meanwhile.
+    """
+
+    def __init__(self, settings: ServeSettings):
+        self.settings = settings
+        self.handle: api.KBHandle = api.open(settings.location, config=settings.config)
+        self.pool: WorkerPool | None = None
+        if settings.workers:
+            self.pool = WorkerPool(str(settings.location), settings.config.model_dump_json(), settings.workers, settings.limits)
+            self.pool.start()
+        self._stop = threading.Event()
+        self._reload_lock = threading.Lock()
+        self._poller: threading.Thread | None = None
+        self.reload_errors: list[str] = []
+
+    @property
+    def ready(self) -> bool:
+        return self.pool is None or self.pool.ready
+
+    def start_polling(self) -> None:
+        if self.settings.reload_interval > 0 and self._poller is None:
+            self._poller = threading.Thread(target=self._poll, daemon=True, name="rocs-kb-reload")
+            self._poller.start()
+
+    def _poll(self) -> None:
+        while not self._stop.wait(self.settings.reload_interval):
+            try:
+                self.reload_if_rebuilt()
+            except RocsError as exc:
+                # A store mid-rebuild or briefly unreachable: keep serving what is loaded.
+                self.reload_errors.append(str(exc))
+                print(f"rocs serve: reload failed, still serving build {self.handle.build_id}: {exc}", file=sys.stderr)
+
+    def reload_if_rebuilt(self) -> bool:
+        """Load the KB again when the store holds a newer build; whether it did."""
+        with self._reload_lock:
+            current = self.handle
+            if current.current_build_id() == current.build_id:
+                return False
+            fresh = api.open(self.settings.location, config=self.settings.config)
+            self.handle = fresh
+            if self.pool is not None:
+                self.pool.start()
+        # Requests already holding the old handle finish on it; its store connections
+        # close when they are returned.
+        current.close()
+        return True
+
+    def close(self) -> None:
+        self._stop.set()
+        if self.pool is not None:
+            self.pool.close()
+        self.handle.close()
