@@ -9,11 +9,13 @@
 #   - ros-core and the rospy message packages: the live ROS backend and its test (roscore).
 #   - postgresql: the shared-store tests start a throwaway server (initdb, pg_ctl).
 #   - ros-core + python3-*-msgs: the live ROS backend (rospy) and its test's roscore.
+#   - chromium + chromium-driver: the KB browser's test drives headless Chromium (selenium).
 # As root it installs what is missing; otherwise it prints the exact apt line and fails,
 # because a half-installed machine gives confusing errors much later.
 set -euo pipefail
 PKGS=(default-jre-headless swi-prolog-nox postgresql
-      ros-core python3-rospy python3-sensor-msgs python3-std-msgs python3-geometry-msgs python3-trajectory-msgs)
+      ros-core python3-rospy python3-sensor-msgs python3-std-msgs python3-geometry-msgs python3-trajectory-msgs
+      chromium chromium-driver)
 OPEN3D_PKGS=(libusb-1.0-0 libgl1 libegl1 libgomp1)
 [ "${ROCS_WITHOUT_OPEN3D:-0}" = 1 ] || PKGS+=("${OPEN3D_PKGS[@]}")
 missing=()

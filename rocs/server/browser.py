@@ -102,7 +102,10 @@ def instance_page(name: str, request: Request, kb: Handle):
         grid.setdefault((m.property, m.dimension), {})[m.repetition] = m
     order = list(ALL)
     rows = [{"property": p, "dimension": d, "by_rep": grid[(p, d)]} for p, d in sorted(grid, key=lambda k: (order.index(k[0]) if k[0] in order else len(order), k[1]))]
-    return _page("instance.html.j2", request, kb, info=info, repetitions=repetitions, rows=rows)
+    provenance: dict[str, dict[int, api.ObservationInfo]] = {}
+    for o in info.observations:
+        provenance.setdefault(o.experiment, {})[o.repetition] = o
+    return _page("instance.html.j2", request, kb, info=info, repetitions=repetitions, rows=rows, provenance=provenance)
 
 
 @browser_router.get("/browse/preview/{instance}/{filename}")
