@@ -158,8 +158,10 @@ reasoning_router = APIRouter(tags=["reasoning"])
 
 
 @reasoning_router.post("/substitute", summary="Rank substitutes for a missing tool (the JSON of rocs substitute --json)")
-def substitute(body: SubstituteBody, kb: Handle):
-    return _json(kb.substitute(body.missing, body.available, task=body.task).to_json())
+def substitute(body: SubstituteBody, state: State):
+    if state.substitution_pool is None:
+        return _json(state.handle.substitute(body.missing, body.available, task=body.task).to_json())
+    return _json(state.substitution_pool.call("substitute", {"missing": body.missing, "available": list(body.available), "task": body.task}))
 
 
 @reasoning_router.post("/query", summary="Run an ASP program with the KB facts (as rocs query --json), bounded in time and memory")

@@ -23,8 +23,10 @@ class ServeSettings:
         config: the configuration.
         token: the secret that enables the writing endpoints, or ``None`` (read-only).
         limits: bounds of ASP and SPARQL queries.
-        workers: query worker processes (0: queries run in the server process with the
-            search time limit only, for tests that need no worker).
+        workers: ASP and SPARQL worker processes (0: queries run in the server process
+            with the search time limit only, for tests that need no worker).
+        substitution_workers: processes answering substitutions (0: in the server
+            process).
         reload_interval: seconds between checks for a rebuilt KB.
         max_body_bytes: the largest request body accepted.
     """
@@ -33,7 +35,8 @@ class ServeSettings:
     config: RocsConfig
     token: str | None = None
     limits: Limits = Limits()
-    workers: int = 2
+    workers: int = 1
+    substitution_workers: int = 0
     reload_interval: float = 2.0
     max_body_bytes: int = 64 * 1024
 
@@ -48,18 +51,27 @@ class ServerState:
     def __init__(self, settings: ServeSettings):
         self.settings = settings
         self.handle: api.KBHandle = api.open(settings.location, config=settings.config)
+        config_json = settings.config.model_dump_json()
         self.pool: WorkerPool | None = None
+        self.substitution_pool: WorkerPool | None = None
         if settings.workers:
-            self.pool = WorkerPool(str(settings.location), settings.config.model_dump_json(), settings.workers, settings.limits)
-            self.pool.start()
+            self.pool = WorkerPool(str(settings.location), config_json, settings.workers, settings.limits, ops=("sparql", "query"))
+        if settings.substitution_workers:
+            self.substitution_pool = WorkerPool(str(settings.location), config_json, settings.substitution_workers, settings.limits, ops=("substitute",))
+        for pool in self.pools:
+            pool.start()
         self._stop = threading.Event()
         self._reload_lock = threading.Lock()
         self._poller: threading.Thread | None = None
         self.reload_errors: list[str] = []
 
     @property
+    def pools(self) -> list[WorkerPool]:
+        return [p for p in (self.pool, self.substitution_pool) if p is not None]
+
+    @property
     def ready(self) -> bool:
-        return self.pool is None or self.pool.ready
+        return all(p.ready for p in self.pools)
 
     def start_polling(self) -> None:
         if self.settings.reload_interval > 0 and self._poller is None:
@@ -83,8 +95,8 @@ class ServerState:
                 return False
             fresh = api.open(self.settings.location, config=self.settings.config)
             self.handle = fresh
-            if self.pool is not None:
-                self.pool.start()
+            for pool in self.pools:
+                pool.start()
         # Requests already holding the old handle finish on it; its store connections
         # close when they are returned.
         current.close()
@@ -92,6 +104,6 @@ class ServerState:
 
     def close(self) -> None:
         self._stop.set()
-        if self.pool is not None:
-            self.pool.close()
+        for pool in self.pools:
+            pool.close()
         self.handle.close()

@@ -1,8 +1,11 @@
-"""Worker processes that run untrusted queries (ASP programs, SPARQL) under hard bounds.
+"""Worker processes that run questions (substitution, ASP programs, SPARQL) under hard bounds.
 
 A thread cannot be stopped, and clingo cannot interrupt its grounding: a program such as
 ``p(1..10000000000).`` would hold a thread of the server forever. So ASP and SPARQL run
-in worker processes, each with its own :class:`rocs.api.KBHandle` of the same store:
+in worker processes, each with its own :class:`rocs.api.KBHandle` of the same store.
+Substitutions run in a pool of their own: they are short, and a long query must not hold
+them up; spread over processes they also use every core, which one server process (one
+GIL) cannot.
 
 * time: the caller waits ``time_limit`` seconds for the answer; past that (plus a grace
   for clingo's own interrupt to answer) the worker is killed and a new one started;
@@ -70,8 +73,9 @@ def _address_space() -> int:
     return 0
 
 
-def _worker_main(conn, location: str, config_json: str, limits: Limits) -> None:
-    """The worker's loop: open the KB, say ready, answer ``(op, args)`` until closed."""
+def _worker_main(conn, location: str, config_json: str, limits: Limits, ops: tuple[str, ...]) -> None:
+    """The worker's loop: open the KB, say ready, answer ``(op, args)`` for ``op`` in
+    ``ops`` until closed."""
     import resource
 
     from rocs import api
@@ -79,7 +83,8 @@ def _worker_main(conn, location: str, config_json: str, limits: Limits) -> None:
 
     try:
         handle = api.open(location, config=RocsConfig.model_validate_json(config_json))
-        handle.sparql_engine()  # built before "ready": the first query pays nothing
+        if "sparql" in ops:
+            handle.sparql_engine()  # built before "ready": the first query pays nothing
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which decides
         conn.send(("failed", str(exc)))
         return
@@ -93,7 +98,12 @@ def _worker_main(conn, location: str, config_json: str, limits: Limits) -> None:
         except EOFError:
             return
         try:
-            if op == "sparql":
+            if op not in ops:
+                raise RocsError(f"this worker does not answer {op!r} (only {', '.join(ops)})")
+            if op == "substitute":
+                answer = handle.substitute(args["missing"], args["available"], task=args.get("task")).to_json()
+                size = 0  # bounded by the question: one row per available object
+            elif op == "sparql":
                 answer = handle.sparql(args["query"], max_rows=limits.max_rows)
                 size = len(json.dumps(answer.to_json()))
             elif op == "query":
@@ -122,10 +132,10 @@ def _worker_main(conn, location: str, config_json: str, limits: Limits) -> None:
 
 
 class _Worker:
-    def __init__(self, ctx, location: str, config_json: str, limits: Limits, generation: int):
+    def __init__(self, ctx, location: str, config_json: str, limits: Limits, ops: tuple[str, ...], generation: int):
         self.generation = generation
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, location, config_json, limits), daemon=True, name="rocs-query-worker")
+        self.process = ctx.Process(target=_worker_main, args=(child, location, config_json, limits, ops), daemon=True, name="rocs-worker")
         self.process.start()
         child.close()
         self.build_id: str | None = None
@@ -155,11 +165,12 @@ class WorkerPool:
         config_json: the configuration, as :meth:`RocsConfig.model_dump_json` gives it.
         size: number of workers.
         limits: the bounds of every call.
+        ops: the operations its workers answer (``substitute``, ``sparql``, ``query``).
         start_timeout: seconds a worker may take to load the KB.
     """
 
-    def __init__(self, location: str, config_json: str, size: int, limits: Limits, start_timeout: float = 300.0):
-        self.location, self.config_json, self.size, self.limits = location, config_json, size, limits
+    def __init__(self, location: str, config_json: str, size: int, limits: Limits, ops: tuple[str, ...] = ("sparql", "query"), start_timeout: float = 300.0):
+        self.location, self.config_json, self.size, self.limits, self.ops = location, config_json, size, limits, tuple(ops)
         self.start_timeout = start_timeout
         self._ctx = mp.get_context("forkserver")
         self._ctx.set_forkserver_preload(PRELOAD)
@@ -187,7 +198,7 @@ class WorkerPool:
 
     def _spawn(self, generation: int) -> None:
         try:
-            worker = _Worker(self._ctx, self.location, self.config_json, self.limits, generation)
+            worker = _Worker(self._ctx, self.location, self.config_json, self.limits, self.ops, generation)
             worker.wait_ready(self.start_timeout)
         except RocsError as exc:
             self.errors.append(str(exc))

@@ -15,6 +15,6 @@ def served_real(real_run, tmp_path_factory):
     it), with a token in ``$ROCS_SERVE_TOKEN``: ``(process, base_url)``."""
     run = tmp_path_factory.mktemp("served") / "run"
     shutil.copytree(real_run, run)
-    proc, base = start_server(run, "--query-workers", "1", env={"ROCS_SERVE_TOKEN": TOKEN})
+    proc, base = start_server(run, "--query-workers", "1", "--substitution-workers", "1", env={"ROCS_SERVE_TOKEN": TOKEN})
     yield proc, base
     stop_server(proc)
