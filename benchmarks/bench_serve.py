@@ -52,6 +52,36 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _descendants(pid: int) -> list[int]:
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        try:
+            for task in os.listdir(f"/proc/{p}/task"):
+                with open(f"/proc/{p}/task/{task}/children", encoding="ascii") as children:
+                    todo += [int(c) for c in children.read().split()]
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+    return out
+
+
+def _tree_cpu(pid: int) -> float:
+    """CPU seconds (user + system) used so far by ``pid`` and its live descendants, and by
+    their children that have exited. On a shared machine this, not wall time, says what
+    a request costs."""
+    ticks = os.sysconf("SC_CLK_TCK")
+    total = 0
+    for p in _descendants(pid):
+        try:
+            with open(f"/proc/{p}/stat", encoding="ascii") as stat:
+                fields = stat.read().rsplit(")", 1)[1].split()
+            total += sum(int(f) for f in fields[11:15])  # utime, stime, cutime, cstime
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+    return total / ticks
+
+
 def _tree_rss(pid: int) -> int:
     """Resident bytes of ``pid`` and all its descendants."""
     total, todo = 0, [pid]
@@ -128,13 +158,15 @@ def bench_api(label: str, location: Path, n: int) -> None:
     kb = api.open(location, config=CONFIG)
     print(f"{label}_api_open: {(time.perf_counter() - start) * 1e3:.0f} ms")
     asked = questions(kb.kb, n)
-    times = []
+    times, cpu = [], []
     for q in asked:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         kb.substitute(q["missing"], q["available"])
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     print(f"{label}_api_substitute_p50: {statistics.median(times) * 1e3:.2f} ms")
     print(f"{label}_api_substitute_p99: {_percentile(times, 99) * 1e3:.2f} ms")
+    print(f"{label}_api_substitute_cpu_p50: {statistics.median(cpu) * 1e3:.2f} ms")
     kb.close()
 
 
@@ -224,11 +256,17 @@ def bench_server(label: str, location: Path, asked: list[dict], seconds: float, 
     try:
         print(f"{label}_serve_startup_health: {health:.2f} s")
         print(f"{label}_serve_startup_ready: {ready:.2f} s")
+        print(f"{label}_serve_startup_cpu: {_tree_cpu(proc.pid):.2f} s")
         print(f"{label}_serve_memory: {_tree_rss(proc.pid) / 2**20:.0f} MiB")
         for q in asked[:CLIENTS]:  # warm the connections and the code paths
             httpx.post(f"{base}/substitute", json=q).raise_for_status()
+        cpu0 = _tree_cpu(proc.pid)
         latencies, errors, elapsed = asyncio.run(_closed_loop(base, asked, seconds))
+        cpu_per_request = (_tree_cpu(proc.pid) - cpu0) / len(latencies)
         print(f"{label}_substitute_closed_loop_rps: {len(latencies) / elapsed:.0f} req/s")
+        print(f"{label}_substitute_server_cpu_per_request: {cpu_per_request * 1e3:.2f} ms")
+        # what 2 idle cores would sustain at that cost per request (the load generator aside)
+        print(f"{label}_substitute_capacity_2_cores: {2 / cpu_per_request:.0f} req/s")
         print(f"{label}_substitute_closed_loop_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
         print(f"{label}_substitute_closed_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
         print(f"{label}_substitute_closed_loop_errors: {errors} responses")
@@ -239,13 +277,16 @@ def bench_server(label: str, location: Path, asked: list[dict], seconds: float, 
         print(f"{label}_substitute_open_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
         print(f"{label}_substitute_open_loop_errors: {errors} responses")
         instance = httpx.get(f"{base}/api/instances").json()[0]
-        for name, query in (("classes_with_quality", CLASSES_WITH_QUALITY), ("instance_qualities", with_value(INSTANCE_QUALITIES, "instanceLabel", instance))):
-            times = []
-            for _ in range(30):
-                t0 = time.perf_counter()
-                httpx.get(f"{base}/sparql", params={"query": query}).raise_for_status()
-                times.append(time.perf_counter() - t0)
-            print(f"{label}_sparql_{name}_p50: {statistics.median(times) * 1e3:.1f} ms")
+        with httpx.Client(base_url=base) as client:
+            for name, query in (("classes_with_quality", CLASSES_WITH_QUALITY), ("instance_qualities", with_value(INSTANCE_QUALITIES, "instanceLabel", instance))):
+                times = []
+                cpu0 = _tree_cpu(proc.pid)
+                for _ in range(30):
+                    t0 = time.perf_counter()
+                    client.get("/sparql", params={"query": query}).raise_for_status()
+                    times.append(time.perf_counter() - t0)
+                print(f"{label}_sparql_{name}_p50: {statistics.median(times) * 1e3:.1f} ms")
+                print(f"{label}_sparql_{name}_server_cpu_per_request: {(_tree_cpu(proc.pid) - cpu0) / 30 * 1e3:.2f} ms")
         print(f"{label}_serve_memory_after_load: {_tree_rss(proc.pid) / 2**20:.0f} MiB")
     finally:
         proc.terminate()
@@ -293,6 +334,7 @@ def main() -> None:
     parser.add_argument("--rate", type=float, default=200.0, help="offered load of the open-loop phase, requests/s")
     parser.add_argument("--big", type=int, default=100_000, help="instances of the generated KB (0: skip it)")
     parser.add_argument("--questions", type=int, default=2000, help="different substitution questions")
+    parser.add_argument("--generated-run", type=Path, default=None, help="a generated run directory to reuse instead of building one")
     args = parser.parse_args()
     print(f"load_average_1min: {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory(prefix="bench-serve-") as tmp:
@@ -305,9 +347,12 @@ def main() -> None:
         bench_server("real", real, asked, args.seconds, args.rate)
         bench_engines("real", real, 50)
         if args.big:
-            t0 = time.perf_counter()
-            big = make_generated(Path(tmp) / "big", args.big)
-            print(f"generated_kb_build: {time.perf_counter() - t0:.0f} s")
+            if args.generated_run is not None:
+                big = args.generated_run
+            else:
+                t0 = time.perf_counter()
+                big = make_generated(Path(tmp) / "big", args.big)
+                print(f"generated_kb_build: {time.perf_counter() - t0:.0f} s")
             bench_api("generated", big, 100)
             with api.open(big, config=CONFIG) as kb:
                 print(f"generated_kb_instances: {len(kb.kb.holds)} instances")

@@ -16,6 +16,7 @@ from typer.testing import CliRunner
 from kb_exporters.sparql import CLASSES_WITH_QUALITY, INSTANCE_QUALITIES
 from rocs.cli import app as cli
 from rocs.config import load_config
+from rocs.core.errors import RocsError
 from rocs.server.app import create_app
 from rocs.server.state import ServeSettings
 from rocs.server.workers import Limits
@@ -278,3 +279,20 @@ def test_previews_are_shown_and_only_listed_files_served(real_run, tmp_path):
         assert c.get("/browse/preview/cup_1/cup_10_r1_side_rgb.png").status_code == 404
         assert c.get("/browse/preview/cup_1/..%2Fstore.sqlite").status_code == 404
         assert c.get("/api/instances/cup_1").json()["previews"] == ["cup_1_r1_side_rgb.png", "cup_1_r2_top_depth.png"]
+
+
+def test_the_token_comes_from_a_file_or_the_environment(tmp_path, monkeypatch):
+    from rocs.cli.serve import TOKEN_ENV, read_token
+
+    monkeypatch.delenv(TOKEN_ENV, raising=False)
+    assert read_token(None) is None
+    path = tmp_path / "token"
+    path.write_text(TOKEN + "\n")
+    assert read_token(path) == TOKEN
+    monkeypatch.setenv(TOKEN_ENV, "from-the-environment-0123456789")
+    assert read_token(None) == "from-the-environment-0123456789"
+    path.write_text("short")
+    with pytest.raises(RocsError, match="shorter than 16"):
+        read_token(path)
+    with pytest.raises(RocsError, match="cannot read"):
+        read_token(tmp_path / "missing")
