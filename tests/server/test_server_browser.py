@@ -11,7 +11,8 @@ import pytest
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
-from selenium.webdriver.support.ui import Select
+from selenium.webdriver.support import expected_conditions
+from selenium.webdriver.support.ui import Select, WebDriverWait
 
 CHROMEDRIVER = "/usr/bin/chromedriver"
 CHROMIUM = "/usr/bin/chromium"
@@ -37,6 +38,19 @@ def shots(tmp_path_factory) -> Path:
     return out
 
 
+def _submit(driver, button_id: str) -> None:
+    """Click a form's button and wait until the answer page has replaced this one."""
+    page = driver.find_element(By.TAG_NAME, "html")
+    driver.find_element(By.ID, button_id).click()
+    WebDriverWait(driver, 60).until(expected_conditions.staleness_of(page))
+
+
+def _follow(driver, link_text: str) -> None:
+    page = driver.find_element(By.TAG_NAME, "html")
+    driver.find_element(By.LINK_TEXT, link_text).click()
+    WebDriverWait(driver, 60).until(expected_conditions.staleness_of(page))
+
+
 def _full_page(driver, path: Path) -> None:
     height = driver.execute_script("return document.documentElement.scrollHeight")
     driver.set_window_size(1400, min(max(height, 600), 2400))
@@ -51,7 +65,7 @@ def test_substitution_form_gives_the_ranking(browser, served_real, shots):
     field = browser.find_element(By.ID, "available")
     field.clear()
     field.send_keys("plate, book, ball")
-    browser.find_element(By.ID, "rank").click()
+    _submit(browser, "rank")
     assert browser.find_element(By.ID, "substitute").text == "book"
     rows = browser.find_elements(By.CSS_SELECTOR, "#ranking tbody tr")
     assert [r.find_element(By.CSS_SELECTOR, "td.cand").text for r in rows] == ["book", "plate", "ball"]
@@ -60,7 +74,7 @@ def test_substitution_form_gives_the_ranking(browser, served_real, shots):
     _full_page(browser, shots / "browser-substitution.png")
 
     Select(browser.find_element(By.ID, "task")).select_by_value("serve")
-    browser.find_element(By.ID, "rank").click()
+    _submit(browser, "rank")
     assert "task serve" in browser.find_element(By.ID, "verdict").text
 
 
@@ -71,15 +85,15 @@ def test_overview_class_instance_and_sparql_pages(browser, served_real, shots):
     assert heat.find_elements(By.CSS_SELECTOR, "tbody tr") and "hollowness_3" in heat.text
     _full_page(browser, shots / "browser-overview.png")
 
-    browser.find_element(By.LINK_TEXT, "cup").click()
+    _follow(browser, "cup")
     assert browser.find_element(By.CSS_SELECTOR, "h1 .name").text == "cup"
-    browser.find_element(By.LINK_TEXT, "cup_1").click()
+    _follow(browser, "cup_1")
     assert "Measurements per repetition" in browser.page_source
     _full_page(browser, shots / "browser-instance.png")
 
     browser.get(f"{base}/browse/sparql")
     assert "containment_3" in browser.find_element(By.ID, "query").get_attribute("value")
-    browser.find_element(By.ID, "run").click()
+    _submit(browser, "run")
     cells = [td.text for td in browser.find_elements(By.CSS_SELECTOR, "#results td")]
     assert cells == ["cup", "0.9", "to_go_cup", "0.9"]
     _full_page(browser, shots / "browser-sparql.png")
