@@ -270,12 +270,16 @@ def bench_server(label: str, location: Path, asked: list[dict], seconds: float, 
         print(f"{label}_substitute_closed_loop_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
         print(f"{label}_substitute_closed_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
         print(f"{label}_substitute_closed_loop_errors: {errors} responses")
-        latencies, errors, elapsed = asyncio.run(_open_loop(base, asked, seconds, rate))
-        print(f"{label}_substitute_open_loop_offered: {rate:.0f} req/s")
-        print(f"{label}_substitute_open_loop_achieved: {len(latencies) / elapsed:.0f} req/s")
-        print(f"{label}_substitute_open_loop_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
-        print(f"{label}_substitute_open_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
-        print(f"{label}_substitute_open_loop_errors: {errors} responses")
+        saturation = len(latencies) / elapsed
+        # At the offered rate, and at half of what this machine sustained just now: past
+        # saturation the queue only grows, below it latency is service time plus queueing.
+        for name, offered in (("open_loop", rate), ("open_loop_half_saturation", saturation / 2)):
+            latencies, errors, elapsed = asyncio.run(_open_loop(base, asked, seconds, offered))
+            print(f"{label}_substitute_{name}_offered: {offered:.0f} req/s")
+            print(f"{label}_substitute_{name}_achieved: {len(latencies) / elapsed:.0f} req/s")
+            print(f"{label}_substitute_{name}_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
+            print(f"{label}_substitute_{name}_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
+            print(f"{label}_substitute_{name}_errors: {errors} responses")
         instance = httpx.get(f"{base}/api/instances").json()[0]
         with httpx.Client(base_url=base) as client:
             for name, query in (("classes_with_quality", CLASSES_WITH_QUALITY), ("instance_qualities", with_value(INSTANCE_QUALITIES, "instanceLabel", instance))):

@@ -3,6 +3,7 @@ store's knowledge is rebuilt."""
 
 from __future__ import annotations
 
+import gc
 import sys
 import threading
 from dataclasses import dataclass
@@ -51,6 +52,8 @@ class ServerState:
     def __init__(self, settings: ServeSettings):
         self.settings = settings
         self.handle: api.KBHandle = api.open(settings.location, config=settings.config)
+        # the KB's objects live as long as the server: kept out of the collector's walks
+        gc.freeze()
         config_json = settings.config.model_dump_json()
         self.pool: WorkerPool | None = None
         self.substitution_pool: WorkerPool | None = None
@@ -94,6 +97,7 @@ class ServerState:
             if current.current_build_id() == current.build_id:
                 return False
             fresh = api.open(self.settings.location, config=self.settings.config)
+            gc.freeze()
             self.handle = fresh
             for pool in self.pools:
                 pool.start()

@@ -22,6 +22,7 @@ rebuilt.
 
 from __future__ import annotations
 
+import gc
 import json
 import multiprocessing as mp
 import queue
@@ -88,6 +89,9 @@ def _worker_main(conn, location: str, config_json: str, limits: Limits, ops: tup
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which decides
         conn.send(("failed", str(exc)))
         return
+    # The KB is millions of long-lived objects: frozen, the cyclic collector stops
+    # walking them at every full collection of a request's garbage.
+    gc.freeze()
     if limits.memory_headroom:
         cap = _address_space() + limits.memory_headroom
         resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
