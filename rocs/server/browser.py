@@ -131,7 +131,7 @@ def substitute_page(
             answer = kb.substitute(missing, names, task=task or None)
         except RocsError as exc:
             error = str(exc)
-    tasks = sorted(kb.config.substitution.tasks)
+    tasks = sorted(set(kb.config.tasks) | set(kb.config.substitution.tasks))
     return _page("substitute.html.j2", request, kb, missing=missing or "", available=available or "", task=task or "", tasks=tasks,
                  answer=answer, error=error, properties=kb.kb.properties)
 

@@ -54,13 +54,12 @@ class ServerState:
         self.handle: api.KBHandle = api.open(settings.location, config=settings.config)
         # the KB's objects live as long as the server: kept out of the collector's walks
         gc.freeze()
-        config_json = settings.config.model_dump_json()
         self.pool: WorkerPool | None = None
         self.substitution_pool: WorkerPool | None = None
         if settings.workers:
-            self.pool = WorkerPool(str(settings.location), config_json, settings.workers, settings.limits, ops=("sparql", "query"))
+            self.pool = WorkerPool(str(settings.location), settings.config, settings.workers, settings.limits, ops=("sparql", "query"))
         if settings.substitution_workers:
-            self.substitution_pool = WorkerPool(str(settings.location), config_json, settings.substitution_workers, settings.limits, ops=("substitute",))
+            self.substitution_pool = WorkerPool(str(settings.location), settings.config, settings.substitution_workers, settings.limits, ops=("substitute",))
         for pool in self.pools:
             pool.start()
         self._stop = threading.Event()

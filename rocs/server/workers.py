@@ -74,16 +74,15 @@ def _address_space() -> int:
     return 0
 
 
-def _worker_main(conn, location: str, config_json: str, limits: Limits, ops: tuple[str, ...]) -> None:
+def _worker_main(conn, location: str, config, limits: Limits, ops: tuple[str, ...]) -> None:
     """The worker's loop: open the KB, say ready, answer ``(op, args)`` for ``op`` in
     ``ops`` until closed."""
     import resource
 
     from rocs import api
-    from rocs.config import RocsConfig
 
     try:
-        handle = api.open(location, config=RocsConfig.model_validate_json(config_json))
+        handle = api.open(location, config=config)
         if "sparql" in ops:
             handle.sparql_engine()  # built before "ready": the first query pays nothing
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which decides
@@ -136,10 +135,10 @@ def _worker_main(conn, location: str, config_json: str, limits: Limits, ops: tup
 
 
 class _Worker:
-    def __init__(self, ctx, location: str, config_json: str, limits: Limits, ops: tuple[str, ...], generation: int):
+    def __init__(self, ctx, location: str, config, limits: Limits, ops: tuple[str, ...], generation: int):
         self.generation = generation
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=_worker_main, args=(child, location, config_json, limits, ops), daemon=True, name="rocs-worker")
+        self.process = ctx.Process(target=_worker_main, args=(child, location, config, limits, ops), daemon=True, name="rocs-worker")
         self.process.start()
         child.close()
         self.build_id: str | None = None
@@ -166,15 +165,16 @@ class WorkerPool:
 
     Args:
         location: the store (run directory or URL) the workers open.
-        config_json: the configuration, as :meth:`RocsConfig.model_dump_json` gives it.
+        config: the :class:`~rocs.config.RocsConfig` (sent whole: its JSON dump leaves
+            out the task vocabulary).
         size: number of workers.
         limits: the bounds of every call.
         ops: the operations its workers answer (``substitute``, ``sparql``, ``query``).
         start_timeout: seconds a worker may take to load the KB.
     """
 
-    def __init__(self, location: str, config_json: str, size: int, limits: Limits, ops: tuple[str, ...] = ("sparql", "query"), start_timeout: float = 300.0):
-        self.location, self.config_json, self.size, self.limits, self.ops = location, config_json, size, limits, tuple(ops)
+    def __init__(self, location: str, config, size: int, limits: Limits, ops: tuple[str, ...] = ("sparql", "query"), start_timeout: float = 300.0):
+        self.location, self.config, self.size, self.limits, self.ops = location, config, size, limits, tuple(ops)
         self.start_timeout = start_timeout
         self._ctx = mp.get_context("forkserver")
         self._ctx.set_forkserver_preload(PRELOAD)
@@ -202,7 +202,7 @@ class WorkerPool:
 
     def _spawn(self, generation: int) -> None:
         try:
-            worker = _Worker(self._ctx, self.location, self.config_json, self.limits, self.ops, generation)
+            worker = _Worker(self._ctx, self.location, self.config, self.limits, self.ops, generation)
             worker.wait_ready(self.start_timeout)
         except RocsError as exc:
             self.errors.append(str(exc))

@@ -23,6 +23,15 @@ def test_substitute_over_http_is_the_cli_json(served_real, real_run):
     assert "server" not in response.headers  # no software banner
 
 
+def test_a_vocabulary_task_reaches_the_substitution_workers(served_real, real_run):
+    _, base = served_real
+    body = {"missing": "cup", "available": ["bowl", "plate", "to_go_cup"], "task": "hold_liquid"}
+    response = httpx.post(f"{base}/substitute", json=body)
+    cli_run = CliRunner().invoke(cli, ["substitute", str(real_run), "-m", "cup", "-a", "bowl,plate,to_go_cup", "--task", "hold_liquid", "--json", "--config", str(DEFAULT_CONFIG)])
+    assert cli_run.exit_code == 0, cli_run.output
+    assert response.status_code == 200 and response.json() == json.loads(cli_run.output)
+
+
 def test_listens_on_loopback_only(served_real):
     proc, base = served_real
     port = int(base.rsplit(":", 1)[1])
