@@ -132,8 +132,10 @@ def substitute_page(
         except RocsError as exc:
             error = str(exc)
     tasks = sorted(set(kb.config.tasks) | set(kb.config.substitution.tasks))
+    # the JSON planners get, for what the typed answer spells differently (requirements)
+    answer_json = answer.to_json() if answer is not None else None
     return _page("substitute.html.j2", request, kb, missing=missing or "", available=available or "", task=task or "", tasks=tasks,
-                 answer=answer, error=error, properties=kb.kb.properties)
+                 answer=answer, answer_json=answer_json, error=error, properties=kb.kb.properties)
 
 
 @browser_router.get("/browse/sparql", response_class=HTMLResponse)

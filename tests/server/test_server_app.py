@@ -251,6 +251,8 @@ def test_browser_pages_render(client):
     assert "Measurements per repetition" in instance and "r10" in instance
     ranking = client.get("/browse/substitute", params={"missing": "tray", "available": "plate, book, ball"}).text
     assert '<strong id="substitute">book</strong>' in ranking and "containment_0 2000" in ranking
+    task = client.get("/browse/substitute", params={"missing": "cup", "available": "bowl, plate, to_go_cup", "task": "hold_liquid"}).text
+    assert 'id="requirements"' in task and "hollowness &gt;= 0.5" in task and "✓ hollowness &gt;= 0.5" in task
     sparql = client.get("/browse/sparql").text
     assert "containment_3" in sparql  # the README's first query, preloaded
     answered = client.get("/browse/sparql", params={"query": CLASSES_WITH_QUALITY}).text
