@@ -1,41 +1,33 @@
-"""The four RoCS experiments as control loops over a :class:`~acquisition.backend.Backend`.
+"""The four RoCS experiments as control loops over a :class:`~acquisition.backend.Robot`.
 
 Backend-agnostic: the same controllers drive the twin and a real robot, and return
 :class:`~rocs.core.observation.Observation` values holding raw sensor data only. The
 parameters are :class:`rocs.config.ExperimentConfig` (YAML, ``acquisition.experiments``).
+Which experiments run, in which order and with what from one another is said by their
+specs (:mod:`rocs.experiments`), not here.
 
 The ramp controller needs to know when to stop tilting; like an operator it watches the
-ramp camera for the marker under the object (OpenCV ArUco). That is a stop condition of
-the control loop, not a measurement: the roughness extractor finds the onset again from
-the recorded frames.
+ramp camera for the marker under the object. That is a stop condition of the control
+loop, not a measurement (the roughness extractor finds the onset again from the recorded
+frames), and the way of seeing the marker is handed in (``marker_seen``), so that
+acquisition does not depend on the feature code.
 """
 
 from __future__ import annotations
 
 import time as _time
-import zlib
 from collections.abc import Callable
 
 import numpy as np
 
-from acquisition.backend import Backend
-from rocs.core.observation import JointTrace, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
+from acquisition.backend import DeferredCapture, Robot
 from rocs.config import ExperimentConfig
-from rocs.core.errors import RocsError
-from rocs.features.markers import detect_corners
-from rocs.properties import EXPERIMENTS
+from rocs.core.observation import JointTrace, MarkerSpec, Observation, RGBDFrame, RigidityData, RoughnessData, VisualData, WeightData
+
+MarkerSeen = Callable[[RGBDFrame, MarkerSpec], bool]
 
 
-def seed_for(base_seed: int, instance: str, repetition: int, experiment: str) -> int:
-    """The seed of one (instance, repetition, experiment): stable across runs, processes
-    and machines (CRC-32 of the name, not Python's salted ``hash``)."""
-    if experiment not in EXPERIMENTS:
-        raise RocsError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")
-    seq = np.random.SeedSequence([base_seed, zlib.crc32(instance.encode()), repetition, EXPERIMENTS.index(experiment)])
-    return int(seq.generate_state(1, dtype=np.uint64)[0] >> 1)
-
-
-def _observation(backend: Backend, instance: str, class_name: str, repetition: int, experiment: str, seed: int, data, reason: str, wall: float) -> Observation:
+def _observation(backend: Robot, instance: str, class_name: str, repetition: int, experiment: str, seed: int, data, reason: str, wall: float) -> Observation:
     return Observation(
         instance=instance,
         class_name=class_name,
@@ -50,11 +42,11 @@ def _observation(backend: Backend, instance: str, class_name: str, repetition: i
     )
 
 
-def visual(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+def visual(backend: Robot, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
     """Side and top captures with the reference marker on the table and the cavity marker
     in (or on) the object."""
     t0 = _time.perf_counter()
-    backend.place(instance, repetition, seed, "visual")
+    backend.place(instance, repetition, seed, "table")
     backend.wait(params.settle_time)
     side = backend.capture("side")
     top = backend.capture("top")
@@ -63,7 +55,7 @@ def visual(backend: Backend, instance: str, class_name: str, repetition: int, se
 
 
 def rigidity(
-    backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, height_hint: float | None = None
+    backend: Robot, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, height_hint: float | None = None
 ) -> Observation:
     """Press the planar end effector down onto the object until any joint effort exceeds
     ``params.effort_limit``, recording the joint states and the tool height.
@@ -75,7 +67,7 @@ def rigidity(
             from the ready pose is at the press speed.
     """
     t0 = _time.perf_counter()
-    backend.place(instance, repetition, seed, "rigidity")
+    backend.place(instance, repetition, seed, "press")
     backend.wait(params.settle_time)
     z = backend.tool_height()
     free = params.press_speed * params.free_motion + 0.005
@@ -107,23 +99,21 @@ def rigidity(
     return _observation(backend, instance, class_name, repetition, "rigidity", seed, data, reason, _time.perf_counter() - t0)
 
 
-def _marker_seen(frame, marker) -> bool:
-    return int(marker.marker_id) in detect_corners(frame.rgb, marker.dictionary, where=f"{frame.camera.name} camera frame")
-
-
-def _noted(backend: Backend, camera: str) -> Callable[[], RGBDFrame]:
+def _noted(backend: Robot, camera: str) -> Callable[[], RGBDFrame]:
     """The frame ``camera`` sees now, as a function: imaged when called on a backend that
-    can defer it (the twin's :meth:`capture_later`), captured now on any other."""
-    if hasattr(backend, "capture_later"):
+    can defer it (:class:`~acquisition.backend.DeferredCapture`), captured now on any other."""
+    if isinstance(backend, DeferredCapture):
         return backend.capture_later(camera)
     frame = backend.capture(camera)
     return lambda: frame
 
 
-def roughness(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+def roughness(
+    backend: Robot, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, marker_seen: MarkerSeen
+) -> Observation:
     """Tilt the ramp from 0 rad at ``params.ramp_rate`` until the marker under the object
     is seen (plus ``ramp_frames_after`` frames), taking the ramp camera every
-    ``ramp_frame_period``.
+    ``ramp_frame_period``; ``marker_seen(frame, marker)`` says whether a frame shows it.
 
     Like an operator glancing at a monitor, the controller looks for the marker in every
     ``ramp_check_every``-th frame only; once it sees it, the frames since its last look
@@ -132,14 +122,14 @@ def roughness(backend: Backend, instance: str, class_name: str, repetition: int,
     at, those since the last look and those after: on the twin, only they are rendered.
     """
     t0 = _time.perf_counter()
-    backend.place(instance, repetition, seed, "roughness")
+    backend.place(instance, repetition, seed, "ramp")
     backend.wait(params.settle_time)
     marker = backend.markers["ramp"]
     every = params.ramp_check_every
     angles = [backend.ramp_angle()]
     noted = [_noted(backend, "ramp")]
     frames = {0: noted[0]()}
-    seen = 0 if _marker_seen(frames[0], marker) else None
+    seen = 0 if marker_seen(frames[0], marker) else None
     k = 0
     reason = ""
     while seen is None or k - seen < params.ramp_frames_after:
@@ -153,7 +143,7 @@ def roughness(backend: Backend, instance: str, class_name: str, repetition: int,
         noted.append(_noted(backend, "ramp"))
         if seen is None and k % every == 0:
             frames[k] = noted[k]()
-            if _marker_seen(frames[k], marker):
+            if marker_seen(frames[k], marker):
                 seen = k
     if seen is not None:
         for i in range(max(1, seen - every + 1), len(noted)):
@@ -166,10 +156,10 @@ def roughness(backend: Backend, instance: str, class_name: str, repetition: int,
     return obs
 
 
-def weight(backend: Backend, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
+def weight(backend: Robot, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig) -> Observation:
     """Put the object on the scale, let it settle and take ``scale_readings`` readings."""
     t0 = _time.perf_counter()
-    backend.place(instance, repetition, seed, "weight")
+    backend.place(instance, repetition, seed, "scale")
     backend.wait(params.settle_time)
     readings = []
     for _ in range(params.scale_readings):
@@ -177,18 +167,3 @@ def weight(backend: Backend, instance: str, class_name: str, repetition: int, se
         backend.wait(params.scale_period)
     data = WeightData(np.asarray(readings), backend.scale_resolution)
     return _observation(backend, instance, class_name, repetition, "weight", seed, data, "", _time.perf_counter() - t0)
-
-
-def run(
-    backend: Backend, experiment: str, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, *, height_hint: float | None = None
-) -> Observation:
-    """Run one experiment by name."""
-    if experiment == "visual":
-        return visual(backend, instance, class_name, repetition, seed, params)
-    if experiment == "rigidity":
-        return rigidity(backend, instance, class_name, repetition, seed, params, height_hint)
-    if experiment == "roughness":
-        return roughness(backend, instance, class_name, repetition, seed, params)
-    if experiment == "weight":
-        return weight(backend, instance, class_name, repetition, seed, params)
-    raise RocsError(f"unknown experiment {experiment!r}; expected one of {', '.join(EXPERIMENTS)}")

@@ -19,9 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from acquisition.raw import load_observation
 from rocs.config import load_config
-from rocs.extraction import extract
+from rocs.experiments import extract, load_raw
 from rocs.features import bounding_box, depth_to_cloud, find_marker, find_table, object_points, top_level_plane
 from rocs.threads import one_thread
 
@@ -69,7 +68,7 @@ def _time_extraction(files, params, limit: int) -> tuple[dict, dict]:
     stages: dict[str, list[float]] = defaultdict(list)
     context: dict[tuple[str, int], dict] = {}
     for path in sorted(files, key=lambda p: ("visual" not in p.name, str(p))):
-        obs = load_observation(path)
+        obs = load_raw(path)
         if limit and len(by_experiment[obs.experiment]) >= limit:
             continue
         key = (obs.instance, obs.repetition)

@@ -19,11 +19,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from acquisition import experiments as ex  # noqa: E402
 from acquisition.ros.bag import bag_path, read_bag, write_bag  # noqa: E402
 from acquisition.ros.config import load_topic_map  # noqa: E402
 from rocs.config import load_config  # noqa: E402
-from rocs.pipeline import make_backend  # noqa: E402
+from acquisition.backend import Trial  # noqa: E402
+from rocs.config import ExperimentConfig  # noqa: E402
+from rocs.experiments import EXPERIMENTS, extract, inputs_for, seed_for  # noqa: E402
+from rocs.repetition import open_backend  # noqa: E402
 
 CONFIG = ROOT / "config" / "rocs.yaml"
 TOPICS = ROOT / "config" / "ros.yaml"
@@ -39,24 +41,23 @@ def bags(tmp: Path) -> None:
     cfg = load_config(CONFIG)
     cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": CATALOG})})
     topics = load_topic_map(TOPICS)
-    twin = make_backend("twin", cfg)
-    context: dict = {}
+    twin = open_backend("twin", cfg)
+    contexts: dict = {}
     observations = []
-    for e in ex.EXPERIMENTS:
-        obs = ex.run(twin, e, "cup_1", "cup", 1, ex.seed_for(0, "cup_1", 1, e), cfg.acquisition.experiments, height_hint=context.get("height"))
-        if e == "visual":
-            from rocs.extraction import extract
-
-            context = dict(extract(obs, cfg.extraction).context)
+    for spec in EXPERIMENTS:
+        inputs = inputs_for(spec, contexts)
+        obs = spec.controller(twin, Trial("cup_1", "cup", 1, seed_for(0, "cup_1", 1, spec.name)), cfg.acquisition.experiments, inputs)
+        contexts[spec.name] = dict(extract(obs, cfg.extraction, inputs).context)
         observations.append(obs)
     twin.close()
     for fmt in ("ros1", "ros2"):
         for obs in observations:
             path = bag_path(tmp / fmt, obs.instance, 1, obs.experiment, fmt)
             w0, c0 = time.perf_counter(), time.process_time()
-            write_bag(path, obs, topics, fmt)
+            codec = EXPERIMENTS.get(obs.experiment).bag_codec
+            write_bag(path, obs, topics, codec, fmt)
             w1, c1 = time.perf_counter(), time.process_time()
-            read_bag(path, topics, effort_limit=8.0, ramp_rate=0.05)
+            read_bag(path, topics, ExperimentConfig(), EXPERIMENTS.bag_codecs())
             w2, c2 = time.perf_counter(), time.process_time()
             name = f"ros_bag_{fmt}_{obs.experiment}"
             print(f"{name}_write: {w1 - w0:.3f} s (cpu {c1 - c0:.3f} s)")

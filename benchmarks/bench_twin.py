@@ -25,7 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from acquisition import experiments as ex
+from acquisition.backend import Trial
+from rocs.experiments import EXPERIMENTS, run, seed_for
 from acquisition.twin.backend import TwinBackend
 from acquisition.twin.catalog import load_catalog
 from rocs.config import load_config
@@ -52,7 +53,7 @@ def _cfg():
 def twin_only(cfg) -> None:
     catalog = load_catalog(cfg.acquisition.catalog)
     twin = TwinBackend(catalog, cfg.acquisition.twin)
-    rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in ex.EXPERIMENTS}
+    rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in EXPERIMENTS.names()}
     load_times = []
     full_reps, repetitions = _full_protocol(cfg)
     cpu0 = time.process_time()
@@ -61,10 +62,11 @@ def twin_only(cfg) -> None:
         t0 = time.perf_counter()
         twin.load(inst.name)
         load_times.append(time.perf_counter() - t0)
-        for experiment in ex.EXPERIMENTS:
+        for experiment in EXPERIMENTS.names():
             p0, r0 = twin.physics_seconds, twin.render_seconds
             t0 = time.perf_counter()
-            obs = ex.run(twin, experiment, inst.name, cls, 1, ex.seed_for(0, inst.name, 1, experiment), cfg.acquisition.experiments, height_hint=inst.size[2])
+            trial = Trial(inst.name, cls, 1, seed_for(0, inst.name, 1, experiment))
+            obs = run(twin, experiment, trial, cfg.acquisition.experiments, {"height": inst.size[2]})
             wall = time.perf_counter() - t0
             rows[experiment].append((wall, twin.physics_seconds - p0, twin.render_seconds - r0, obs.meta["sim_time"]))
     cpu = time.process_time() - cpu0
@@ -113,13 +115,13 @@ def pipeline_sample(cfg, instances: int | None = None) -> None:
         print(f"pipeline_sample_{workers}_workers_cpu_seconds_per_repetition: {cpu / reps:.3f} s")
         if workers == 1:
             timings = report["timings"]
-            for experiment in ex.EXPERIMENTS:
+            for experiment in EXPERIMENTS.names():
                 acq = statistics.mean(t[experiment]["acquire"] for t in timings)
                 ext = statistics.mean(t[experiment]["extract"] for t in timings)
                 print(f"pipeline_{experiment}_acquire_seconds: {acq:.3f} s")
                 print(f"pipeline_{experiment}_extract_seconds: {ext:.3f} s")
-            acq_total = sum(t[e]["acquire"] for t in timings for e in ex.EXPERIMENTS)
-            ext_total = sum(t[e]["extract"] for t in timings for e in ex.EXPERIMENTS)
+            acq_total = sum(t[e]["acquire"] for t in timings for e in EXPERIMENTS.names())
+            ext_total = sum(t[e]["extract"] for t in timings for e in EXPERIMENTS.names())
             print(f"pipeline_extraction_share: {ext_total / (acq_total + ext_total):.3f} fraction")
     for workers, seconds in per_rep.items():
         print(f"full_protocol_estimate_{workers}_workers: {seconds * full_reps:.0f} s")

@@ -1,10 +1,12 @@
 """From one observation to its property values: features, then the property functions.
 
-:func:`extract` is the one entry point that acquisition (``rocs acquire``) and
-re-extraction (``rocs extract``) call for every observation, whichever backend produced
-it. The visual experiment runs first for an instance and repetition; its
-:attr:`ExtractionResult.context` (the object's height) goes to the rigidity experiment
-of the same repetition, because ``ri = def / h`` needs the height ``h``.
+:func:`extract` runs one experiment's :class:`Extractor` on an observation, the step that
+acquisition (``rocs acquire``) and re-extraction (``rocs extract``) take for every
+observation, whichever backend produced it; the experiment specs
+(:mod:`rocs.experiments`) say which extractor is an experiment's. This module defines the
+four built-in ones. An extractor's :attr:`Extracted.context` goes to the experiments of
+the same repetition that need it: the visual experiment's (the object's height) to
+rigidity, because ``ri = def / h`` needs the height ``h``.
 
 Besides the paper's properties, the visual experiment stores the absolute-scale RoCS
 extensions (:data:`rocs.properties.ABSOLUTE`, :mod:`rocs.properties.absolute`): ``extent``
@@ -16,10 +18,10 @@ dataset) gives the paper's knowledge unchanged.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
-from rocs.core.observation import Observation, RigidityData, RoughnessData, VisualData, WeightData
+from rocs.core.observation import ExperimentData, Observation, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExtractionConfig
 from rocs.core.errors import RocsError
 from rocs.features import (
@@ -91,6 +93,42 @@ class ExtractionResult:
         )
 
 
+@dataclass(frozen=True)
+class Extracted:
+    """What an extractor found in one observation's data.
+
+    Attributes:
+        values: one value per property the experiment measures (each may be failed).
+        extensions: the absolute-scale extensions' values (:data:`rocs.properties.ABSOLUTE`),
+            the shape of :attr:`ExtractionResult.values`.
+        context: what later experiments of the same repetition need (``height``, metres).
+        features: the feature data behind the values, by name (not stored).
+    """
+
+    values: list[PropertyValue]
+    extensions: Values = field(default_factory=dict)
+    context: dict = field(default_factory=dict)
+    features: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Extractor:
+    """How one experiment's data become property values.
+
+    Attributes:
+        data_type: the experiment data class it reads.
+        run: ``run(data, params, inputs)``: ``inputs`` merges the contexts of the
+            experiments this one needs (empty when there are none).
+
+    The properties an extractor gives values for are those whose ``experiment`` is its
+    experiment's (:mod:`rocs.core.definitions`); an observation that failed stores each
+    of them as failed.
+    """
+
+    data_type: type
+    run: Callable[[ExperimentData, ExtractionConfig, Mapping], Extracted]
+
+
 def _attempt(name: str, failures: dict[str, str], step: Callable):
     """Run one feature step; a measurement failure is recorded under ``name``, not raised."""
     try:
@@ -107,7 +145,7 @@ def _failed_extensions(experiment: str, reason: str) -> Values:
     return values
 
 
-def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyValue], Values, dict, dict]:
+def _visual(data: VisualData, params: ExtractionConfig, inputs: Mapping) -> Extracted:
     failures: dict[str, str] = {}
     features: dict = {}
     geometry = dict(leaf=params.voxel_leaf, threshold=params.ransac_threshold, iterations=params.ransac_iterations, seed=params.seed)
@@ -165,50 +203,60 @@ def _visual(data: VisualData, params: ExtractionConfig) -> tuple[list[PropertyVa
     absolute_features = absolute.AbsoluteFeatures(box, cavity, top_object, top_cloud, top_table, failures)
     for value in absolute.extract(absolute_features, params):
         extensions.update(value.records())
-    return values, extensions, context, features
+    return Extracted(values, extensions, context, features)
 
 
-def _rigidity(data: RigidityData, params: ExtractionConfig, context: dict) -> tuple[PropertyValue, dict]:
+def _rigidity(data: RigidityData, params: ExtractionConfig, inputs: Mapping) -> Extracted:
     try:
         press = press_event(data.trace, data.effort_limit, k=params.contact_sigma, window=params.contact_window)
     except MeasurementError as exc:
-        return PropertyValue.failed("rigidity", str(exc)), {}
-    height = context.get("height")
+        return Extracted([PropertyValue.failed("rigidity", str(exc))])
+    height = inputs.get("height")
     if height is None:
-        return PropertyValue.failed("rigidity", "needs the object height from the visual experiment of the same repetition, which gave none"), {"press": press}
-    return rigidity.extract(rigidity.RigidityFeatures(press, float(height)), params), {"press": press}
+        return Extracted([PropertyValue.failed("rigidity", "needs the object height from the visual experiment of the same repetition, which gave none")], features={"press": press})
+    return Extracted([rigidity.extract(rigidity.RigidityFeatures(press, float(height)), params)], features={"press": press})
 
 
-def _single(prop: str, step: Callable, module) -> tuple[PropertyValue, dict]:
+def _single(prop: str, measure: Callable, module, params: ExtractionConfig) -> Extracted:
     try:
-        features = step()
+        feature = measure()
     except MeasurementError as exc:
-        return PropertyValue.failed(prop, str(exc)), {}
-    return module.extract(features[0], features[1]), {prop: features[0]}
+        return Extracted([PropertyValue.failed(prop, str(exc))])
+    return Extracted([module.extract(feature, params)], features={prop: feature})
 
 
-_DATA_TYPES = {"visual": VisualData, "rigidity": RigidityData, "roughness": RoughnessData, "weight": WeightData}
+def _roughness(data: RoughnessData, params: ExtractionConfig, inputs: Mapping) -> Extracted:
+    return _single("roughness", lambda: sliding_onset(data), roughness, params)
 
 
-def extract(observation: Observation, params: ExtractionConfig, context: dict | None = None) -> ExtractionResult:
-    """Extract every property value an observation yields.
+def _weight(data: WeightData, params: ExtractionConfig, inputs: Mapping) -> Extracted:
+    return _single("heaviness", lambda: scale_reading(data), heaviness, params)
+
+
+VISUAL = Extractor(VisualData, _visual)
+RIGIDITY = Extractor(RigidityData, _rigidity)
+ROUGHNESS = Extractor(RoughnessData, _roughness)
+WEIGHT = Extractor(WeightData, _weight)
+
+
+def extract(observation: Observation, params: ExtractionConfig, extractor: Extractor, inputs: Mapping | None = None) -> ExtractionResult:
+    """Extract every property value an observation yields with its experiment's extractor.
 
     Args:
         observation: one experiment on one instance and repetition.
         params: extraction parameters (``config.extraction``).
-        context: the visual result's :attr:`ExtractionResult.context` of the same instance
-            and repetition, for rigidity; ignored by the other experiments.
+        extractor: the experiment's extractor (its spec's, :mod:`rocs.experiments`).
+        inputs: the merged :attr:`ExtractionResult.context` of the experiments it needs,
+            of the same instance and repetition (the visual one's height for rigidity).
 
     Returns:
         The values (each ok, sanitized or failed with its reason) and the context.
 
     Raises:
-        RocsError: when the observation is malformed (unknown experiment, data of another
-            experiment's type, arrays of the wrong shape).
+        RocsError: when the observation is malformed (data of another experiment's type,
+            arrays of the wrong shape).
     """
     experiment = observation.experiment
-    if experiment not in _DATA_TYPES:
-        raise RocsError(f"observation {observation.instance} repetition {observation.repetition}: unknown experiment {experiment!r}; expected one of {sorted(_DATA_TYPES)}")
     props = [p.name for p in physical_of_experiment(experiment)]
     if observation.status == Status.FAILED or observation.data is None:
         reason = observation.reason or "the experiment returned no data"
@@ -217,33 +265,20 @@ def extract(observation: Observation, params: ExtractionConfig, context: dict | 
             values.update(PropertyValue.failed(name, reason).records())
         values.update(_failed_extensions(experiment, reason))
         return ExtractionResult(values, {}, Status.FAILED, reason)
-    if not isinstance(observation.data, _DATA_TYPES[experiment]):
+    if not isinstance(observation.data, extractor.data_type):
         raise RocsError(
             f"observation {observation.instance} repetition {observation.repetition}: {experiment} experiment carries "
-            f"{type(observation.data).__name__}, expected {_DATA_TYPES[experiment].__name__}"
+            f"{type(observation.data).__name__}, expected {extractor.data_type.__name__}"
         )
-    data = observation.data
-    out_context: dict = {}
-    extra: Values = {}
-    if experiment == "visual":
-        results, extra, out_context, features = _visual(data, params)
-    elif experiment == "rigidity":
-        result, features = _rigidity(data, params, context or {})
-        results = [result]
-    elif experiment == "roughness":
-        result, features = _single("roughness", lambda: (sliding_onset(data), params), roughness)
-        results = [result]
-    else:
-        result, features = _single("heaviness", lambda: (scale_reading(data), params), heaviness)
-        results = [result]
+    found = extractor.run(observation.data, params, inputs if inputs is not None else {})
     values = {}
-    for value in results:
+    for value in found.values:
         values.update(value.records())
-    values.update(extra)
-    failed = [v for v in results if v.status == Status.FAILED]
-    if len(failed) == len(results):
-        return ExtractionResult(values, out_context, Status.FAILED, "; ".join(f"{v.property}: {v.reason}" for v in failed), features)
-    return ExtractionResult(values, out_context, Status.OK, "", features)
+    values.update(found.extensions)
+    failed = [v for v in found.values if v.status == Status.FAILED]
+    if len(failed) == len(found.values):
+        return ExtractionResult(values, found.context, Status.FAILED, "; ".join(f"{v.property}: {v.reason}" for v in failed), found.features)
+    return ExtractionResult(values, found.context, Status.OK, "", found.features)
 
 
-__all__ = ["EXTENT", "EXTENT_DIMS", "ExtractionResult", "extract"]
+__all__ = ["EXTENT", "EXTENT_DIMS", "Extracted", "ExtractionResult", "Extractor", "RIGIDITY", "ROUGHNESS", "VISUAL", "WEIGHT", "extract"]

@@ -2,11 +2,12 @@
 
 :func:`rocs.pipeline.acquire` plans the (instance, repetition)s still to run and writes
 every result itself, one transaction each, as the store's only writer. This module only
-runs the jobs elsewhere: ``workers`` Ray actors, each holding its own backend (one PyBullet
-client, built once, reused for every job it gets), run
-:func:`rocs.pipeline.run_repetition` and hand the results back as they complete.
+runs the jobs elsewhere, as the ``ray`` :class:`~rocs.repetition.Executor`: ``workers``
+Ray actors, each holding its own backend (one PyBullet client, built once, reused for
+every job it gets, a :class:`rocs.repetition.Worker`), run
+:func:`rocs.repetition.run_repetition` and hand the results back as they complete.
 
-A job's numbers depend only on its seeds (:func:`acquisition.experiments.seed_for`), never
+A job's numbers depend only on its seeds (:func:`rocs.experiments.seed_for`), never
 on which actor ran it or after which other job, so the store ends with the same values as
 a local run; only the order of completion differs.
 
@@ -27,8 +28,10 @@ from collections import deque
 from collections.abc import Iterator
 from pathlib import Path
 
+from acquisition.backend import BACKENDS
 from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
+from rocs.repetition import Job, RepetitionResult, Unit, Worker
 
 # Jobs queued on each actor beyond the running one: the next job is already there when
 # one finishes, so an actor does not idle for a driver round trip between jobs.
@@ -52,38 +55,31 @@ class _Worker:
 
     def __init__(self, cfg_json: str, backend_name: str, run_dir: str, keep_raw: bool, preview: bool):
         self.cfg_json, self.backend_name = cfg_json, backend_name
-        self.backend = None
         self.run_dir = Path(run_dir)
         self.keep_raw, self.preview = keep_raw, preview
+        self.worker: Worker | None = None
 
-    def _start(self, catalog_text: str | None) -> None:
-        from rocs.pipeline import make_backend
-
+    def _start(self, catalog_text: str | None) -> Worker:
         cfg = RocsConfig.model_validate_json(self.cfg_json)
-        if catalog_text is None:
-            self.cfg = cfg
-            self.backend = make_backend(self.backend_name, cfg)
-            return
-        # The catalog travels with the job: a worker's node need not have the driver's
-        # file, nor its working directory (a relative catalog path would miss). The copy
-        # is named by content, so the actors of a node share one file and runs add none.
-        digest = hashlib.sha256(catalog_text.encode()).hexdigest()[:16]
-        catalog = Path(tempfile.gettempdir()) / f"rocs-catalog-{digest}.yaml"
-        if not catalog.exists():
-            partial = catalog.with_suffix(f".{os.getpid()}.part")
-            partial.write_text(catalog_text, encoding="utf-8")
-            os.replace(partial, catalog)
-        self.cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
-        self.backend = make_backend(self.backend_name, self.cfg)
+        if catalog_text is not None:
+            # The catalog travels with the job: a worker's node need not have the driver's
+            # file, nor its working directory (a relative catalog path would miss). The copy
+            # is named by content, so the actors of a node share one file and runs add none.
+            digest = hashlib.sha256(catalog_text.encode()).hexdigest()[:16]
+            catalog = Path(tempfile.gettempdir()) / f"rocs-catalog-{digest}.yaml"
+            if not catalog.exists():
+                partial = catalog.with_suffix(f".{os.getpid()}.part")
+                partial.write_text(catalog_text, encoding="utf-8")
+                os.replace(partial, catalog)
+            cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
+        return Worker(Job(cfg, self.backend_name, self.run_dir, self.keep_raw, self.preview))
 
-    def run(self, catalog_text: str | None, instance: str, cls: str, repetition: int):
+    def run(self, catalog_text: str | None, instance: str, cls: str, repetition: int) -> RepetitionResult:
         """One job; the first builds the backend (the catalog comes with every job, by
         reference, so that a restarted worker has it too)."""
-        from rocs.pipeline import run_repetition
-
-        if self.backend is None:
-            self._start(catalog_text)
-        return run_repetition(self.backend, self.cfg, instance, cls, repetition, run_dir=self.run_dir, keep_raw=self.keep_raw, preview=self.preview)
+        if self.worker is None:
+            self.worker = self._start(catalog_text)
+        return self.worker.run(instance, cls, repetition)
 
 
 def _check_reachable(address: str) -> None:
@@ -129,69 +125,68 @@ def connect(address: str | None, workers: int):
     return ray, True
 
 
-def ray_stream(
-    cfg: RocsConfig,
-    backend_name: str,
-    units: list[tuple[str, str, list[int]]],
-    *,
-    workers: int,
-    address: str | None = None,
-    run_dir: Path,
-    keep_raw: bool = False,
-    preview: bool = False,
-) -> Iterator:
-    """Run the planned units' (instance, repetition) jobs on ``workers`` Ray actors and
-    yield each :class:`~rocs.pipeline.RepetitionResult` as it completes.
+class RayExecutor:
+    """The ``ray`` executor: jobs on ``workers`` Ray actors of the cluster at ``address``
+    (``"auto"``, ``HOST:PORT``; None starts a local one)."""
 
-    Raises:
-        RocsError: when Ray is missing, the cluster cannot be reached, has fewer CPUs
-            than ``workers`` asks for, or a job fails (with the remote traceback).
-    """
-    jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
-    if not jobs:
-        return
-    catalog_text = None  # recordings (rosbag) and robots (ros) need no catalog file
-    if backend_name == "twin":
+    def __init__(self, workers: int, address: str | None = None):
+        self.workers = workers
+        self.address = address
+
+    def run(self, job: Job, units: list[Unit]) -> Iterator[RepetitionResult]:
+        """Run the planned units' (instance, repetition) jobs and yield each
+        :class:`~rocs.repetition.RepetitionResult` as it completes.
+
+        Raises:
+            RocsError: when Ray is missing, the cluster cannot be reached, has fewer CPUs
+                than ``workers`` asks for, or a job fails (with the remote traceback).
+        """
+        cfg, workers = job.cfg, self.workers
+        jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
+        if not jobs:
+            return
+        catalog_text = None  # recordings and robots need no catalog file
+        if BACKENDS.get(job.backend).ships_catalog:
+            try:
+                catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
+            except OSError as exc:
+                raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
+        ray, started_here = connect(self.address, workers)
+        actors = []
         try:
-            catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
-        except OSError as exc:
-            raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
-    ray, started_here = connect(address, workers)
-    actors = []
-    try:
-        cpus = int(ray.cluster_resources().get("CPU", 0))
-        if workers > cpus:
-            raise RocsError(f"--workers {workers}: the Ray cluster has {cpus} CPUs; ask for at most {cpus}")
-        # A worker that dies (a node lost, a crashed PyBullet) is started again and its
-        # jobs are sent again: a job's result depends only on its seeds, and the writer
-        # skips what is already stored. A job that raises is not retried: it would again.
-        actor_cls = ray.remote(num_cpus=1, max_restarts=ACTOR_RESTARTS, max_task_retries=ACTOR_RESTARTS)(_Worker)
-        n = min(workers, len(jobs))
-        catalog_ref = ray.put(catalog_text)  # once, however many actors read it
-        run_dir_text = str(Path(run_dir).resolve())
-        actors = [actor_cls.remote(cfg.model_dump_json(), backend_name, run_dir_text, keep_raw, preview) for _ in range(n)]
-        in_flight: dict = {}
+            cpus = int(ray.cluster_resources().get("CPU", 0))
+            if workers > cpus:
+                raise RocsError(f"--workers {workers}: the Ray cluster has {cpus} CPUs; ask for at most {cpus}")
+            # A worker that dies (a node lost, a crashed PyBullet) is started again and its
+            # jobs are sent again: a job's result depends only on its seeds, and the writer
+            # skips what is already stored. A job that raises is not retried: it would again.
+            actor_cls = ray.remote(num_cpus=1, max_restarts=ACTOR_RESTARTS, max_task_retries=ACTOR_RESTARTS)(_Worker)
+            n = min(workers, len(jobs))
+            catalog_ref = ray.put(catalog_text)  # once, however many actors read it
+            run_dir_text = str(Path(job.run_dir).resolve())
+            actors = [actor_cls.remote(cfg.model_dump_json(), job.backend, run_dir_text, job.keep_raw, job.preview) for _ in range(n)]
+            in_flight: dict = {}
 
-        def submit(actor) -> None:
-            instance, cls, rep = jobs.popleft()
-            in_flight[actor.run.remote(catalog_ref, instance, cls, rep)] = (actor, instance, rep)
+            def submit(actor) -> None:
+                instance, cls, rep = jobs.popleft()
+                in_flight[actor.run.remote(catalog_ref, instance, cls, rep)] = (actor, instance, rep)
 
-        for actor in actors:
-            for _ in range(1 + PREFETCH):
+            for actor in actors:
+                for _ in range(1 + PREFETCH):
+                    if jobs:
+                        submit(actor)
+            while in_flight:
+                done, _ = ray.wait(list(in_flight), num_returns=1)
+                actor, instance, rep = in_flight.pop(done[0])
+                try:
+                    result = ray.get(done[0])
+                except ray.exceptions.RayError as exc:
+                    raise RocsError(f"the Ray job {instance} repetition {rep} failed:\n{exc}") from None
                 if jobs:
                     submit(actor)
-        while in_flight:
-            done, _ = ray.wait(list(in_flight), num_returns=1)
-            actor, instance, rep = in_flight.pop(done[0])
-            try:
-                result = ray.get(done[0])
-            except ray.exceptions.RayError as exc:
-                raise RocsError(f"the Ray job {instance} repetition {rep} failed:\n{exc}") from None
-            if jobs:
-                submit(actor)
-            yield result
-    finally:
-        for actor in actors:
-            ray.kill(actor)
-        if started_here:
-            ray.shutdown()
+                yield result
+        finally:
+            for actor in actors:
+                ray.kill(actor)
+            if started_here:
+                ray.shutdown()

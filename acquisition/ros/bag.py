@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 import re
 import shutil
-from dataclasses import asdict
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -28,16 +28,16 @@ from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 
-
-from rocs.core.observation import JointTrace, Observation, RigidityData, RoughnessData, VisualData, WeightData
+from acquisition.backend import DeferredCapture, GroundTruth, Robot, Timed, Trial
 from acquisition.ros import messages as m
-from acquisition.ros.config import CLOUD, Topic, TopicMap
+from acquisition.ros.codecs import BagCodec, BagReading, BagWriting
+from acquisition.ros.config import Topic, TopicMap
+from rocs.config import ExperimentConfig
 from rocs.core.errors import RocsError
-from rocs.properties import EXPERIMENTS
+from rocs.core.observation import Observation, RGBDFrame
 
 FORMATS = ("ros1", "ros2")
 SESSION_FORMAT = "rocs-bag-1"
-_NAME = re.compile(rf"^r(\d+)_({'|'.join(EXPERIMENTS)})(\.bag)?$")
 _STORES = {"ros1": Stores.ROS1_NOETIC, "ros2": Stores.ROS2_HUMBLE}
 _READ_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError)
 
@@ -77,67 +77,30 @@ def bag_path(root: Path, instance: str, repetition: int, experiment: str, fmt: s
     return Path(root) / instance / (name + ".bag" if fmt == "ros1" else name)
 
 
-def _session(obs: Observation) -> dict:
-    d = obs.data
-    extra: dict = {}
-    if isinstance(d, RigidityData):
-        extra["effort_limit"] = d.effort_limit
-    elif isinstance(d, RoughnessData):
-        extra.update(rate=d.rate, marker=asdict(d.marker))
-    elif isinstance(d, WeightData):
-        extra["resolution"] = d.resolution
-    elif isinstance(d, VisualData):
-        extra.update(reference_marker=asdict(d.reference_marker), cavity_marker=asdict(d.cavity_marker))
+def _name_pattern(experiments) -> re.Pattern:
+    return re.compile(rf"^r(\d+)_({'|'.join(re.escape(e) for e in experiments)})(\.bag)?$")
+
+
+def _session(obs: Observation, codec: BagCodec) -> dict:
+    extra = codec.session(obs.data) if obs.data is not None else {}
     return {
         "format": SESSION_FORMAT, "instance": obs.instance, "class_name": obs.class_name, "repetition": obs.repetition,
         "experiment": obs.experiment, "source_backend": obs.backend, "seed": obs.seed, "status": obs.status, "reason": obs.reason, **extra,
     }
 
 
-def _messages(obs: Observation, topics: TopicMap, b: RosbagsBuilder, scale_times: list[float] | None):
+def _messages(obs: Observation, topics: TopicMap, b: RosbagsBuilder, scale_times: list[float] | None, codec: BagCodec):
     """(topic, type, time ns, message) of one observation, in time order."""
-    out = [(topics.session, m.ORIGIN_NS, m.string(b, json.dumps(_session(obs), sort_keys=True)))]
-    d = obs.data
-
-    def frame(cam: str, f):
-        c = topics.cameras[cam]
-        ns = m.ORIGIN_NS + m.seconds_to_ns(f.stamp)
-        optical = f"{cam}_optical"
-        depth = m.depth_cloud(b, f, ns, optical) if c.depth.type == CLOUD else m.depth_image(b, f.depth, ns, optical)
-        return [
-            (c.pose, ns, m.pose(b, f.camera.world_from_camera, ns, c.pose.type)),
-            (c.camera_info, ns, m.camera_info(b, f.camera, ns, optical)),
-            (c.rgb, ns, m.rgb_image(b, f.rgb, ns, optical)),
-            (c.depth, ns, depth),
-        ]
-
-    if isinstance(d, VisualData):
-        out += frame("side", d.side) + frame("top", d.top)
-    elif isinstance(d, RigidityData):
-        tr = d.trace
-        for k in range(len(tr.t)):
-            ns = m.ORIGIN_NS + m.seconds_to_ns(tr.t[k])
-            out.append((topics.arm.joint_states, ns, m.joint_state(b, tr.names, tr.position[k], tr.effort[k], ns)))
-            out.append((topics.arm.tool_height, ns, m.number(b, float(tr.tool_z[k]), topics.arm.tool_height.type)))
-    elif isinstance(d, RoughnessData):
-        for angle, f in zip(d.ramp_angle, d.frames):
-            ns = m.ORIGIN_NS + m.seconds_to_ns(f.stamp)
-            out.append((topics.ramp.joint_states, ns, m.joint_state(b, [topics.ramp.joint], [float(angle)], [0.0], ns)))
-            out += frame("ramp", f)
-    elif isinstance(d, WeightData):
-        unit = 1000.0 if topics.scale.unit == "g" else 1.0
-        kind = topics.scale.weight.type
-        for k, reading in enumerate(d.readings):
-            t = scale_times[k] if scale_times and k < len(scale_times) else 0.001 * k
-            value = float(reading) * unit
-            out.append((topics.scale.weight, m.ORIGIN_NS + m.seconds_to_ns(t), m.number(b, int(round(value)) if "Int" in kind else value, kind)))
-    elif d is not None:
-        raise RocsError(f"cannot write experiment data of type {type(d).__name__} to a bag")
+    out = [(topics.session, m.ORIGIN_NS, m.string(b, json.dumps(_session(obs, codec), sort_keys=True)))]
+    if obs.data is not None:
+        if not isinstance(obs.data, codec.data_type):
+            raise RocsError(f"cannot write experiment data of type {type(obs.data).__name__} to a bag as {codec.data_type.__name__}")
+        out += codec.write(obs.data, BagWriting(topics, b, scale_times))
     out.sort(key=lambda item: item[1])  # stable: same-time messages keep their order
     return out
 
 
-def write_bag(path: Path, obs: Observation, topics: TopicMap, fmt: str = "ros1", *, scale_times: list[float] | None = None) -> Path:
+def write_bag(path: Path, obs: Observation, topics: TopicMap, codec: BagCodec, fmt: str = "ros1", *, scale_times: list[float] | None = None) -> Path:
     """Write one observation as a bag with the mapped topics, atomically (a bag that is
     there is complete).
 
@@ -145,6 +108,7 @@ def write_bag(path: Path, obs: Observation, topics: TopicMap, fmt: str = "ros1",
         path: the bag file (ROS 1) or directory (ROS 2); parents are created.
         obs: the observation; a failed one gives a bag with only the session message.
         topics: the topic map.
+        codec: the bag codec of the observation's experiment.
         fmt: ``"ros1"`` or ``"ros2"``.
         scale_times: seconds since placement of each scale reading (spaced 1 ms apart
             when not given).
@@ -159,7 +123,7 @@ def write_bag(path: Path, obs: Observation, topics: TopicMap, fmt: str = "ros1",
         shutil.rmtree(tmp)
     elif tmp.exists():
         tmp.unlink()
-    msgs = _messages(obs, topics, b, scale_times)
+    msgs = _messages(obs, topics, b, scale_times, codec)
     writer = Ros1Writer(tmp) if fmt == "ros1" else Ros2Writer(tmp, version=9)
     with writer:
         conns: dict[str, object] = {}
@@ -182,8 +146,7 @@ def _describe(items) -> str:
     return ", ".join(f"{topic} ({kind})" for topic, kind in items) or "nothing"
 
 
-def _check_topics(path: Path, experiment: str, topics: TopicMap, held: dict[str, str], map_path: str) -> None:
-    wanted = topics.experiment_topics(experiment)
+def _check_topics(path: Path, experiment: str, wanted: dict[str, Topic], held: dict[str, str], map_path: str) -> None:
     missing = [(role, t) for role, t in wanted.items() if t.topic not in held]
     wrong = [(role, t, held[t.topic]) for role, t in wanted.items() if t.topic in held and held[t.topic] != t.type]
     if not missing and not wrong:
@@ -198,37 +161,29 @@ def _check_topics(path: Path, experiment: str, topics: TopicMap, held: dict[str,
     raise RocsError("\n".join(lines))
 
 
-def _parse_name(path: Path) -> tuple[str, int, str]:
-    match = _NAME.match(path.name)
+def _parse_name(path: Path, experiments) -> tuple[str, int, str]:
+    match = _name_pattern(experiments).match(path.name)
     if not match:
         raise RocsError(f"{path}: not a RoCS bag name; expected <instance>/r<repetition>_<experiment>.bag (or a rosbag2 directory r<repetition>_<experiment>)")
     return path.parent.name, int(match.group(1)), match.group(2)
 
 
-def _by_stamp(items: list, stamp: int):
-    """The latest (time, msg) at or before ``stamp``, else the earliest."""
-    best = None
-    for t, msg in items:
-        if t <= stamp:
-            best = (t, msg)
-        else:
-            break
-    return best if best is not None else (items[0] if items else None)
-
-
-def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: float, map_path: str = "config/ros.yaml") -> Observation:
+def read_bag(path: Path, topics: TopicMap, params: ExperimentConfig, codecs: Mapping[str, BagCodec], *, map_path: str = "config/ros.yaml") -> Observation:
     """Read one experiment's bag into an :class:`Observation` (backend ``"rosbag"``).
 
     The instance, repetition and experiment come from the bag's name (and must agree
-    with its session message, when it has one). ``effort_limit`` (N m) and ``ramp_rate``
-    (rad/s) are used when the bag has no session message saying what they were.
+    with its session message, when it has one); ``codecs`` are the experiments' bag codecs
+    by name. The experiment parameters ``params`` (the effort limit, the ramp rate) are
+    used when the bag has no session message saying what they were.
 
     Raises:
         RocsError: the bag is missing, unreadable or truncated, lacks a mapped topic,
             carries another message type on one, or holds data that do not fit together.
     """
     path = Path(path)
-    instance, repetition, experiment = _parse_name(path)
+    instance, repetition, experiment = _parse_name(path, codecs)
+    codec = codecs[experiment]
+    wanted = codec.topics(topics)
     if not path.exists():
         raise RocsError(f"{path}: bag not found")
     try:
@@ -243,9 +198,9 @@ def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: fl
                 by_topic.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
             failed = _failed_session(path, by_topic.get(topics.session.topic, []))
             if not failed:  # a failed experiment was recorded with its verdict only
-                _check_topics(path, experiment, topics, held, map_path)
-                wanted = {t.topic for t in topics.experiment_topics(experiment).values()}
-                conns = [c for c in reader.connections if c.topic in wanted]
+                _check_topics(path, experiment, wanted, held, map_path)
+                names = {t.topic for t in wanted.values()}
+                conns = [c for c in reader.connections if c.topic in names]
                 for conn, t, raw in reader.messages(connections=conns) if conns else ():
                     by_topic.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
     except RocsError:
@@ -254,7 +209,7 @@ def read_bag(path: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: fl
         raise RocsError(f"{path}: unreadable bag (truncated or not a bag?): {exc}") from None
     except (ValueError, IndexError, KeyError, OSError, EOFError) as exc:
         raise RocsError(f"{path}: unreadable bag (truncated or corrupt message?): {type(exc).__name__}: {exc}") from None
-    return _observation(path, instance, repetition, experiment, topics, by_topic, effort_limit, ramp_rate)
+    return _observation(path, instance, repetition, experiment, topics, by_topic, params, codec)
 
 
 def _failed_session(path: Path, sessions: list) -> bool:
@@ -266,7 +221,7 @@ def _failed_session(path: Path, sessions: list) -> bool:
         return False  # _observation reports the unreadable session
 
 
-def _observation(path, instance, repetition, experiment, topics: TopicMap, by_topic, effort_limit, ramp_rate) -> Observation:
+def _observation(path, instance, repetition, experiment, topics: TopicMap, by_topic, params: ExperimentConfig, codec: BagCodec) -> Observation:
     session: dict = {}
     sessions = by_topic.get(topics.session.topic, [])
     if sessions:
@@ -284,84 +239,23 @@ def _observation(path, instance, repetition, experiment, topics: TopicMap, by_to
     base = dict(instance=instance, class_name=class_name, repetition=repetition, experiment=experiment, backend="rosbag", seed=session.get("seed"))
     if session.get("status") == "failed":
         return Observation(**base, data=None, status="failed", reason=session.get("reason") or "failed when recorded")
-    markers = topics.marker_specs()
-    where = str(path)
-
-    def need(role: str, topic: Topic) -> list:
-        items = by_topic.get(topic.topic, [])
-        if not items:
-            raise RocsError(f"{path}: no {role} message on {topic.topic} ({topic.type}); the experiment needs at least one")
-        return items
-
-    def frame(cam: str, depth_item):
-        c = topics.cameras[cam]
-        depth_t, depth_msg = depth_item
-        stamp = m.stamp_ns(depth_msg.header.stamp)
-        rgbs = need(f"{cam}.rgb", c.rgb)
-        rgb_t, rgb_msg = min(rgbs, key=lambda item: abs(m.stamp_ns(item[1].header.stamp) - stamp))
-        _, info = _by_stamp(need(f"{cam}.camera_info", c.camera_info), depth_t)
-        _, pose = _by_stamp(need(f"{cam}.pose", c.pose), depth_t)
-        return m.decode_frame(cam, rgb_msg, depth_msg, c.depth.type, info, pose, (stamp - origin) / 1e9, f"{where} {cam}")
-
-    if experiment == "visual":
-        side = frame("side", need("side.depth", topics.cameras["side"].depth)[-1])
-        top = frame("top", need("top.depth", topics.cameras["top"].depth)[-1])
-        data = VisualData(side, top, markers["reference"], markers["cavity"])
-    elif experiment == "rigidity":
-        states = need("arm.joint_states", topics.arm.joint_states)
-        tools = need("arm.tool_height", topics.arm.tool_height)
-        names = None
-        pos, eff, stamps = [], [], []
-        for _, msg in states:
-            n, p, e = m.decode_joint_state(msg, f"{where} {topics.arm.joint_states.topic}")
-            if names is not None and n != names:
-                raise RocsError(f"{path}: joint names change within the recording ({list(names)} then {list(n)})")
-            names = n
-            pos.append(p)
-            eff.append(e)
-            stamps.append(m.stamp_ns(msg.header.stamp))
-        t_bag = np.array([t for t, _ in states], dtype=np.int64)
-        tool_t = np.array([t for t, _ in tools], dtype=np.int64)
-        tool_v = np.array([float(msg.data) for _, msg in tools])
-        # Pair each joint state with the tool height at its arrival (bag) time: both
-        # streams share the recorder's clock, whatever the drivers stamp.
-        tool_z = np.interp(t_bag - t_bag[0], tool_t - t_bag[0], tool_v)
-        t = (np.array(stamps, dtype=np.int64) - stamps[0]) / 1e9
-        limit = float(session.get("effort_limit", effort_limit))
-        data = RigidityData(JointTrace(tuple(names), t, np.array(pos), np.array(eff), tool_z), limit)
-    elif experiment == "roughness":
-        ramp = need("ramp.joint_states", topics.ramp.joint_states)
-        ramp_topic = topics.ramp.joint_states.topic
-        angles, frames = [], []
-        for item in need("ramp.depth", topics.cameras["ramp"].depth):
-            f = frame("ramp", item)
-            before = [(t, msg) for t, msg in ramp if t <= item[0]]
-            if not before:
-                raise RocsError(f"{path}: ramp frame at {f.stamp:.3f} s comes before any ramp joint state on {ramp_topic}")
-            angles.append(m.joint_value(before[-1][1], topics.ramp.joint, f"{where} {ramp_topic}"))
-            frames.append(f)
-        marker = markers["ramp"]
-        data = RoughnessData(np.array(angles), frames, marker, float(session.get("rate", ramp_rate)))
-    else:
-        readings = need("scale.weight", topics.scale.weight)
-        unit = 0.001 if topics.scale.unit == "g" else 1.0
-        resolution = float(session.get("resolution", topics.scale.resolution))
-        data = WeightData(np.array([float(msg.data) * unit for _, msg in readings]), resolution)
+    data = codec.read(BagReading(Path(path), topics, by_topic, session, params, origin))
     return Observation(**base, data=data, status="ok", reason="")
 
 
 # -- the rosbag backend ----------------------------------------------------------------------
 
 
-def scan(root: Path) -> dict[tuple[str, int, str], Path]:
-    """Every RoCS bag under ``root``, by (instance, repetition, experiment)."""
+def scan(root: Path, experiments) -> dict[tuple[str, int, str], Path]:
+    """Every RoCS bag of one of ``experiments`` under ``root``, by (instance, repetition, experiment)."""
     root = Path(root)
+    pattern = _name_pattern(experiments)
     if not root.is_dir():
         raise RocsError(f"--bags {root}: not a directory of recordings")
     found: dict[tuple[str, int, str], Path] = {}
     for inst_dir in sorted(p for p in root.iterdir() if p.is_dir()):
         for entry in sorted(inst_dir.iterdir()):
-            match = _NAME.match(entry.name)
+            match = pattern.match(entry.name)
             if not match:
                 continue
             is_ros2 = entry.is_dir() and match.group(3) is None
@@ -382,29 +276,30 @@ def _instance_number(instance: str) -> tuple[str, int]:
 
 
 class RosbagBackend:
-    """Observations from recorded bags, one per (instance, repetition, experiment).
+    """Observations from recorded bags, one per (instance, repetition, experiment): an
+    :class:`~acquisition.backend.ObservationSource`.
 
     Args:
         root: the recordings directory.
         topics: the topic map.
-        effort_limit, ramp_rate: the experiment parameters, for bags that do not say.
+        params: the experiment parameters, for bags that do not say what they were.
+        codecs: the bag codec of every experiment to read, by name, in acquisition order.
         map_path: the topic map's file, named in errors.
     """
 
     name = "rosbag"
 
-    def __init__(self, root: Path, topics: TopicMap, *, effort_limit: float, ramp_rate: float, map_path: str = "config/ros.yaml"):
+    def __init__(self, root: Path, topics: TopicMap, params: ExperimentConfig, codecs: Mapping[str, BagCodec], *, map_path: str = "config/ros.yaml"):
         self.root = Path(root)
         self.topics = topics
-        self.markers = topics.marker_specs()
-        self.effort_limit = effort_limit
-        self.ramp_rate = ramp_rate
+        self.params = params
+        self.codecs = dict(codecs)
         self.map_path = map_path
-        self.bags = scan(self.root)
+        self.bags = scan(self.root, self.codecs)
 
     def selection(self, classes: list[str] | None, instances: int | None, repetitions: int) -> tuple[list[tuple[str, str]], int]:
         """The recorded (instance, class)es to acquire and the repetitions, checking that
-        each has all four experiments of every repetition up to that number."""
+        each has every experiment of every repetition up to that number."""
         by_instance: dict[str, set[tuple[int, str]]] = {}
         for inst, rep, exp in self.bags:
             by_instance.setdefault(inst, set()).add((rep, exp))
@@ -418,7 +313,7 @@ class RosbagBackend:
             names = sorted((i for i in by_instance if _instance_number(i)[0] == cls), key=lambda i: _instance_number(i)[1])
             chosen += [(i, cls) for i in names[: instances if instances is not None else None]]
         reps = min(repetitions, min(max(r for r, _ in by_instance[i]) for i, _ in chosen))
-        missing = [f"{i} r{r} {e}" for i, _ in chosen for r in range(1, reps + 1) for e in EXPERIMENTS if (r, e) not in by_instance[i]]
+        missing = [f"{i} r{r} {e}" for i, _ in chosen for r in range(1, reps + 1) for e in self.codecs if (r, e) not in by_instance[i]]
         if missing:
             raise RocsError(f"{self.root}: recordings missing for " + ", ".join(missing[:20]) + (f" and {len(missing) - 20} more" if len(missing) > 20 else ""))
         return chosen, reps
@@ -427,20 +322,20 @@ class RosbagBackend:
         """Read every bag of a selection, so that a bad one stops the run before anything is stored."""
         for inst, _ in selection:
             for rep in range(1, repetitions + 1):
-                for exp in EXPERIMENTS:
+                for exp in self.codecs:
                     self.read(inst, rep, exp)
 
     def read(self, instance: str, repetition: int, experiment: str) -> Observation:
         path = self.bags.get((instance, repetition, experiment))
         if path is None:
             raise RocsError(f"{self.root}: no recording of {instance} repetition {repetition} {experiment}")
-        return read_bag(path, self.topics, effort_limit=self.effort_limit, ramp_rate=self.ramp_rate, map_path=self.map_path)
+        return read_bag(path, self.topics, self.params, self.codecs, map_path=self.map_path)
 
-    def observe(self, experiment: str, instance: str, class_name: str, repetition: int, seed: int) -> Observation:
+    def observe(self, experiment: str, trial: Trial) -> Observation:
         """The recorded observation (the bag's own seed, when it has one, is kept)."""
-        obs = self.read(instance, repetition, experiment)
-        if obs.class_name != class_name:
-            raise RocsError(f"{self.bags[(instance, repetition, experiment)]}: recorded as class {obs.class_name!r}, selected as {class_name!r}")
+        obs = self.read(trial.instance, trial.repetition, experiment)
+        if obs.class_name != trial.class_name:
+            raise RocsError(f"{self.bags[(trial.instance, trial.repetition, experiment)]}: recorded as class {obs.class_name!r}, selected as {trial.class_name!r}")
         return obs
 
     def close(self) -> None:
@@ -448,37 +343,91 @@ class RosbagBackend:
 
 
 class RecordingBackend:
-    """A backend that also writes every observation it made as a bag (``--record-bags``).
+    """A robot that also writes every observation made with it as a bag (``--record-bags``).
 
-    It forwards every call to the wrapped backend; the acquisition pipeline hands it each
+    A :class:`~acquisition.backend.Robot` and a :class:`~acquisition.backend.Recorder`: the
+    robot's calls go to the wrapped one, and the acquisition pipeline hands it each
     finished observation through :meth:`record`. Scale reading times are taken from the
-    wrapped backend's clock as they happen (an observation keeps only the readings).
+    wrapped robot's clock as they happen (an observation keeps only the readings). The
+    wrapped robot's optional abilities (ground truth, timing, deferred capture) are
+    offered when it has them, with the same results.
     """
 
-    def __init__(self, inner, root: Path, topics: TopicMap, fmt: str = "ros1"):
+    def __init__(self, inner: Robot, root: Path, topics: TopicMap, codecs: Mapping[str, BagCodec], fmt: str = "ros1"):
         if fmt not in FORMATS:
             raise RocsError(f"bag format {fmt!r}; expected one of {', '.join(FORMATS)}")
         self._inner = inner
         self.root = Path(root)
         self.topics = topics
+        self.codecs = dict(codecs)
         self.fmt = fmt
+        self.name = inner.name
+        self.markers = inner.markers
+        self.scale_resolution = inner.scale_resolution
         self._scale_times: list[float] = []
 
-    def __getattr__(self, name):
-        return getattr(self._inner, name)
+    # -- the robot --------------------------------------------------------------------------
 
-    def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
+    def place(self, instance: str, repetition: int, seed: int, station: str) -> None:
         self._scale_times = []
-        self._inner.place(instance, repetition, seed, experiment)
+        self._inner.place(instance, repetition, seed, station)
 
     def read_scale(self) -> float:
         value = self._inner.read_scale()
         self._scale_times.append(self._inner.time())
         return value
 
+    def capture(self, camera: str) -> RGBDFrame:
+        return self._inner.capture(camera)
+
+    def capture_later(self, camera: str) -> Callable[[], RGBDFrame]:
+        if isinstance(self._inner, DeferredCapture):
+            return self._inner.capture_later(camera)
+        frame = self._inner.capture(camera)
+        return lambda: frame
+
+    def joint_state(self) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+        return self._inner.joint_state()
+
+    def tool_height(self) -> float:
+        return self._inner.tool_height()
+
+    def move_tool(self, z: float, duration: float) -> None:
+        self._inner.move_tool(z, duration)
+
+    def set_ramp(self, angle: float, duration: float) -> None:
+        self._inner.set_ramp(angle, duration)
+
+    def ramp_angle(self) -> float:
+        return self._inner.ramp_angle()
+
+    def wait(self, duration: float) -> None:
+        self._inner.wait(duration)
+
+    def time(self) -> float:
+        return self._inner.time()
+
+    # -- optional abilities of the wrapped robot --------------------------------------------
+
+    def ground_truth(self) -> dict[str, float]:
+        return self._inner.ground_truth() if isinstance(self._inner, GroundTruth) else {}
+
+    @property
+    def physics_seconds(self) -> float:
+        return self._inner.physics_seconds if isinstance(self._inner, Timed) else 0.0
+
+    @property
+    def render_seconds(self) -> float:
+        return self._inner.render_seconds if isinstance(self._inner, Timed) else 0.0
+
+    # -- recording --------------------------------------------------------------------------
+
     def record(self, obs: Observation) -> Path:
+        codec = self.codecs.get(obs.experiment)
+        if codec is None:
+            raise RocsError(f"no bag codec for the {obs.experiment} experiment: it cannot be recorded as a bag")
         path = bag_path(self.root, obs.instance, obs.repetition, obs.experiment, self.fmt)
-        return write_bag(path, obs, self.topics, self.fmt, scale_times=self._scale_times if obs.experiment == "weight" else None)
+        return write_bag(path, obs, self.topics, codec, self.fmt, scale_times=self._scale_times)
 
     def close(self) -> None:
         self._inner.close()

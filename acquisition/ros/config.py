@@ -176,21 +176,6 @@ class TopicMap(_Strict):
     def marker_specs(self) -> dict[str, MarkerSpec]:
         return {role: m.spec() for role, m in self.markers.items()}
 
-    def experiment_topics(self, experiment: str) -> dict[str, Topic]:
-        """The topics a bag of ``experiment`` must hold, by role (``side.rgb``, ``arm.joint_states``)."""
-        out: dict[str, Topic] = {}
-        cams = {"visual": ("side", "top"), "roughness": ("ramp",)}.get(experiment, ())
-        for cam in cams:
-            c = self.cameras[cam]
-            out.update({f"{cam}.rgb": c.rgb, f"{cam}.depth": c.depth, f"{cam}.camera_info": c.camera_info, f"{cam}.pose": c.pose})
-        if experiment == "rigidity":
-            out.update({"arm.joint_states": self.arm.joint_states, "arm.tool_height": self.arm.tool_height})
-        elif experiment == "roughness":
-            out["ramp.joint_states"] = self.ramp.joint_states
-        elif experiment == "weight":
-            out["scale.weight"] = self.scale.weight
-        return out
-
 
 def load_topic_map(path: Path | str = DEFAULT_TOPIC_MAP) -> TopicMap:
     """Load and validate a topic map (errors name the file and the key)."""

@@ -1,4 +1,4 @@
-"""A live robot over ROS 1 (rospy): the :class:`~acquisition.backend.Backend` of a real set-up.
+"""A live robot over ROS 1 (rospy): the :class:`~acquisition.backend.Robot` of a real set-up.
 
 The backend subscribes to the mapped sensor topics, publishes the arm and ramp commands
 and asks a person to place each object. ``rospy`` comes from Debian's ``python3-rospy``
@@ -36,11 +36,11 @@ from acquisition.ros.config import HEADER, STRING, TRAJECTORY, Topic, TopicMap
 from rocs.core.errors import RocsError
 
 DEBIAN_DIST_PACKAGES = Path("/usr/lib/python3/dist-packages")
-PROMPTS = {
-    "visual": "put {instance} on the table in its natural pose, the reference marker beside it and the cavity marker in its cavity (or on top)",
-    "rigidity": "put {instance} under the arm's plate at the press station",
-    "roughness": "put {instance} on the level ramp over the ramp marker",
-    "weight": "put {instance} on the scale",
+PROMPTS = {  # by station (acquisition.backend.Robot.place)
+    "table": "put {instance} on the table in its natural pose, the reference marker beside it and the cavity marker in its cavity (or on top)",
+    "press": "put {instance} under the arm's plate at the press station",
+    "ramp": "put {instance} on the level ramp over the ramp marker",
+    "scale": "put {instance} on the scale",
 }
 
 
@@ -250,17 +250,17 @@ class LiveBackend:
 
     # -- Backend --------------------------------------------------------------------------
 
-    def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
-        """Ask for ``instance`` to be put where ``experiment`` needs it, and wait: for Enter
-        on the terminal, or an acknowledgement on ``live.operator_done``."""
-        prompt = PROMPTS.get(experiment, "put {instance} in place for " + experiment).format(instance=instance)
+    def place(self, instance: str, repetition: int, seed: int, station: str) -> None:
+        """Ask for ``instance`` to be put at ``station``, and wait: for Enter on the
+        terminal, or an acknowledgement on ``live.operator_done``."""
+        prompt = PROMPTS.get(station, "put {instance} at the " + station + " station").format(instance=instance)
         self._request += 1
-        request = {"id": f"rocs-{self._request}", "instance": instance, "repetition": repetition, "seed": seed, "experiment": experiment, "prompt": prompt}
+        request = {"id": f"rocs-{self._request}", "instance": instance, "repetition": repetition, "seed": seed, "station": station, "prompt": prompt}
         done = self._inbox.get(self.live.operator_done) if self.live.operator_done else None
         if done is not None:
             done.clear()
         self._pubs[self.live.operator_request].publish(m.string(self.b, json.dumps(request)))
-        print(f"[rocs] {instance} repetition {repetition}, {experiment}: {prompt}; then press Enter", file=sys.stderr, flush=True)
+        print(f"[rocs] {instance} repetition {repetition}, {station} station: {prompt}; then press Enter", file=sys.stderr, flush=True)
         lines = self._stdin_lines()
         deadline = _time.monotonic() + self.live.message_timeout
         while True:

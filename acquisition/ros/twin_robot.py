@@ -96,7 +96,7 @@ class TwinRobot:
         b, tw, topics = self.b, self.twin, self.topics
         if kind[0] == "place":
             req = json.loads(msg.data)
-            tw.place(req["instance"], int(req["repetition"]), int(req["seed"]), req["experiment"])
+            tw.place(req["instance"], int(req["repetition"]), int(req["seed"]), req["station"])
             if self.operator_done is not None:
                 self._send(self.operator_done, m.header(b, self._ns(), req["id"]))
         elif kind[0] == "camera":

@@ -75,7 +75,7 @@ class TwinBackend:
         self._t = 0.0
         self._world_version = 0  # changes at every physics step and placement
         self._placement = 0  # changes at every placement
-        self._experiment = ""
+        self._station = ""
         self._truth: dict[str, float] = {}
         self._ramp_ref = None
         self._hold_constraint = None
@@ -140,8 +140,8 @@ class TwinBackend:
             raise RocsError(f"the press reaches heights 0 to {heights[-1]:.3f} m over its station, not {z:.4f} m")
         return np.array([np.interp(z, heights, angles[:, j]) for j in range(angles.shape[1])])
 
-    def place(self, instance: str, repetition: int, seed: int, experiment: str) -> None:
-        """Put ``instance`` at the station of ``experiment`` with a seeded placement error."""
+    def place(self, instance: str, repetition: int, seed: int, station: str) -> None:
+        """Put ``instance`` at ``station`` (table, press, ramp, scale) with a seeded placement error."""
         self.load(instance)
         p, rig, obj = self.p, self.rig, self.obj
         if self._hold_constraint is not None:
@@ -154,7 +154,7 @@ class TwinBackend:
         self._t = 0.0
         self._world_version += 1
         self._placement += 1
-        self._experiment = experiment
+        self._station = station
         self._truth = {}
         self._ramp_ref = None
         self._scale_forces.clear()
@@ -163,26 +163,26 @@ class TwinBackend:
         p.setJointMotorControl2(rig.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=0, force=500)
         p.resetJointState(rig.ramp, 0, 0.0, 0.0)
         self._park_cavity_marker()
-        if experiment == "visual":
+        if station == "table":
             base = np.array([dx, dy, 0.0])
-        elif experiment == "rigidity":
+        elif station == "press":
             base = np.array([rig_mod.PRESS_XY[0] + dx, rig_mod.PRESS_XY[1] + dy, 0.0])
-        elif experiment == "roughness":
+        elif station == "ramp":
             hx, hy, hz = rig_mod.RAMP_HINGE
             base = np.array([hx + dx, hy + rig_mod.RAMP_OBJECT_AT + dy, hz])
-        elif experiment == "weight":
+        elif station == "scale":
             base = np.array([rig_mod.SCALE_XY[0] + dx, rig_mod.SCALE_XY[1] + dy, rig_mod.SCALE_TOP])
         else:
-            raise RocsError(f"unknown experiment {experiment!r}; expected visual, rigidity, roughness or weight")
+            raise RocsError(f"unknown station {station!r}; expected table, press, ramp or scale")
         self._put_object(base, yaw)
         self._home_arm()
-        if experiment == "rigidity":
+        if station == "press":
             # Under the press, Bullet's soft cap contact kicks light objects sideways, which
             # the table's friction (loaded by the press force) prevents on a real rig; the
             # object is held where it stands instead. Vertical compliance is the cap's.
             pos, orn = p.getBasePositionAndOrientation(obj.body)
             self._hold_constraint = p.createConstraint(obj.body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, childFrameOrientation=orn)
-        if experiment == "visual":
+        if station == "table":
             l, w, h = obj.extent
             along, across, _ = rendered_extent(obj.shape, obj.spec, yaw)
             self._truth.update(
@@ -255,11 +255,11 @@ class TwinBackend:
         self.physics_seconds += _time.perf_counter() - t0
         self._t += self.cfg.timestep
         self._world_version += 1
-        if self._experiment == "weight":
+        if self._station == "scale":
             self._scale_forces.append(sum(c[9] for c in self.p.getContactPoints(self.rig.scale, self.obj.body)))
-        elif self._experiment == "roughness":
+        elif self._station == "ramp":
             self._track_onset()
-        elif self._experiment == "rigidity":
+        elif self._station == "press":
             self._track_press()
 
     def _steps(self, duration: float) -> int:
@@ -291,7 +291,7 @@ class TwinBackend:
         return self._image(self._camera(camera), camera, self._rng, self._t)
 
     def _image(self, cam, camera: str, rng: np.random.Generator, stamp: float) -> RGBDFrame:
-        oracle = camera == "top" and self._experiment == "visual"
+        oracle = camera == "top" and self._station == "table"
         t0 = _time.perf_counter()
         rgb, depth, seg = self.scene.render(cam, segmentation=oracle)
         self.render_seconds += _time.perf_counter() - t0
@@ -380,7 +380,7 @@ class TwinBackend:
         recent = list(self._scale_forces)
         force = float(np.mean(recent)) if recent else 0.0
         reading = quantise_mass(force / GRAVITY, SCALE_RESOLUTION)
-        if self._experiment == "weight":
+        if self._station == "scale":
             self._truth["mass"] = self.obj.spec.mass
         return reading
 

@@ -29,7 +29,7 @@ def generate_command(
     <class>_<n> does not depend on how many instances or classes are generated.
     """
     from acquisition.catalog_generate import generate_catalog, load_catalog, summary, write_catalog
-    from acquisition.experiments import EXPERIMENTS
+    from rocs.experiments import EXPERIMENTS
 
     cfg = config(config_file)
     source = source or cfg.acquisition.catalog

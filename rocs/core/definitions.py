@@ -127,7 +127,38 @@ ABSOLUTE: dict[str, PropertyDef] = {
 MEASURED: dict[str, PropertyDef] = {**PHYSICAL, **ABSOLUTE}
 KNOWLEDGE: dict[str, PropertyDef] = {**ALL, **ABSOLUTE}
 
-EXPERIMENTS: tuple[str, ...] = ("visual", "rigidity", "roughness", "weight")
+
+def register_physical(prop: PropertyDef) -> PropertyDef:
+    """Add a physical property measured by an added experiment (:mod:`rocs.experiments`).
+
+    It joins :data:`PHYSICAL`, :data:`ALL`, :data:`MEASURED` and :data:`KNOWLEDGE` in
+    place, so every module that reads them (value checks, knowledge generation, exports)
+    sees it; :func:`unregister_physical` takes it out again.
+
+    Raises:
+        ValueError: when the property is not physical, names no experiment, has no
+            dimensions or takes a name already in use.
+    """
+    if not prop.is_physical or not prop.experiment:
+        raise ValueError(f"property {prop.name!r}: only physical properties measured by an experiment can be added")
+    if not prop.dimensions:
+        raise ValueError(f"property {prop.name!r} has no dimensions")
+    if prop.name in KNOWLEDGE:
+        raise ValueError(f"a property {prop.name!r} is already defined")
+    for table in (PHYSICAL, ALL, MEASURED, KNOWLEDGE):
+        table[prop.name] = prop
+    return prop
+
+
+def unregister_physical(name: str) -> None:
+    """Remove a property added by :func:`register_physical` (the paper's six stay)."""
+    if name in _PAPER_PHYSICAL:
+        raise ValueError(f"property {name!r} is one of the paper's and cannot be removed")
+    for table in (PHYSICAL, ALL, MEASURED, KNOWLEDGE):
+        table.pop(name, None)
+
+
+_PAPER_PHYSICAL = frozenset(PHYSICAL)
 
 
 def physical_of_experiment(experiment: str) -> list[PropertyDef]:

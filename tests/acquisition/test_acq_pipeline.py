@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from acquisition.raw import load_observation, raw_path, save_observation
+from acquisition.raw import raw_path
+from rocs.experiments import load_raw, save_raw
 from acquisition.twin.catalog import load_catalog
 from rocs.cli import app
 from rocs.config import load_config
@@ -81,11 +82,11 @@ def test_raw_files_round_trip_and_reextract_to_the_same_values(interrupted_then_
     run = interrupted_then_resumed[0]
     for experiment in ("visual", "rigidity", "roughness", "weight"):
         path = raw_path(run, "metal_box_1", 2, experiment)
-        obs = load_observation(path)
+        obs = load_raw(path)
         assert (obs.instance, obs.repetition, obs.experiment, obs.status) == ("metal_box_1", 2, experiment, "ok")
         copy = tmp_path / f"{experiment}.npz"
-        save_observation(copy, obs)
-        again = load_observation(copy)
+        save_raw(copy, obs)
+        again = load_raw(copy)
         assert again.seed == obs.seed and again.meta == obs.meta
         if experiment == "visual":
             assert np.array_equal(again.data.top.depth, obs.data.top.depth)
@@ -109,7 +110,7 @@ def test_bad_input_is_a_clear_error(cfg, tmp_path):
     bad = tmp_path / "bad.npz"
     bad.write_bytes(b"not a zip")
     with pytest.raises(RocsError, match="not a raw observation file"):
-        load_observation(bad)
+        load_raw(bad)
     result = CliRunner().invoke(app, ["acquire", "--out", str(tmp_path / "y"), "--classes", "cup,teapot", "--repetitions", "1"])
     assert result.exit_code == 2 and "teapot" in result.output
     result = CliRunner().invoke(app, ["extract", str(tmp_path / "empty")])

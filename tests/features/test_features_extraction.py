@@ -8,7 +8,7 @@ import pytest
 from rocs.core.observation import MarkerSpec, Observation, RigidityData, RoughnessData, VisualData, WeightData
 from rocs.config import ExtractionConfig
 from rocs.core.errors import RocsError
-from rocs.extraction import extract
+from rocs.experiments import extract
 from rocs.core.status import Status
 from rocs.store import Store
 from rocs_test_scene import DICT, Box, Marker, Scene, camera, open_box, render

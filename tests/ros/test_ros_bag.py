@@ -11,11 +11,14 @@ import pytest
 from rosbags.highlevel import AnyReader
 from typer.testing import CliRunner
 
-from acquisition.raw import load_observation, raw_path
+from acquisition.raw import raw_path
 from acquisition.ros.bag import bag_path, read_bag, write_bag
 from acquisition.ros.config import load_topic_map
 from rocs.cli import app
+from rocs.config import ExperimentConfig
 from rocs.core.errors import RocsError
+from rocs.experiments import EXPERIMENTS as REGISTRY
+from rocs.experiments import load_raw
 from rocs.store import Store
 
 from rocs_testing import DEFAULT_CONFIG, ROOT
@@ -24,6 +27,7 @@ TOPICS = ROOT / "config" / "ros.yaml"
 CATALOG = ROOT / "config" / "catalog" / "household.yaml"
 COMMON = ["--config", str(DEFAULT_CONFIG), "--catalog", str(CATALOG), "--topics", str(TOPICS)]
 EXPERIMENTS = ("visual", "rigidity", "roughness", "weight")
+CODECS = REGISTRY.bag_codecs()
 
 
 def _acquire(*args: str):
@@ -46,7 +50,7 @@ def twin_session(tmp_path_factory):
 
 
 def _observations(base: Path) -> list:
-    return [load_observation(raw_path(base / "twin", "cup_1", 1, e)) for e in EXPERIMENTS]
+    return [load_raw(raw_path(base / "twin", "cup_1", 1, e)) for e in EXPERIMENTS]
 
 
 def test_ros_record_writes_one_bag_per_experiment_with_the_mapped_topics(twin_session):
@@ -56,7 +60,7 @@ def test_ros_record_writes_one_bag_per_experiment_with_the_mapped_topics(twin_se
         assert path.is_file()
         with AnyReader([path]) as reader:
             held = {c.topic: c.msgtype for c in reader.connections}
-        wanted = {t.topic: t.type for t in topics.experiment_topics(experiment).values()}
+        wanted = {t.topic: t.type for t in CODECS[experiment].topics(topics).values()}
         assert held == {**wanted, topics.session.topic: topics.session.type}
 
 
@@ -73,7 +77,7 @@ def test_ros_replay_gives_the_twin_values(twin_session, tmp_path):
 def test_ros_ros2_bags_replay_the_same(twin_session, tmp_path):
     topics = load_topic_map(TOPICS)
     for obs in _observations(twin_session):
-        write_bag(bag_path(tmp_path / "bags2", obs.instance, obs.repetition, obs.experiment, "ros2"), obs, topics, "ros2")
+        write_bag(bag_path(tmp_path / "bags2", obs.instance, obs.repetition, obs.experiment, "ros2"), obs, topics, CODECS[obs.experiment], "ros2")
     assert (tmp_path / "bags2" / "cup_1" / "r1_visual" / "metadata.yaml").is_file()
     result = _acquire("--out", str(tmp_path / "replay2"), "--backend", "rosbag", "--bags", str(tmp_path / "bags2"))
     assert result.exit_code == 0, result.output
@@ -89,15 +93,15 @@ def test_ros_point_clouds_and_poses_read_as_depth_and_camera(twin_session, tmp_p
         cams[name] = cam.model_copy(update={"depth": depth, "pose": cam.pose.model_copy(update={"type": "geometry_msgs/msg/PoseStamped"})})
     robot = topics.model_copy(update={"cameras": cams})
     visual = _observations(twin_session)[0]
-    path = write_bag(tmp_path / "cup_1" / "r1_visual.bag", visual, robot)
-    back = read_bag(path, robot, effort_limit=8.0, ramp_rate=0.05)
+    path = write_bag(tmp_path / "cup_1" / "r1_visual.bag", visual, robot, CODECS["visual"])
+    back = read_bag(path, robot, ExperimentConfig(effort_limit=8.0, ramp_rate=0.05), CODECS)
     for key in ("side", "top"):
         a, b = getattr(visual.data, key), getattr(back.data, key)
         assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth, b.depth)
         assert np.allclose(a.camera.world_from_camera, b.camera.world_from_camera, atol=1e-12, rtol=0)
         assert (a.camera.fx, a.camera.cy, a.camera.width) == (b.camera.fx, b.camera.cy, b.camera.width)
     with pytest.raises(RocsError, match="carries sensor_msgs/msg/PointCloud2, the map says sensor_msgs/msg/Image"):
-        read_bag(path, topics.model_copy(update={"cameras": {**topics.cameras, "side": cams["side"].model_copy(update={"depth": cams["side"].depth.model_copy(update={"type": "sensor_msgs/msg/Image"})})}}), effort_limit=8.0, ramp_rate=0.05)
+        read_bag(path, topics.model_copy(update={"cameras": {**topics.cameras, "side": cams["side"].model_copy(update={"depth": cams["side"].depth.model_copy(update={"type": "sensor_msgs/msg/Image"})})}}), ExperimentConfig(effort_limit=8.0, ramp_rate=0.05), CODECS)
 
 
 # -- bad bags ---------------------------------------------------------------------------------
@@ -111,7 +115,7 @@ def two_repetitions(twin_session, tmp_path):
     shutil.copytree(twin_session / "bags", bags)
     topics = load_topic_map(TOPICS)
     for obs in _observations(twin_session):
-        write_bag(bag_path(bags, "cup_1", 2, obs.experiment), dataclasses.replace(obs, repetition=2), topics)
+        write_bag(bag_path(bags, "cup_1", 2, obs.experiment), dataclasses.replace(obs, repetition=2), topics, CODECS[obs.experiment])
     return bags, topics
 
 
@@ -135,7 +139,7 @@ def test_ros_missing_topic_is_refused_listing_map_and_recording(two_repetitions,
     bags, topics = two_repetitions
     elsewhere = topics.model_copy(update={"arm": topics.arm.model_copy(update={"tool_height": topics.arm.tool_height.model_copy(update={"topic": "/arm/fk_height"})})})
     obs = dataclasses.replace(_observations(twin_session)[1], repetition=2)
-    write_bag(bag_path(bags, "cup_1", 2, "rigidity"), obs, elsewhere)
+    write_bag(bag_path(bags, "cup_1", 2, "rigidity"), obs, elsewhere, CODECS["rigidity"])
     _refused(bags, tmp_path / "run", "r2_rigidity.bag", "missing: arm.tool_height on /arm/tool_height (std_msgs/msg/Float64)",
              "the map wants: /arm/joint_states (sensor_msgs/msg/JointState), /arm/tool_height",
              "the recording holds: /arm/fk_height (std_msgs/msg/Float64), /arm/joint_states")
@@ -145,7 +149,7 @@ def test_ros_wrong_message_type_is_refused(two_repetitions, twin_session, tmp_pa
     bags, topics = two_repetitions
     as_float32 = topics.model_copy(update={"scale": topics.scale.model_copy(update={"weight": topics.scale.weight.model_copy(update={"type": "std_msgs/msg/Float32"})})})
     obs = dataclasses.replace(_observations(twin_session)[3], repetition=2)
-    write_bag(bag_path(bags, "cup_1", 2, "weight"), obs, as_float32)
+    write_bag(bag_path(bags, "cup_1", 2, "weight"), obs, as_float32, CODECS["weight"])
     _refused(bags, tmp_path / "run", "r2_weight.bag", "wrong message type: scale.weight on /scale/weight carries std_msgs/msg/Float32, the map says std_msgs/msg/Float64")
 
 
@@ -179,15 +183,15 @@ def test_ros_hand_recorded_bag_without_session_uses_name_and_config(twin_session
     robot = topics.model_copy(update={"scale": grams})
     recorder = robot.model_copy(update={"session": robot.session.model_copy(update={"topic": "/not_recorded"})})
     obs = _observations(twin_session)[3]
-    path = write_bag(tmp_path / "cup_1" / "r1_weight.bag", obs, recorder)
+    path = write_bag(tmp_path / "cup_1" / "r1_weight.bag", obs, recorder, CODECS["weight"])
     with AnyReader([path]) as reader:
         assert {c.topic for c in reader.connections} == {"/scale/weight", "/not_recorded"}
-    back = read_bag(path, robot, effort_limit=8.0, ramp_rate=0.05)
+    back = read_bag(path, robot, ExperimentConfig(effort_limit=8.0, ramp_rate=0.05), CODECS)
     assert (back.instance, back.class_name, back.repetition, back.seed, back.status) == ("cup_1", "cup", 1, None, "ok")
     assert np.array_equal(back.data.readings, obs.data.readings) and back.data.resolution == robot.scale.resolution
     rigidity = _observations(twin_session)[1]
-    path = write_bag(tmp_path / "cup_1" / "r1_rigidity.bag", rigidity, recorder)
-    trace = read_bag(path, robot, effort_limit=7.5, ramp_rate=0.05).data
+    path = write_bag(tmp_path / "cup_1" / "r1_rigidity.bag", rigidity, recorder, CODECS["rigidity"])
+    trace = read_bag(path, robot, ExperimentConfig(effort_limit=7.5, ramp_rate=0.05), CODECS).data
     assert trace.effort_limit == 7.5 and np.array_equal(trace.trace.tool_z, rigidity.data.trace.tool_z)
     assert np.allclose(trace.trace.t, rigidity.data.trace.t, atol=1e-9, rtol=0)
 
@@ -195,6 +199,6 @@ def test_ros_hand_recorded_bag_without_session_uses_name_and_config(twin_session
 def test_ros_failed_experiment_replays_as_failed_with_its_reason(twin_session, tmp_path):
     topics = load_topic_map(TOPICS)
     obs = dataclasses.replace(_observations(twin_session)[2], data=None, status="failed", reason="the ramp marker was never seen up to 1.200 rad")
-    path = write_bag(tmp_path / "cup_1" / "r1_roughness.bag", obs, topics)
-    back = read_bag(path, topics, effort_limit=8.0, ramp_rate=0.05)
+    path = write_bag(tmp_path / "cup_1" / "r1_roughness.bag", obs, topics, CODECS["roughness"])
+    back = read_bag(path, topics, ExperimentConfig(effort_limit=8.0, ramp_rate=0.05), CODECS)
     assert (back.status, back.reason, back.data) == ("failed", obs.reason, None)

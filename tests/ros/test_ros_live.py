@@ -156,12 +156,14 @@ import json, sys
 from pathlib import Path
 import numpy as np
 from acquisition.ros.bag import read_bag
+from rocs.config import ExperimentConfig
+from rocs.experiments import EXPERIMENTS
 from acquisition.ros.config import load_topic_map
 from acquisition.ros.live import LiveBackend
 
 topics, bags = load_topic_map(sys.argv[1]), Path(sys.argv[2])
 def recorded(experiment):
-    return read_bag(bags / f"r1_{experiment}.bag", topics, effort_limit=8.0, ramp_rate=0.05).data
+    return read_bag(bags / f"r1_{experiment}.bag", topics, ExperimentConfig(), EXPERIMENTS.bag_codecs()).data
 be = LiveBackend(topics)
 out = {}
 side, ref = be.capture("side"), recorded("visual").side

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from acquisition import experiments as ex
+from rocs.experiments.builtin import marker_seen
 from acquisition.twin.scene import CAVITY_MARKER, REFERENCE_MARKER
 from rocs.config import AcquisitionConfig
 from rocs_testing import CATALOG
@@ -80,16 +81,16 @@ def test_scale_reads_the_mass_to_one_gram(twin):
 def test_box_starts_sliding_within_two_degrees_of_atan_mu(twin):
     instance = "plastic_box_4"
     mu = twin.catalog.instance(instance)[2].friction
-    obs = ex.roughness(twin, instance, "plastic_box", 1, 3, CFG.experiments)
+    obs = ex.roughness(twin, instance, "plastic_box", 1, 3, CFG.experiments, marker_seen)
     assert obs.status == "ok", obs.reason
     # The box starts to slide (its first 2 mm on the ramp) within 2 degrees of atan(mu) ...
     assert abs(twin.ground_truth()["onset_angle"] - math.atan(mu)) < math.radians(2.0)
     # ... and the camera sees the marker under it soon after: the box has to slide off the
     # marker first (half its footprint and half the marker), a lag the extractor inherits.
-    seen = [i for i, f in enumerate(obs.data.frames) if ex._marker_seen(f, obs.data.marker)]
+    seen = [i for i, f in enumerate(obs.data.frames) if marker_seen(f, obs.data.marker)]
     onset = obs.data.ramp_angle[seen[0]]
     assert 0.0 < onset - twin.ground_truth()["onset_angle"] < math.radians(2.0)
-    assert not any(ex._marker_seen(f, obs.data.marker) for f in obs.data.frames[: seen[0]])
+    assert not any(marker_seen(f, obs.data.marker) for f in obs.data.frames[: seen[0]])
     assert twin.ground_truth()["onset_mode"] == 0.0  # slides, does not tip
 
 
@@ -142,13 +143,13 @@ def test_same_seed_same_observation_other_seed_other_noise(twin):
 def test_unknown_camera_and_experiment_are_clear_errors(twin):
     from rocs.core.errors import RocsError
 
-    twin.place("cup_1", 1, 0, "visual")
+    twin.place("cup_1", 1, 0, "table")
     with pytest.raises(RocsError, match="no camera 'front'"):
         twin.capture("front")
-    with pytest.raises(RocsError, match="unknown experiment 'juggle'"):
+    with pytest.raises(RocsError, match="unknown station 'juggle'"):
         twin.place("cup_1", 1, 0, "juggle")
     with pytest.raises(RocsError, match="not in the catalog"):
-        twin.place("teapot_1", 1, 0, "visual")
+        twin.place("teapot_1", 1, 0, "table")
 
 
 def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
@@ -156,7 +157,7 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
     the plate face must still be on the line over the station and level."""
     from acquisition.twin import scene as rig
 
-    twin.place("cup_1", 1, 0, "rigidity")
+    twin.place("cup_1", 1, 0, "press")
     p, arm = twin.p, twin.rig
     heights = np.random.default_rng(0).uniform(0.0, rig.READY_HEIGHT, 50)
     for z in np.append(heights, [0.0, rig.READY_HEIGHT]):
@@ -184,7 +185,7 @@ def test_a_noted_frame_is_the_render_of_its_moment():
     quiet = CFG.twin.model_copy(update={"depth_noise": DepthNoiseConfig(a=0.0, b=0.0, rgb_sigma=0.0)})
     twin = TwinBackend(load_catalog(CATALOG), quiet)
     try:
-        twin.place("book_2", 1, 0, "roughness")
+        twin.place("book_2", 1, 0, "ramp")
         twin.set_ramp(0.3, 1.0)
         now = twin.capture("ramp")
         later = twin.capture_later("ramp")
@@ -197,7 +198,7 @@ def test_a_noted_frame_is_the_render_of_its_moment():
         assert not np.array_equal(moved.rgb, now.rgb)
         assert np.allclose(np.concatenate(twin.p.getBasePositionAndOrientation(twin.obj.body)), np.concatenate(pose), atol=1e-12)
         assert np.array_equal(twin.capture("ramp").rgb, moved.rgb)
-        twin.place("book_2", 2, 0, "roughness")
+        twin.place("book_2", 2, 0, "ramp")
         with pytest.raises(RocsError, match="before the next placement"):
             later()
     finally:
@@ -210,9 +211,9 @@ def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin
 
     cls = instance.rsplit("_", 1)[0]
     every_frame = CFG.experiments.model_copy(update={"ramp_check_every": 1})
-    full = ex.roughness(twin, instance, cls, 1, 5, every_frame)
+    full = ex.roughness(twin, instance, cls, 1, 5, every_frame, marker_seen)
     truth = twin.ground_truth()
-    sparse = ex.roughness(twin, instance, cls, 1, 5, CFG.experiments)
+    sparse = ex.roughness(twin, instance, cls, 1, 5, CFG.experiments, marker_seen)
     assert twin.ground_truth() == truth  # imaging noted frames later leaves the physics alone
     assert sliding_onset(sparse.data).angle == sliding_onset(full.data).angle
     assert len(sparse.data.frames) < len(full.data.frames) / 2
@@ -229,10 +230,10 @@ def test_small_cavity_marker_missed_at_image_size_is_found_enlarged(twin):
     """bowl_8, repetition 1 of the full protocol: the 3 cm marker on the bowl's floor is
     about 3 pixels per cell, too few for OpenCV's detector at the image's own size."""
     from rocs.config import ExtractionConfig
-    from rocs.extraction import extract
+    from rocs.experiments import extract, seed_for
     from rocs.features import find_marker
 
-    obs = ex.visual(twin, "bowl_8", "bowl", 1, ex.seed_for(0, "bowl_8", 1, "visual"), CFG.experiments)
+    obs = ex.visual(twin, "bowl_8", "bowl", 1, seed_for(0, "bowl_8", 1, "visual"), CFG.experiments)
     truth = twin.ground_truth()
     top, spec = obs.data.top, obs.data.cavity_marker
     assert find_marker(top, spec) is None

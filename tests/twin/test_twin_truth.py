@@ -19,7 +19,7 @@ CFG = AcquisitionConfig()
 
 
 def _settled_top(twin, instance):
-    twin.place(instance, 1, 3, "visual")
+    twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
     return twin.scene.render(twin.rig.top, segmentation=True)
 
@@ -66,7 +66,7 @@ def test_yaw_turns_a_polygon_extent_and_a_box_footprint(twin):
 @pytest.mark.parametrize("instance", ["plate_1", "cup_1"])
 def test_cavity_floor_is_drawn_where_the_marker_lies(twin, instance):
     spec = twin.catalog.instance(instance)[2]
-    twin.place(instance, 1, 3, "visual")
+    twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
     twin._park_cavity_marker()
     _, depth, _ = twin.scene.render(twin.rig.top)
@@ -74,7 +74,7 @@ def test_cavity_floor_is_drawn_where_the_marker_lies(twin, instance):
     floor = cam.world_from_camera[2, 3] - depth[cam.height // 2 - 3 : cam.height // 2 + 3, cam.width // 2 - 3 : cam.width // 2 + 3]
     assert np.abs(floor - spec.floor).max() < 1e-4
     # The marker is a sticker on that floor, and the top camera sees it there.
-    twin.place(instance, 1, 3, "visual")
+    twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
     _, depth, seg = twin.scene.render(cam, segmentation=True)
     marker_z = cam.world_from_camera[2, 3] - depth[seg == twin.rig.cavity_marker]
