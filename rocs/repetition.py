@@ -100,7 +100,10 @@ def _run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetitio
         contexts[spec.name] = dict(result.context)
         records.append(result.record(obs))
         if knows_truth:
-            truth.update(backend.ground_truth())
+            # The first experiment to report a quantity keeps it: a later one placed at the
+            # same station would describe its own placement, not the observation before.
+            for quantity, value in backend.ground_truth().items():
+                truth.setdefault(quantity, value)
         if run_dir is not None and keep_raw:
             save_raw(raw_path(run_dir, instance, repetition, spec.name), obs)
         if run_dir is not None and preview:
