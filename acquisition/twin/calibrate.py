@@ -30,7 +30,6 @@ repetitions, through the physics of each experiment, never by copying a property
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import statistics
 from collections import defaultdict
@@ -40,7 +39,8 @@ import numpy as np
 import yaml
 
 from rocs.config import AcquisitionConfig
-from rocs.dataset import parse_observation_name
+from rocs.core.definitions import PHYSICAL
+from rocs.dataset import read_rocs_dir
 
 # Largest dimension of each class, metres (low, high), from common household objects.
 SCALE = {
@@ -93,20 +93,32 @@ MAX_STRAIN = 0.75
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
 
-def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
-    """``{instance: {property: per-dimension medians}}`` of the physical files."""
-    out: dict[str, dict[str, list[float]]] = defaultdict(dict)
-    for stem in ("size", "hollowness", "rigidity", "roughness", "weight"):
-        rows: dict[str, list[list[float]]] = defaultdict(list)
-        with open(dataset / f"{stem}.csv", newline="") as fh:
-            reader = csv.reader(fh)
-            next(reader)
-            for row in reader:
-                cls, number, _ = parse_observation_name(row[0])
-                rows[f"{cls}_{number}"].append([float(v) for v in row[1:]])
-        for inst, values in rows.items():
-            out[inst][stem] = [statistics.median(col) for col in zip(*values)]
+def _physical_values(dataset: Path) -> dict[str, dict[str, list[list[float]]]]:
+    """``{instance: {property: [one value vector per repetition]}}`` of the physical
+    properties, read and checked by :func:`rocs.dataset.read_rocs_dir` (vectors in the
+    property's dimension order)."""
+    out: dict[str, dict[str, list[list[float]]]] = defaultdict(lambda: defaultdict(list))
+    for record in read_rocs_dir(dataset).records:
+        for prop, values in _by_property(record.values).items():
+            out[record.instance][prop].append(values)
     return out
+
+
+def _by_property(values: dict) -> dict[str, list[float]]:
+    """A record's physical values as ``{property: [value per dimension]}``."""
+    return {
+        name: [values[(name, dim)][0] for dim in prop.dimensions]
+        for name, prop in PHYSICAL.items()
+        if all((name, dim) in values for dim in prop.dimensions)
+    }
+
+
+def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
+    """``{instance: {property: per-dimension medians}}`` over the repetitions."""
+    return {
+        inst: {prop: [statistics.median(col) for col in zip(*vectors)] for prop, vectors in props.items()}
+        for inst, props in _physical_values(dataset).items()
+    }
 
 
 def press_force_limit(height: float, effort_limit: float) -> float:
@@ -147,7 +159,7 @@ def calibrate(dataset: Path) -> dict:
     for cls in sorted(by_class):
         members = sorted(by_class[cls], key=lambda n: int(n.rsplit("_", 1)[1]))
         lo, hi = SCALE[cls]
-        by_mass = sorted(members, key=lambda n: (med[n]["weight"][0], n))
+        by_mass = sorted(members, key=lambda n: (med[n]["heaviness"][0], n))
         instances = []
         for inst in members:
             m = med[inst]
@@ -175,7 +187,7 @@ def calibrate(dataset: Path) -> dict:
                 size = (ln * S, wn * S, max(hn * S, 0.01))
             l, w, h = size
             entry["size"] = [round(v, 4) for v in size]
-            entry["mass"] = round(m["weight"][0], 4)
+            entry["mass"] = round(m["heaviness"][0], 4)
             lag = ROUGHNESS_LAG["roll" if shape == "ball" else "slide"]
             angle = max(m["roughness"][0] - lag, 0.01) * math.pi / 2
             if shape == "ball":
@@ -216,16 +228,12 @@ def compare(run_dir: Path, dataset: Path) -> list[tuple[str, str, float, float, 
     with Store(run_dir) as store:
         acquired = set(store.instances())
     real: dict[tuple[str, str], list[float]] = defaultdict(list)
-    for stem, prop in (("size", "size"), ("flatness", "flatness"), ("hollowness", "hollowness"), ("rigidity", "rigidity"), ("roughness", "roughness"), ("weight", "heaviness")):
-        with open(dataset / f"{stem}.csv", newline="") as fh:
-            reader = csv.reader(fh)
-            header = next(reader)
-            for row in reader:
-                cls, number, _ = parse_observation_name(row[0])
-                if f"{cls}_{number}" not in acquired:
-                    continue  # the same instances on both sides
-                for dim, value in zip(header[1:], row[1:]):
-                    real[(cls, f"{prop}.{dim}")].append(float(value))
+    for record in read_rocs_dir(dataset).records:
+        if record.instance not in acquired:
+            continue  # the same instances on both sides
+        for prop, values in _by_property(record.values).items():
+            for dim, value in zip(PHYSICAL[prop].dimensions, values):
+                real[(record.class_name, f"{prop}.{dim}")].append(value)
     twin: dict[tuple[str, str], list[float]] = defaultdict(list)
     with Store(run_dir) as store:
         for m in store.measurements():
