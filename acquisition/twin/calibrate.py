@@ -124,26 +124,23 @@ def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
 def press_force_limit(height: float, effort_limit: float) -> float:
     """The vertical plate force at which the twin's first arm joint reaches the effort
     limit, pressing an object of ``height`` metres (from the arm's Jacobian, N)."""
-    from acquisition.twin.scene import PRESS_XY, Scene
+    from acquisition.twin.rig import PRESS_XY, Rig
+    from acquisition.twin.sim import Simulator
 
-    global _SCENE
-    if _SCENE is None:
-        _SCENE = Scene(AcquisitionConfig().twin)
-        _SCENE.reset()
-    scene = _SCENE
-    from acquisition.twin.backend import TwinBackend
-
-    # Reuse the backend's level-plate inverse kinematics on the bare rig.
-    helper = TwinBackend.__new__(TwinBackend)
-    helper.p, helper.rig = scene.p, scene.rig
-    q = helper._ik(np.array([PRESS_XY[0], PRESS_XY[1], height]), reset_iterations=30)
-    p, rig = scene.p, scene.rig
-    jac_t, _ = p.calculateJacobian(rig.arm, rig.plate_link, [0, 0, 0], q.tolist(), [0.0] * len(q), [0.0] * len(q))
+    global _RIG
+    if _RIG is None:
+        _RIG = Rig(Simulator(), AcquisitionConfig().twin)
+        _RIG.build()
+    rig = _RIG
+    # The rig's level-plate inverse kinematics on the bare rig; the arm stays where it
+    # is solved, the start of the next instance's solve.
+    q = rig.ik(np.array([PRESS_XY[0], PRESS_XY[1], height]), reset_iterations=30)
+    jac_t, _ = rig.p.calculateJacobian(rig.arm, rig.plate_link, [0, 0, 0], q.tolist(), [0.0] * len(q), [0.0] * len(q))
     jz = np.abs(np.asarray(jac_t)[2])
     return float(effort_limit / jz.max())
 
 
-_SCENE = None
+_RIG = None
 
 
 def calibrate(dataset: Path) -> dict:

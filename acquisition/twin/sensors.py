@@ -1,6 +1,6 @@
 """Sensor models of the twin: what a structured-light RGB-D camera does to a perfect image.
 
-NumPy only; :mod:`acquisition.twin.scene` renders the perfect image, this module degrades it
+NumPy only; :mod:`acquisition.twin.rig` renders the perfect image, this module degrades it
 the way the Asus Xtion Pro (a PrimeSense design like the Kinect v1) does:
 
 * axial noise growing with distance, sigma(z) = a + b (z - z0)^2 (Nguyen, Izadi and Lovell

@@ -10,7 +10,7 @@ import pytest
 
 from acquisition import experiments as ex
 from rocs.experiments.builtin import marker_seen
-from acquisition.twin.scene import CAVITY_MARKER, REFERENCE_MARKER
+from acquisition.twin.rig import CAVITY_MARKER, REFERENCE_MARKER
 from rocs.config import AcquisitionConfig
 from rocs_testing import CATALOG
 
@@ -56,8 +56,8 @@ def _true_distance(frame, world_point) -> float:
 
 def test_markers_are_detected_at_their_true_distance(twin):
     obs = ex.visual(twin, "bowl_3", "bowl", 1, 11, CFG.experiments)
-    ref_xyz = twin.p.getBasePositionAndOrientation(twin.rig.reference_marker)[0]
-    cav_xyz = twin.p.getBasePositionAndOrientation(twin.rig.cavity_marker)[0]
+    ref_xyz = twin.sim.base_pose(twin.rig.reference_marker)[0]
+    cav_xyz = twin.sim.base_pose(twin.rig.cavity_marker)[0]
     for frame in (obs.data.side, obs.data.top):
         measured = _depth_distance(frame, REFERENCE_MARKER)
         assert measured is not None, f"reference marker not found by the {frame.camera.name} camera"
@@ -155,23 +155,22 @@ def test_unknown_camera_and_experiment_are_clear_errors(twin):
 def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
     """The joint targets are interpolated on a table solved once: between its 1 mm steps
     the plate face must still be on the line over the station and level."""
-    from acquisition.twin import scene as rig
+    from acquisition.twin import rig
 
     twin.place("cup_1", 1, 0, "press")
-    p, arm = twin.p, twin.rig
+    arm = twin.rig
     heights = np.random.default_rng(0).uniform(0.0, rig.READY_HEIGHT, 50)
     for z in np.append(heights, [0.0, rig.READY_HEIGHT]):
-        for j, qj in zip(arm.arm_joints, twin._press_joints(float(z))):
-            p.resetJointState(arm.arm, j, qj, 0.0)
-        pos, orn = p.getLinkState(arm.arm, arm.plate_link, computeForwardKinematics=True)[4:6]
-        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        face = np.asarray(pos) + R[:, 2] * rig.PLATE_THICKNESS
+        arm.set_arm(arm.press_joints(float(z)))
+        plate = twin.sim.link_state(arm.arm, arm.plate_link)
+        R = twin.sim.rotation(plate.orientation)
+        face = np.asarray(plate.position) + R[:, 2] * rig.PLATE_THICKNESS
         assert np.linalg.norm(face - [*rig.PRESS_XY, z]) < 1e-6
         assert abs(R[2, 2]) > math.cos(math.radians(0.01))
     from rocs.core.errors import RocsError
 
     with pytest.raises(RocsError, match=f"the press reaches heights 0 to {rig.READY_HEIGHT:.3f} m"):
-        twin._press_joints(0.5)
+        twin.rig.press_joints(0.5)
 
 
 def test_a_noted_frame_is_the_render_of_its_moment():
@@ -191,12 +190,12 @@ def test_a_noted_frame_is_the_render_of_its_moment():
         later = twin.capture_later("ramp")
         twin.set_ramp(0.6, 2.0)  # the book slides off its marker
         moved = twin.capture("ramp")
-        pose = twin.p.getBasePositionAndOrientation(twin.obj.body)
+        pose = twin.sim.base_pose(twin.obj.body)
         frame = later()
         assert np.array_equal(frame.rgb, now.rgb) and np.array_equal(frame.depth, now.depth)
         assert frame.stamp == now.stamp
         assert not np.array_equal(moved.rgb, now.rgb)
-        assert np.allclose(np.concatenate(twin.p.getBasePositionAndOrientation(twin.obj.body)), np.concatenate(pose), atol=1e-12)
+        assert np.allclose(np.concatenate(twin.sim.base_pose(twin.obj.body)), np.concatenate(pose), atol=1e-12)
         assert np.array_equal(twin.capture("ramp").rgb, moved.rgb)
         twin.place("book_2", 2, 0, "ramp")
         with pytest.raises(RocsError, match="before the next placement"):

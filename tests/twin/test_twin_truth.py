@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from rocs.core.observation import CameraModel
-from acquisition.twin.backend import oracle_flatness
-from acquisition.twin.scene import CAVITY_MARKER, look_at
+from acquisition.twin.rig import CAVITY_MARKER, look_at
+from acquisition.twin.truth import oracle_flatness
 from acquisition.twin.shapes import rendered_extent
 from rocs.config import AcquisitionConfig
 from rocs.features import find_marker
@@ -21,7 +21,7 @@ CFG = AcquisitionConfig()
 def _settled_top(twin, instance):
     twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
-    return twin.scene.render(twin.rig.top, segmentation=True)
+    return twin.rig.render(twin.rig.top, segmentation=True)
 
 
 def _silhouette_extent(twin, seg, body):
@@ -69,14 +69,14 @@ def test_cavity_floor_is_drawn_where_the_marker_lies(twin, instance):
     twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
     twin._park_cavity_marker()
-    _, depth, _ = twin.scene.render(twin.rig.top)
+    _, depth, _ = twin.rig.render(twin.rig.top)
     cam = twin.rig.top
     floor = cam.world_from_camera[2, 3] - depth[cam.height // 2 - 3 : cam.height // 2 + 3, cam.width // 2 - 3 : cam.width // 2 + 3]
     assert np.abs(floor - spec.floor).max() < 1e-4
     # The marker is a sticker on that floor, and the top camera sees it there.
     twin.place(instance, 1, 3, "table")
     twin.wait(CFG.experiments.settle_time)
-    _, depth, seg = twin.scene.render(cam, segmentation=True)
+    _, depth, seg = twin.rig.render(cam, segmentation=True)
     marker_z = cam.world_from_camera[2, 3] - depth[seg == twin.rig.cavity_marker]
     assert marker_z.size > 0
     # In front of the floor in the depth buffer, yet no thicker than a sticker.

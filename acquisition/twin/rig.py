@@ -1,6 +1,10 @@
-"""The RoCS rig in PyBullet: table, markers, cameras, arm with press plate, ramp, scale.
+"""The RoCS rig in the simulator: table, markers, cameras, arm with press plate, ramp, scale.
 
-This module and :mod:`acquisition.twin.shapes` are the only importers of ``pybullet``.
+:class:`Rig` builds the rig in a :class:`~acquisition.twin.sim.Simulator` and runs its
+hardware: the arm's level-plate kinematics and motors, the ramp's motor, the scale's load
+cell, the cameras. What it is built from is :class:`RigParams` (the arm's URDF, the
+scale's resolution and filter, motor strengths, the ready height) and the twin's
+configuration (:class:`rocs.config.TwinConfig`: image sizes, field of view, time step).
 The rig has four stations on one table (world origin on the table top, z up, metres):
 
 * visual station at the origin, seen by the side camera (from -x, 1 m away, looking a
@@ -18,42 +22,22 @@ camera's view, so they never appear in the visual captures.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 import re
-import sys
 import tempfile
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
 
-
-@contextlib.contextmanager
-def _quiet_stdout():
-    """Silence the C library's banner ("argv[0]=") that would mix with a command's output."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(devnull)
-
-
-with _quiet_stdout():  # pybullet prints its build time when first imported
-    import pybullet
-import pybullet_data
-from pybullet_utils.bullet_client import BulletClient
-
-from rocs.core.observation import CameraModel, MarkerSpec
-from acquisition.twin.shapes import GROUP_CAP, GROUP_PLATE, GROUP_WORLD, GROUP_BODY
+from acquisition.twin.sensors import quantise_mass
+from acquisition.twin.shapes import GROUP_BODY, GROUP_CAP, GROUP_PLATE, GROUP_WORLD
+from acquisition.twin.sim import GRAVITY, Simulator, data_path
 from rocs.config import TwinConfig
+from rocs.core.errors import RocsError
+from rocs.core.observation import CameraModel, MarkerSpec
 
 ARUCO_DICT = "DICT_4X4_50"
 REFERENCE_MARKER = MarkerSpec(ARUCO_DICT, 0, 0.14)
@@ -73,7 +57,6 @@ SCALE_TOP = 0.03
 PLATE_OFFSET = 0.071  # m from the iiwa's link-7 frame to the plate's mounting face
 PLATE_THICKNESS = 0.012
 PLATE_HALF = 0.06
-NEAR, FAR = 0.02, 4.0
 _MARKER_CELLS = 6  # 4x4 bits plus the black border
 _QUIET = 1  # white cells around the black square
 
@@ -89,7 +72,7 @@ def _marker_texture(directory: Path, spec: MarkerSpec) -> Path:
     return path
 
 
-def _marker_quad(p: BulletClient, spec: MarkerSpec) -> int:
+def _marker_quad(p, spec: MarkerSpec) -> int:
     """A visual-only textured square lying in its frame's xy plane, facing +z."""
     half = spec.size / 2 * (_MARKER_CELLS + 2 * _QUIET) / _MARKER_CELLS
     vertices = [[-half, -half, 0], [half, -half, 0], [half, half, 0], [-half, half, 0]]
@@ -100,7 +83,7 @@ def _marker_quad(p: BulletClient, spec: MarkerSpec) -> int:
     )
 
 
-def _top_quad(p: BulletClient, half_x: float, half_y: float, rgba, offset=(0.0, 0.0, 0.0)) -> int:
+def _top_quad(p, half_x: float, half_y: float, rgba, offset=(0.0, 0.0, 0.0)) -> int:
     """A visual-only rectangle facing +z: two triangles where a box would be twelve.
 
     TinyRenderer scans every triangle's screen bounding box, so a table-sized box seen from
@@ -123,69 +106,74 @@ def look_at(eye, target, up) -> np.ndarray:
     return T
 
 
-@dataclass
-class Rig:
-    """Body ids and constants of the built rig."""
+PRESS_LINE_STEP = 0.001  # m between the solved heights of the press line
+# The iiwa's joint limits, radians, and a rest pose with the elbow up and the wrist over
+# the press station, for the null-space solve that picks the arm's branch.
+_IK_REST = [0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]
+_IK_LOWER = [-2.96, -2.09, -2.96, -2.09, -2.96, -2.09, -3.05]
+_IK_UPPER = [2.96, 2.09, 2.96, 2.09, 2.96, 2.09, 3.05]
 
-    table: int
-    reference_marker: int
-    cavity_marker: int
-    arm: int
-    arm_joints: list[int]
-    plate_link: int
-    ramp: int
-    scale: int
-    side: CameraModel
-    top: CameraModel
+
+@dataclass(frozen=True)
+class RigParams:
+    """What a rig is built from, besides the twin's configuration.
+
+    Attributes:
+        arm_urdf: the arm's URDF (a 7-joint arm whose last link carries the plate); None:
+            the KUKA LBR iiwa of ``pybullet_data``.
+        flange_link: the name of the arm link the press plate is mounted on.
+        ready_height: plate face above the press station in the arm's ready pose, metres.
+        arm_force: the arm motors' maximum torque, N m.
+        arm_position_gain, arm_velocity_gain: the arm's position control gains.
+        ramp_force: the ramp motor's maximum torque, N m.
+        scale_resolution: the scale's display step, kilograms.
+        scale_filter_steps: physics steps a scale reading averages.
+    """
+
+    arm_urdf: Path | None = None
+    flange_link: str = "lbr_iiwa_link_7"
+    ready_height: float = READY_HEIGHT
+    arm_force: float = 300.0
+    arm_position_gain: float = 0.3
+    arm_velocity_gain: float = 1.0
+    ramp_force: float = 500.0
+    scale_resolution: float = 0.001  # a kitchen scale showing whole grams
+    scale_filter_steps: int = 12  # 0.05 s at 240 Hz
 
 
 _HIDDEN_VISUAL = '<visual><geometry><box size="0.001 0.001 0.001"/></geometry></visual>'
 
 
-class _Client(BulletClient):
-    """pybullet_utils' client, binding each pybullet function to the client once.
+class Rig:
+    """The RoCS rig in one simulator, rebuilt by :meth:`build` for every object.
 
-    ``BulletClient`` builds a new ``functools.partial`` (and inspects the function) on
-    every attribute access; the twin makes about 2x10^4 calls per observation, where that
-    was 5 % of the time. Keeping the first binding in the instance makes later accesses
-    plain attribute lookups.
-    """
-
-    def __getattr__(self, name):
-        attribute = super().__getattr__(name)
-        if callable(attribute) and name != "disconnect":
-            self.__dict__[name] = attribute
-        return attribute
-
-
-class Scene:
-    """A PyBullet client with the RoCS rig built in it.
+    After :meth:`build`, the body ids are attributes: ``table``, ``reference_marker``,
+    ``cavity_marker``, ``arm`` (with ``arm_joints`` and ``plate_link``), ``ramp``,
+    ``scale``; ``side`` and ``top`` are the fixed cameras.
 
     Args:
-        cfg: twin parameters.
+        sim: the simulator to build in.
+        cfg: twin parameters (time step, solver, cameras).
+        params: the rig's hardware.
     """
 
-    def __init__(self, cfg: TwinConfig):
-        self.cfg = cfg
-        with _quiet_stdout():
-            self.p = _Client(connection_mode=pybullet.DIRECT)
+    def __init__(self, sim: Simulator, cfg: TwinConfig, params: RigParams = RigParams()):
+        self.sim, self.p, self.cfg, self.params = sim, sim.p, cfg, params
         self._tmp = tempfile.TemporaryDirectory(prefix="rocs-twin-")
         self._textures = {}
         self._arm_urdf = self._write_arm_urdf(Path(self._tmp.name))
         for spec in (REFERENCE_MARKER, CAVITY_MARKER, RAMP_MARKER):
             self._textures[spec.marker_id] = str(_marker_texture(Path(self._tmp.name), spec))
-        self.rig: Rig | None = None
+        self.arm_joint_names: tuple[str, ...] = ()
+        self._press_line: tuple[np.ndarray, np.ndarray] | None = None
+        self._scale_forces: deque[float] = deque(maxlen=params.scale_filter_steps)
 
     # -- building -------------------------------------------------------------------------
 
-    def reset(self) -> Rig:
+    def build(self) -> None:
         """Empty the world and build the rig, the same way every time (determinism)."""
         p = self.p
-        p.resetSimulation()
-        p.setGravity(0, 0, -9.81)
-        p.setPhysicsEngineParameter(
-            fixedTimeStep=self.cfg.timestep, numSolverIterations=self.cfg.solver_iterations, deterministicOverlappingPairs=1, numSubSteps=0
-        )
+        self.sim.reset(self.cfg.timestep, self.cfg.solver_iterations)
         table = p.createMultiBody(
             baseMass=0,
             baseCollisionShapeIndex=p.createCollisionShape(p.GEOM_BOX, halfExtents=[2.0, 1.8, 0.02]),
@@ -212,13 +200,16 @@ class Scene:
         )
         p.changeDynamics(scale, -1, lateralFriction=1.0)
         p.setCollisionFilterGroupMask(scale, -1, GROUP_WORLD, GROUP_BODY)
-        self.rig = Rig(table, ref, cav, arm, joints, plate, ramp, scale, self._camera("side"), self._camera("top"))
-        return self.rig
+        self.table, self.reference_marker, self.cavity_marker = table, ref, cav
+        self.arm, self.arm_joints, self.plate_link = arm, joints, plate
+        self.ramp, self.scale = ramp, scale
+        self.side, self.top = self._camera("side"), self._camera("top")
+        self.arm_joint_names = self.sim.joint_names(arm, joints)
 
     def _write_arm_urdf(self, directory: Path) -> Path:
         """The iiwa URDF from pybullet_data with absolute mesh paths and a press plate on
         its flange (a fixed link, so the plate's reaction reaches the joint efforts)."""
-        src = Path(pybullet_data.getDataPath()) / "kuka_iiwa" / "model.urdf"
+        src = Path(self.params.arm_urdf) if self.params.arm_urdf is not None else data_path() / "kuka_iiwa" / "model.urdf"
         text = src.read_text()
         text = text.replace('filename="meshes/', f'filename="{src.parent / "meshes"}/')
         # The arm stands outside every camera's view, so TinyRenderer need not transform its
@@ -229,7 +220,7 @@ class Scene:
         h = PLATE_THICKNESS / 2
         plate = f"""
   <joint name="plate_mount" type="fixed">
-    <parent link="lbr_iiwa_link_7"/>
+    <parent link="{self.params.flange_link}"/>
     <child link="press_plate"/>
     <origin rpy="0 0 0" xyz="0 0 {PLATE_OFFSET}"/>
   </joint>
@@ -248,7 +239,7 @@ class Scene:
     def _build_arm(self) -> tuple[int, list[int], int]:
         p = self.p
         arm = p.loadURDF(str(self._arm_urdf), basePosition=[*ARM_BASE_XY, 0.0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
-        joints = [j for j in range(p.getNumJoints(arm)) if p.getJointInfo(arm, j)[2] == p.JOINT_REVOLUTE]
+        joints = self.sim.revolute_joints(arm)
         plate = p.getNumJoints(arm) - 1
         for link in range(-1, p.getNumJoints(arm)):
             p.setCollisionFilterGroupMask(arm, link, 0, 0)
@@ -300,43 +291,144 @@ class Scene:
 
     def ramp_camera(self) -> CameraModel:
         """The camera fixed to the ramp, looking perpendicularly down at the marker."""
-        p = self.p
-        pos, orn = p.getLinkState(self.rig.ramp, 1, computeForwardKinematics=True)[4:6]
-        R = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        marker = np.asarray(pos)
+        link = self.sim.link_state(self.ramp, 1)
+        R = self.sim.rotation(link.orientation)
+        marker = np.asarray(link.position)
         eye = marker + R[:, 2] * RAMP_CAMERA_HEIGHT
         pose = look_at(eye, marker, R[:, 1])
         fx, fy, cx, cy = self._intrinsics(self.cfg.ramp_width, self.cfg.ramp_height)
         return CameraModel("ramp", self.cfg.ramp_width, self.cfg.ramp_height, fx, fy, cx, cy, pose)
 
-    def render(self, cam: CameraModel, segmentation: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """Render a perfect image.
+    def camera(self, name: str) -> CameraModel:
+        """The named camera's model now: ``"side"``, ``"top"`` (fixed) or ``"ramp"`` (moves with the ramp)."""
+        if name == "side":
+            return self.side
+        if name == "top":
+            return self.top
+        if name == "ramp":
+            return self.ramp_camera()
+        raise RocsError(f"the twin has no camera {name!r}; it has side, top and ramp")
 
-        Returns:
-            ``(rgb, depth, seg)``: rgb shape (h, w, 3) uint8; depth shape (h, w) float64
-            metres along the optical axis, 0 for background; seg shape (h, w) int32 body
-            ids (-1 background) when ``segmentation``, else None.
-        """
+    def render(self, cam: CameraModel, segmentation: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """A perfect image from ``cam`` (:meth:`acquisition.twin.sim.Simulator.render`)."""
+        return self.sim.render(cam, segmentation)
+
+    # -- the arm ----------------------------------------------------------------------------
+
+    def ik(self, face: np.ndarray, reset_iterations: int = 0) -> np.ndarray:
+        """Joint angles that put the plate's face centre at ``face`` with the plate level.
+
+        With ``reset_iterations``, the arm is moved there kinematically and the solution
+        refined from each new pose (used only to set up, never during a measurement)."""
         p = self.p
-        T = cam.world_from_camera
-        eye = T[:3, 3]
-        view = p.computeViewMatrix(eye.tolist(), (eye + T[:3, 2]).tolist(), (-T[:3, 1]).tolist())
-        fov = math.degrees(2 * math.atan((cam.height / 2) / cam.fy))
-        proj = p.computeProjectionMatrixFOV(fov, cam.width / cam.height, NEAR, FAR)
-        flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
-        _, _, rgba, zbuf, seg = p.getCameraImage(
-            cam.width, cam.height, view, proj, renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0, lightDirection=[0.4, -0.3, 1.0]
+        target = face + np.array([0.0, 0.0, PLATE_THICKNESS])
+        down = p.getQuaternionFromEuler([math.pi, 0.0, 0.0])
+        ranges = [u - l for l, u in zip(_IK_LOWER, _IK_UPPER)]
+        precise = dict(maxNumIterations=200, residualThreshold=1e-8)
+        if reset_iterations:
+            # The null-space solve picks an elbow-up pose; plain solves then make it exact
+            # (the null-space solver trades accuracy for the rest pose).
+            kwargs = dict(lowerLimits=_IK_LOWER, upperLimits=_IK_UPPER, jointRanges=ranges, restPoses=_IK_REST, maxNumIterations=100)
+            q = np.array(p.calculateInverseKinematics(self.arm, self.plate_link, target.tolist(), down, **kwargs))
+            for _ in range(reset_iterations):
+                self.set_arm(q)
+                q = np.array(p.calculateInverseKinematics(self.arm, self.plate_link, target.tolist(), down, **precise))
+            return q
+        return np.array(p.calculateInverseKinematics(self.arm, self.plate_link, target.tolist(), down, **precise))
+
+    def set_arm(self, q: np.ndarray) -> None:
+        """Put the arm's joints at ``q`` (radians) at rest, kinematically."""
+        for j, qj in zip(self.arm_joints, q):
+            self.p.resetJointState(self.arm, j, qj, 0.0)
+
+    def solve_press_line(self) -> None:
+        """Solve, once per rig, the joint angles that hold the plate level at heights
+        along the vertical line over the press station, every ``PRESS_LINE_STEP`` from
+        the ready height down to the station (see :meth:`press_joints`).
+
+        The arm and the line are the same in every world, so they are solved once rather
+        than at every control step (that was 0.07 s of every rigidity observation). Each
+        height starts from the solution above it, so the table follows one smooth branch
+        of the redundant arm; linear interpolation between 1 mm steps puts the plate
+        within 1e-6 m of the line (``tests/twin``). Leaves the joints at 0, as the URDF
+        loads them.
+        """
+        if self._press_line is not None:
+            return
+        x, y = PRESS_XY
+        ready = self.params.ready_height
+        n = int(round(ready / PRESS_LINE_STEP))
+        heights = np.linspace(0.0, ready, n + 1)
+        q = self.ik(np.array([x, y, ready]), reset_iterations=30)
+        solutions = []
+        for z in heights[::-1]:
+            for _ in range(2):  # from the arm at the previous solution: the solver's start
+                self.set_arm(q)
+                q = self.ik(np.array([x, y, z]))
+            solutions.append(q)
+        self.set_arm(np.zeros(len(self.arm_joints)))
+        self._press_line = (heights, np.array(solutions[::-1]))
+
+    def press_joints(self, z: float) -> np.ndarray:
+        """Joint angles that put the plate's face level at height ``z`` over the press
+        station (interpolated on the solved press line)."""
+        heights, angles = self._press_line
+        if not heights[0] - 1e-9 <= z <= heights[-1] + 1e-9:
+            raise RocsError(f"the press reaches heights 0 to {heights[-1]:.3f} m over its station, not {z:.4f} m")
+        return np.array([np.interp(z, heights, angles[:, j]) for j in range(angles.shape[1])])
+
+    def hold(self, q: np.ndarray) -> None:
+        """Set the arm's position targets to ``q`` (radians)."""
+        p, n, par = self.p, len(self.arm_joints), self.params
+        p.setJointMotorControlArray(
+            self.arm, self.arm_joints, p.POSITION_CONTROL, targetPositions=q.tolist(),
+            forces=[par.arm_force] * n, positionGains=[par.arm_position_gain] * n, velocityGains=[par.arm_velocity_gain] * n,
         )
-        rgba = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
-        zbuf = np.asarray(zbuf, dtype=np.float64).reshape(cam.height, cam.width)
-        depth = FAR * NEAR / (FAR - (FAR - NEAR) * zbuf)
-        depth[zbuf >= 1.0] = 0.0
-        segm = np.asarray(seg, dtype=np.int32).reshape(cam.height, cam.width) if segmentation else None
-        return np.ascontiguousarray(rgba[..., :3]), depth, segm
+
+    def arm_efforts(self) -> tuple[np.ndarray, np.ndarray]:
+        """Arm joint positions (rad) and external efforts (N m) without sensor noise.
+
+        The external effort of each joint is the motor torque applied in the last step
+        minus the torque the arm's own model needs at its current state (gravity,
+        Coriolis, no acceleration): what an LBR iiwa's driver estimates."""
+        states = self.sim.joint_states(self.arm, self.arm_joints)
+        q = [s.position for s in states]
+        qd = [s.velocity for s in states]
+        applied = np.array([s.applied_effort for s in states])
+        model = np.array(self.p.calculateInverseDynamics(self.arm, q, qd, [0.0] * len(q)))
+        return np.array(q), applied - model
+
+    def tool_height(self) -> float:
+        """Height of the plate's face by forward kinematics of the measured joints, metres."""
+        link = self.sim.link_state(self.arm, self.plate_link)
+        R = self.sim.rotation(link.orientation)
+        return float((np.asarray(link.position) + R[:, 2] * PLATE_THICKNESS)[2])
+
+    # -- the ramp and the scale -------------------------------------------------------------
+
+    def drive_ramp(self, rate: float) -> None:
+        """Turn the ramp's motor at ``rate`` rad/s (0 holds it)."""
+        p = self.p
+        p.setJointMotorControl2(self.ramp, 0, p.VELOCITY_CONTROL, targetVelocity=rate, force=self.params.ramp_force)
+
+    def ramp_angle(self) -> float:
+        """The ramp joint's angle, radians."""
+        return float(self.sim.joint_state(self.ramp, 0).position)
+
+    def sample_scale(self, body: int) -> None:
+        """Let the scale's load cell take the force of ``body`` on it after a step."""
+        self._scale_forces.append(self.sim.normal_force(self.scale, body))
+
+    def clear_scale(self) -> None:
+        self._scale_forces.clear()
+
+    def read_scale(self) -> float:
+        """One scale reading, kg, at the scale's resolution: like a kitchen scale's load
+        cell filter, it averages the force over the last ``scale_filter_steps`` physics
+        steps (the solver's contact force jitters from step to step by a few grams' worth)."""
+        recent = list(self._scale_forces)
+        force = float(np.mean(recent)) if recent else 0.0
+        return quantise_mass(force / GRAVITY, self.params.scale_resolution)
 
     def close(self) -> None:
-        try:
-            self.p.disconnect()
-        except pybullet.error:
-            pass
         self._tmp.cleanup()
