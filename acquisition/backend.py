@@ -205,6 +205,7 @@ class BackendType:
             catalog's.
         ships_catalog: the backend reads the object catalog (the Ray executor sends it to
             the workers with the configuration).
+        section: the configuration section it is opened from (``acquisition.twin``).
         description: one line for help texts.
     """
 
@@ -212,6 +213,7 @@ class BackendType:
     open: Callable[[RocsConfig, Sequence[Experiment]], Robot | ObservationSource]
     select: Callable[[RocsConfig, list[str] | None, int | None, int, Sequence[Experiment]], Selection] | None = None
     ships_catalog: bool = False
+    section: str = ""
     description: str = ""
 
 

@@ -40,6 +40,6 @@ def _open_live(cfg: RocsConfig, experiments: Sequence[Experiment]):
     return open_live(cfg, experiments)
 
 
-TWIN = BACKENDS.register(BackendType("twin", _open_twin, ships_catalog=True, description="the PyBullet twin"))
-ROSBAG = BACKENDS.register(BackendType("rosbag", _open_recordings, select=_select_recordings, description="recordings, see --bags"))
-ROS = BACKENDS.register(BackendType("ros", _open_live, description="a live robot at ROS_MASTER_URI"))
+TWIN = BACKENDS.register(BackendType("twin", _open_twin, ships_catalog=True, section="acquisition.twin", description="the PyBullet twin"))
+ROSBAG = BACKENDS.register(BackendType("rosbag", _open_recordings, select=_select_recordings, section="acquisition.ros", description="recordings, see --bags"))
+ROS = BACKENDS.register(BackendType("ros", _open_live, section="acquisition.ros", description="a live robot at ROS_MASTER_URI"))

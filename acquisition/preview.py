@@ -1,11 +1,14 @@
 """PNG previews of what each camera saw (``rocs acquire --preview``).
 
-For a visual observation: the side and top RGB images and a false-colour rendering of each
-depth image; for a roughness observation: the ramp camera's first and last frames.
+What an experiment previews is its spec's (:mod:`rocs.experiments`): for a visual
+observation, the side and top RGB images and a false-colour rendering of each depth image
+(:func:`visual_images`); for a roughness observation, the ramp camera's first and last
+frames (:func:`roughness_images`); the others none.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import cv2
@@ -25,24 +28,34 @@ def _depth_png(depth: np.ndarray) -> np.ndarray:
     return out
 
 
-def write_previews(out_dir: Path, obs: Observation) -> list[Path]:
-    """Write the PNGs of one observation into ``out_dir``; returns the paths written."""
+def rgb_png(frame) -> np.ndarray:
+    """A frame's colour image as an OpenCV (BGR) image."""
+    return cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR)
+
+
+def visual_images(d: VisualData) -> dict[str, np.ndarray]:
+    """The visual experiment's previews: each camera's colour and depth image."""
+    out = {}
+    for key, frame in (("side", d.side), ("top", d.top)):
+        out[f"{key}_rgb"] = rgb_png(frame)
+        out[f"{key}_depth"] = _depth_png(frame.depth)
+    return out
+
+
+def roughness_images(d: RoughnessData) -> dict[str, np.ndarray]:
+    """The roughness experiment's previews: the ramp camera's first and last frames."""
+    return {"ramp_first": rgb_png(d.frames[0]), "ramp_last": rgb_png(d.frames[-1])} if d.frames else {}
+
+
+def write_previews(out_dir: Path, obs: Observation, images: Callable[[object], dict[str, np.ndarray]]) -> list[Path]:
+    """Write the PNGs ``images(obs.data)`` gives (its experiment's previews, by name, BGR)
+    into ``out_dir``; returns the paths written (none for a failed observation)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     stem = f"{obs.instance}_r{obs.repetition}"
     written: list[Path] = []
-
-    def put(name: str, bgr: np.ndarray) -> None:
+    for name, bgr in (images(obs.data) if obs.data is not None else {}).items():
         path = out_dir / f"{stem}_{name}.png"
         cv2.imwrite(str(path), bgr)
         written.append(path)
-
-    d = obs.data
-    if isinstance(d, VisualData):
-        for key, frame in (("side", d.side), ("top", d.top)):
-            put(f"{key}_rgb", cv2.cvtColor(frame.rgb, cv2.COLOR_RGB2BGR))
-            put(f"{key}_depth", _depth_png(frame.depth))
-    elif isinstance(d, RoughnessData) and d.frames:
-        put("ramp_first", cv2.cvtColor(d.frames[0].rgb, cv2.COLOR_RGB2BGR))
-        put("ramp_last", cv2.cvtColor(d.frames[-1].rgb, cv2.COLOR_RGB2BGR))
     return written

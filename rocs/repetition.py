@@ -17,13 +17,13 @@ from typing import Protocol
 
 import acquisition.backends  # noqa: F401  registers the built-in backend types
 from acquisition.backend import BACKENDS, GroundTruth, ObservationSource, Recorder, Robot, Timed, Trial
+from acquisition.raw import raw_path
 from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
 from rocs.experiments import EXPERIMENTS, extract, inputs_for, save_raw, seed_for
 from rocs.core.records import ObservationRecord
 from rocs.store import GroundTruthRow
 from rocs.threads import one_thread
-from acquisition.raw import raw_path
 
 PREVIEW_DIR = "preview"
 
@@ -106,10 +106,10 @@ def _run_repetition(backend, cfg: RocsConfig, instance: str, cls: str, repetitio
                 truth.setdefault(quantity, value)
         if run_dir is not None and keep_raw:
             save_raw(raw_path(run_dir, instance, repetition, spec.name), obs)
-        if run_dir is not None and preview:
+        if run_dir is not None and preview and spec.previews is not None:
             from acquisition.preview import write_previews
 
-            write_previews(Path(run_dir) / PREVIEW_DIR, obs)
+            write_previews(Path(run_dir) / PREVIEW_DIR, obs, spec.previews)
         phys1, rend1 = _seconds(backend)
         timings[spec.name] = {
             "acquire": acquired - t0,

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 
 from acquisition import experiments as controllers
 from acquisition import raw
+from acquisition.preview import roughness_images, visual_images
 from acquisition.backend import Robot, Trial
 from acquisition.ros import codecs as bag
 from rocs import extraction
@@ -40,9 +41,9 @@ def _weight(robot: Robot, trial: Trial, params: ExperimentConfig, inputs: Mappin
 
 def _register() -> tuple[ExperimentSpec, ...]:
     specs = (
-        ExperimentSpec("visual", VisualData, _visual, extraction.VISUAL, raw.VISUAL, bag.VISUAL),
+        ExperimentSpec("visual", VisualData, _visual, extraction.VISUAL, raw.VISUAL, bag.VISUAL, previews=visual_images),
         ExperimentSpec("rigidity", RigidityData, _rigidity, extraction.RIGIDITY, raw.RIGIDITY, bag.RIGIDITY, needs=("visual",)),
-        ExperimentSpec("roughness", RoughnessData, _roughness, extraction.ROUGHNESS, raw.ROUGHNESS, bag.ROUGHNESS),
+        ExperimentSpec("roughness", RoughnessData, _roughness, extraction.ROUGHNESS, raw.ROUGHNESS, bag.ROUGHNESS, previews=roughness_images),
         ExperimentSpec("weight", WeightData, _weight, extraction.WEIGHT, raw.WEIGHT, bag.WEIGHT),
     )
     return tuple(EXPERIMENTS.register(spec) for spec in specs)

@@ -1,13 +1,13 @@
 """The experiment registry: :class:`ExperimentSpec`, :data:`EXPERIMENTS` and the steps
 that look an experiment up in it (see :mod:`rocs.experiments`)."""
 
-
 from __future__ import annotations
 
 import zlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +19,9 @@ from rocs.core.errors import RocsError
 from rocs.core.observation import Observation
 from rocs.extraction import ExtractionResult, Extractor
 from rocs.extraction import extract as _extract
+
+if TYPE_CHECKING:  # named for readers; the ROS codecs are imported by the specs that have one
+    from acquisition.ros.codecs import BagCodec
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,8 @@ class ExperimentSpec:
             (the experiment then cannot be recorded or replayed from bags).
         needs: the experiments whose extraction context it receives, for its controller
             and its extractor (registered before it).
+        previews: ``previews(data) -> {name: BGR image}``, what ``--preview`` writes of
+            an observation (None: nothing).
     """
 
     name: str
@@ -43,8 +48,9 @@ class ExperimentSpec:
     controller: Controller
     extractor: Extractor
     raw_codec: RawCodec
-    bag_codec: object | None = None
+    bag_codec: BagCodec | None = None
     needs: tuple[str, ...] = field(default_factory=tuple)
+    previews: Callable[[object], dict[str, np.ndarray]] | None = None
 
     @property
     def properties(self) -> list[str]:
@@ -105,7 +111,7 @@ class ExperimentRegistry:
     def raw_codecs(self) -> dict[str, RawCodec]:
         return {n: s.raw_codec for n, s in self._specs.items()}
 
-    def bag_codecs(self) -> dict[str, object]:
+    def bag_codecs(self) -> dict[str, BagCodec]:
         """The bag codecs of the experiments that have one."""
         return {n: s.bag_codec for n, s in self._specs.items() if s.bag_codec is not None}
 

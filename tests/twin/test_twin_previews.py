@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 
 from acquisition import experiments as ex
-from acquisition.preview import write_previews
+from acquisition.preview import visual_images, write_previews
 from rocs.config import AcquisitionConfig
 
 OUT = Path("/tmp/rocs-previews")
@@ -18,7 +18,7 @@ def test_previews_show_each_object_to_both_cameras(twin):
     params = AcquisitionConfig().experiments
     for instance in ("cup_1", "tray_1", "ball_3"):
         obs = ex.visual(twin, instance, instance.rsplit("_", 1)[0], 1, 1, params)
-        paths = write_previews(OUT, obs)
+        paths = write_previews(OUT, obs, visual_images)
         assert {p.name for p in paths} == {f"{instance}_r1_{cam}_{kind}.png" for cam in ("side", "top") for kind in ("rgb", "depth")}
         for cam in ("side", "top"):
             image = cv2.imread(str(OUT / f"{instance}_r1_{cam}_rgb.png"))
