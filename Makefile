@@ -29,7 +29,9 @@ run: install
 run-full: install
 	$(BIN)/rocs run --profile full --workers 2
 
+# The layer rule (.importlinter) first: a backwards import fails the build.
 test: install
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 bench: install

@@ -29,11 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
+from acquisition import raw
 from acquisition.raw import RAW_DIR, load_observation, raw_path
 from rocs.config import ExtractionConfig
 from rocs.core.errors import RocsError
 from rocs.core.observation import Observation, RGBDFrame, VisualData
-from rocs.extraction import extract
+from rocs.extraction import VISUAL, extract
 from rocs.features.clouds import Cloud, voxel_grid
 from rocs.features.segmentation import Table
 from rocs.inspection.ply import write_ply
@@ -102,7 +103,7 @@ def segment_visual(observation: Observation, params: ExtractionConfig) -> Visual
     if observation.experiment != "visual" or not isinstance(observation.data, VisualData):
         raise RocsError(f"observation {observation.instance} repetition {observation.repetition}: "
                         f"only visual observations hold clouds to segment, this is {observation.experiment!r}")
-    result = extract(observation, params)
+    result = extract(observation, params, VISUAL)
     features = result.features
     clouds: list[SegmentedCloud] = []
     numbers: dict = {"values": [{"property": p, "dimension": d, "value": v, "status": str(s), "reason": r}
@@ -174,7 +175,7 @@ def inspect_instance(run_dir: Path | str, instance: str, out_dir: Path | str, pa
     summary: dict = {"run": str(run_dir), "instance": instance, "frame": "world", "units": "metres",
                      "extraction": params.model_dump(mode="json"), "repetitions": {}}
     for rep in reps:
-        observation = load_observation(raw_path(run_dir, instance, rep, "visual"))
+        observation = load_observation(raw_path(run_dir, instance, rep, "visual"), {"visual": raw.VISUAL})
         segmentation = segment_visual(observation, params)
         files = []
         for cloud in segmentation.clouds:

@@ -102,7 +102,7 @@ def _with_bags(cfg, bags: Path | None, read: Path | None = None):
 
 def _values(run: Path) -> dict:
     with Store(run) as store:
-        return {(m["instance"], m["experiment"], m["property"], m["dimension"]): (m["value"], m["status"]) for m in store.measurements(include_failed=True)}
+        return {(m.instance, m.experiment, m.property, m.dimension): (m.value, m.status) for m in store.measurements(include_failed=True)}
 
 
 @pytest.fixture(scope="module")
@@ -183,7 +183,7 @@ def test_a_backend_registered_from_outside_is_acquired_through(cfg, runs, tmp_pa
         assert report["stored"] == 2
         assert _values(tmp_path / "run") == values["four"]
         with Store(tmp_path / "run") as store:
-            assert {o["backend"] for o in store.observations()} == {"twin"}  # the observations say where they were made
+            assert {o.backend for o in store.observations()} == {"twin"}  # the observations say where they were made
             assert store.ground_truth() == []  # a replay knows no ground truth
     finally:
         BACKENDS.unregister("raw-replay")

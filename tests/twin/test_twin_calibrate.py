@@ -8,7 +8,7 @@ import statistics
 
 import pytest
 
-from acquisition.twin.calibrate import _medians, calibrate
+from rocs.calibrate import _medians, calibrate
 from rocs.core.errors import RocsError
 from rocs_testing import REAL_DATASET
 
