@@ -28,7 +28,7 @@ from acquisition.twin.rig import Rig, RigParams
 from acquisition.twin.sensors import degrade_depth, degrade_rgb
 from acquisition.twin.shapes import ObjectModel, build_object, com_offset
 from acquisition.twin.sim import Simulator
-from acquisition.twin.truth import TruthTracker, oracle_flatness  # noqa: F401  oracle_flatness: the twin's public helper
+from acquisition.twin.truth import TruthTracker
 from rocs.config import TwinConfig
 from rocs.core.errors import RocsError
 from rocs.core.observation import RGBDFrame

@@ -18,7 +18,7 @@ import pytest
 
 from acquisition.backend import BACKENDS, BackendType, Robot, Trial
 from acquisition.raw import RawCodec, raw_path
-from acquisition.ros.codecs import BagCodec, BagReading, BagWriting, camera_topics
+from acquisition.ros.codecs import BagCodec, BagReading, camera_topics
 from rocs.config import ExperimentConfig, ExtractionConfig, load_config
 from rocs.core.definitions import PropertyDef, register_physical, unregister_physical
 from rocs.core.errors import RocsError
