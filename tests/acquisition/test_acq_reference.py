@@ -1,20 +1,39 @@
 """A fixed-seed twin acquisition stores exactly the values it stored before the
-acquisition layers were reorganised (``tests/data/twin_reference.json``, made at commit
-54fc479 by ``twin_reference.py``)."""
+acquisition layers were reorganised.
+
+``tests/data/twin_reference.json`` was made by ``twin_reference.py`` at commit ab8af25 (the
+main line the reorganisation was rebased onto) and is compared exactly;
+``twin_reference_54fc479.json`` was made at 54fc479, before the architecture work began:
+every row of it is still stored, with the same value (the absolute-scale extensions that
+landed in between only add rows).
+"""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
+import pytest
+
 from twin_reference import acquire_reference
 
-REFERENCE = Path(__file__).resolve().parents[1] / "data" / "twin_reference.json"
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
-def test_twin_acquisition_stores_the_reference_values(tmp_path):
-    expected = json.loads(REFERENCE.read_text())
-    got = json.loads(json.dumps(acquire_reference(tmp_path / "run")))  # the same float round trip as the file
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory):
+    return json.loads(json.dumps(acquire_reference(tmp_path_factory.mktemp("reference") / "run")))  # the file's float round trip
+
+
+def test_twin_acquisition_stores_the_reference_values(stored):
+    expected = json.loads((DATA / "twin_reference.json").read_text())
     assert len(expected["measurements"]) >= 20 and len(expected["ground_truth"]) >= 20
     for table in ("observations", "measurements", "ground_truth"):
-        assert got[table] == expected[table], table
+        assert stored[table] == expected[table], table
+
+
+def test_the_values_stored_before_the_architecture_work_are_all_still_stored(stored):
+    before = json.loads((DATA / "twin_reference_54fc479.json").read_text())
+    for table in ("observations", "measurements", "ground_truth"):
+        now = {tuple(row) for row in stored[table]}
+        assert [row for row in before[table] if tuple(row) not in now] == [], table

@@ -4,9 +4,9 @@
 the code to be recorded first on the path) acquires two classes x one instance x one
 repetition on the twin with the default configuration and writes every stored
 observation, measurement and ground-truth row. ``tests/data/twin_reference.json`` was
-made this way at commit 54fc479 (before the acquisition layers were reorganised);
-``test_acq_reference.py`` acquires again and compares the two exactly, so a refactoring
-that changes one stored number fails.
+made this way at commit ab8af25 and ``twin_reference_54fc479.json`` at 54fc479 (before
+the acquisition layers were reorganised); ``test_acq_reference.py`` acquires again and
+compares, so a refactoring that changes one stored number fails.
 """
 
 from __future__ import annotations
