@@ -10,7 +10,7 @@ from rocs.config import AcquisitionConfig, ExtractionConfig
 from rocs.core.errors import MeasurementError
 from rocs.core.observation import CameraModel, RGBDFrame
 from rocs.core.status import Status
-from rocs.extraction import extract
+from rocs.experiments import extract
 from rocs.features.clouds import depth_to_cloud
 from rocs.features.footprint import cavity_volume, outline, top_outline
 from rocs.features.segmentation import Plane, Table
