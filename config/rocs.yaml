@@ -9,6 +9,8 @@ knowledge:
   aggregation: mean  # mean | median over an instance's repetitions
   scaling: none      # none | standard | minmax, per dimension, before k-means
   n_init: 100        # k-means restarts; the lowest-inertia partition wins
+  method: auto       # auto: exact optimum for 1-D properties, k-means for the rest | kmeans: k-means for all
+  restart_sample: 20000  # above this many instances, restarts run on a seeded sample, then one refinement on all
 
 extraction:
   # The paper's parameters (section 2).

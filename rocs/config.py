@@ -44,6 +44,12 @@ class KnowledgeConfig(_Strict):
         description="number of qualities of each absolute-scale extension (RoCS, not the paper), unless k names it: most objects have "
         "no cavity, and with 4 a plate's 2 cm cavity falls in the quality of none",
     )
+    method: Literal["auto", "kmeans"] = Field(
+        "auto", description="auto: the exact optimum (dynamic programming) for one-dimensional properties, k-means for the others; kmeans: k-means restarts for all"
+    )
+    restart_sample: int | None = Field(
+        20_000, ge=1, description="above this many instances, k-means restarts run on a seeded sample of this many and the best is refined on all; null: never"
+    )
 
     @field_validator("k")
     @classmethod

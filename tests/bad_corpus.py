@@ -60,6 +60,7 @@ CONFIG_CASES: dict[str, ConfigCase] = {
     "negative_k": ConfigCase("knowledge:\n  k_default: -1\n", "key knowledge.k_default: Input should be greater than or equal to 1"),
     "unknown_property_in_k": ConfigCase("knowledge:\n  k: {colour: 3}\n", "unknown property 'colour'"),
     "unknown_choice": ConfigCase("knowledge:\n  scaling: log\n", "key knowledge.scaling: Input should be 'none', 'standard' or 'minmax' (got 'log')"),
+    "unknown_method": ConfigCase("knowledge:\n  method: fastest\n", "key knowledge.method: Input should be 'auto' or 'kmeans' (got 'fastest')"),
     "unknown_key": ConfigCase("knowledge:\n  clusters: 4\n", "key knowledge.clusters: Extra inputs are not permitted"),
     "task_needs_physical_property": ConfigCase("substitution:\n  tasks: {serve: {needs: [flatness]}}\n", "'flatness' is not a functional property"),
     "unknown_class_in_profile": ConfigCase("acquisition:\n  profiles: {odd: {classes: [unicorn], instances: 1, repetitions: 1}}\n", "class 'unicorn' is not in the catalog"),

@@ -192,7 +192,8 @@ def _conceptual(ctx: _Context) -> Section:
         k = parameters.get("k_override") or parameters.get("k_default")
         section.notes.append(f"Knowledge base of build {built.get('run_id')}: k = {k if k is not None else 'as configured'} per property"
                              f"{' (overrides: ' + str(parameters['k']) + ')' if parameters.get('k') else ''}, k-means seed {built.get('seeds', {}).get('kmeans')}, "
-                             f"{parameters.get('n_init')} restarts, scaling {parameters.get('scaling')}.")
+                             f"{parameters.get('n_init')} restarts, scaling {parameters.get('scaling')}"
+                             f"{', one-dimensional properties partitioned exactly' if parameters.get('method', 'kmeans') == 'auto' else ''}.")
     return section
 
 

@@ -17,7 +17,7 @@ from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.evaluation.samples import PhysicalSamples
 from rocs.evaluation.table import Table
-from rocs.knowledge import SubCategorizer
+from rocs.knowledge import subcategorizer
 from rocs.knowledge.generation import PropertyTable
 
 # The paper's five panels: the four functional properties and all physical ones together.
@@ -76,7 +76,7 @@ def pyramid(property_set: str, instances: list[str], X: np.ndarray, classes: dic
         raise RocsError(f"{property_set}: {len(instances)} instance(s), nothing to partition")
     levels = {}
     for k in ks:
-        levels[k] = SubCategorizer(k, seed=seed, n_init=knowledge.n_init, scaling=knowledge.scaling).fit(X).labels_
+        levels[k] = subcategorizer(knowledge, k, seed=seed).fit(X).labels_
     return Pyramid(property_set, tuple(instances), tuple(classes[i] for i in instances), levels)
 
 

@@ -13,6 +13,7 @@ _WHERE = {
     "build_kb": "generation",
     "generate": "generation",
     "instance_values": "generation",
+    "subcategorizer": "generation",
     "class_quality_table": "joint",
     "pair_table": "joint",
     "KnowledgeBase": "kb",

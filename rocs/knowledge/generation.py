@@ -81,6 +81,12 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
     return {i: classes[i] for i in instances}, tables
 
 
+def subcategorizer(config: KnowledgeConfig, k: int, *, seed: int | None = None) -> SubCategorizer:
+    """The sub-categorizer the configuration asks for, making ``k`` qualities (seed: the config's unless given)."""
+    return SubCategorizer(k, seed=config.seed if seed is None else seed, n_init=config.n_init, scaling=config.scaling,
+                          method=config.method, restart_sample=config.restart_sample)
+
+
 def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
     """Cluster each property and derive holds, memberships and the fits (no store involved).
 
@@ -98,7 +104,7 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         table = tables.get(prop_name)
         if table is None:
             continue
-        model = SubCategorizer(k or config.k_for(prop_name), seed=config.seed, n_init=config.n_init, scaling=config.scaling).fit(table.values)
+        model = subcategorizer(config, k or config.k_for(prop_name)).fit(table.values)
         labels = [f"{prop_name}_{i}" for i in range(model.k_)]
         fits.append({"property": prop_name, **model.fit_record()})
         for idx, label in enumerate(labels):
