@@ -559,6 +559,23 @@ class Store:
         with self.engine.connect() as conn:
             return [MeasurementRow(*r) for r in conn.execute(query)]
 
+    def measured_values(self) -> Iterator[tuple[str, str, str, str, float]]:
+        """``(instance, class_name, property, dimension, value)`` of every measurement with a
+        value that did not fail, in :meth:`measurements`' order.
+
+        Tuples, streamed: the knowledge generator reads 10^7 of them at 10^6 instances,
+        and a dict per row cost more than clustering them.
+        """
+        o, m, i = observations_table.c, measurements_table.c, instances_table.c
+        query = (
+            sa.select(o.instance, i.class_name, m.property, m.dimension, m.value)
+            .select_from(measurements_table.join(observations_table, m.observation_id == o.id).join(instances_table, i.name == o.instance))
+            .where(m.status != Status.FAILED, m.value.is_not(None))
+            .order_by(o.instance, o.repetition, m.property, m.dimension)
+        )
+        with self.engine.connect() as conn:
+            yield from conn.execute(query.execution_options(yield_per=50_000))
+
     def counts(self) -> dict[str, int]:
         """Row counts of every table, for reports."""
         out = {}
@@ -595,7 +612,7 @@ class Store:
         if qualities:
             conn.execute(qualities_table.insert(), [{**q, "centroid": json.dumps(list(q["centroid"])), "run_id": run_id} for q in qualities])
         if holds:
-            conn.execute(holds_table.insert(), holds)
+            _insert_many(conn, holds_table, [(h["instance"], h["property"], h["quality"]) for h in holds])
         if memberships:
             conn.execute(memberships_table.insert(), memberships)
 
@@ -650,9 +667,15 @@ class Store:
         ]
 
     def holds(self) -> list[HoldsRow]:
+        return [HoldsRow(*row) for row in self.holds_tuples()]
+
+    def holds_tuples(self) -> Iterator[tuple[str, str, str]]:
+        """``(instance, property, quality)`` of every holds row, sorted, streamed (10^7 rows
+        at 10^6 instances, where a row object each cost seconds)."""
         h = holds_table.c
         with self.engine.connect() as conn:
-            return [HoldsRow(**r._mapping) for r in conn.execute(sa.select(holds_table).order_by(h.instance, h.property))]
+            query = sa.select(h.instance, h.property, h.quality).order_by(h.instance, h.property)
+            yield from conn.execute(query.execution_options(yield_per=50_000))
 
     def memberships(self) -> list[MembershipRow]:
         m = memberships_table.c
@@ -695,6 +718,23 @@ class Store:
             return [GroundTruthRow(**r._mapping) for r in rows]
 
 
+def _insert_many(conn: sa.Connection, table: sa.Table, rows: list[tuple]) -> None:
+    """Insert ``rows`` (tuples in the table's column order) with one driver executemany.
+
+    SQLAlchemy's executemany builds and processes a parameter dict per row, which doubled
+    the time of writing 10^7 holds rows; the statement is still compiled by SQLAlchemy for
+    the connection's dialect, so the same code serves SQLite and PostgreSQL.
+    """
+    names = [c.name for c in table.columns]
+    compiled = table.insert().compile(dialect=conn.dialect, column_keys=names)
+    if compiled.positional:
+        order = [names.index(name) for name in compiled.positiontup]
+        params = rows if order == list(range(len(names))) else [tuple(r[i] for i in order) for r in rows]
+    else:
+        params = [dict(zip(names, r)) for r in rows]
+    conn.exec_driver_sql(str(compiled), params)
+
+
 def _chunks(items: list, size: int = 1000) -> Iterator[list]:
     """``items`` in slices short enough for one SQL ``IN (...)`` list."""
     for start in range(0, len(items), size):
@@ -733,6 +773,9 @@ def _sqlite_pragmas(dbapi_conn, _record) -> None:
     cursor.execute("PRAGMA journal_mode=WAL")
     cursor.execute("PRAGMA foreign_keys=ON")
     cursor.execute("PRAGMA synchronous=NORMAL")
+    # Up to 256 MB of page cache (the default is 2 MB): replacing 10^7 holds rows spilled
+    # the cache on every batch and took a third longer.
+    cursor.execute("PRAGMA cache_size=-262144")
     cursor.close()
 
 

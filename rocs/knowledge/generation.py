@@ -7,7 +7,6 @@ memberships back in one transaction.
 
 from __future__ import annotations
 
-from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +16,7 @@ from rocs.dataset import instance_sort_key
 from rocs.core.errors import RocsError
 from rocs.knowledge.kb import KnowledgeBase, load_kb
 from rocs.knowledge.subcategorization import SubCategorizer
-from rocs.properties import KNOWLEDGE, PHYSICAL, compose
+from rocs.properties import KNOWLEDGE
 from rocs.store import Store
 
 
@@ -48,37 +47,57 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
         ``({instance: class}, {property: PropertyTable})``.
     """
     reduce = {"mean": np.mean, "median": np.median}[aggregation]
-    samples: dict[str, dict[str, dict[str, list[float]]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
+    columns = [(p.name, d) for p in KNOWLEDGE.values() for d in p.dimensions]
+    column_of = {pd: n for n, pd in enumerate(columns)}
     classes: dict[str, str] = {}
-    for row in store.measurements():
-        if row.value is None:
-            continue
-        classes[row.instance] = row.class_name
-        samples[row.instance][row.property][row.dimension].append(row.value)
-    instances = sorted(samples, key=instance_sort_key)
-    aggregated = {
-        i: {p: {d: float(reduce(v)) for d, v in dims.items()} for p, dims in samples[i].items()}
-        for i in instances
-    }
+    instance_code: dict[str, int] = {}
+    keys: list[int] = []
+    values: list[float] = []
+    # One pass of plain tuples, then arrays: at 10^6 instances a nested dict of lists per
+    # instance, property and dimension cost more than the clustering.
+    for instance, class_name, prop, dim, value in store.measured_values():
+        code = instance_code.get(instance)
+        if code is None:
+            code = instance_code[instance] = len(instance_code)
+            classes[instance] = class_name
+        column = column_of.get((prop, dim))
+        if column is not None:  # a property this RoCS does not know has nothing to cluster
+            keys.append(code * len(columns) + column)
+            values.append(value)
+    instances = sorted(instance_code, key=instance_sort_key)
+    aggregated = _aggregate(np.asarray(keys, dtype=np.int64), np.asarray(values, dtype=float), len(instance_code), len(columns), reduce)
+    aggregated = aggregated[[instance_code[i] for i in instances]]  # rows in instance order
     tables: dict[str, PropertyTable] = {}
     # The absolute extensions are measured like physical properties; a store without them
     # (the published dataset) gives the ten tables alone.
     for prop in KNOWLEDGE.values():
-        names, rows = [], []
-        for i in instances:
-            stored = aggregated[i].get(prop.name, {})
-            if len(stored) == len(prop.dimensions):
-                vector = [stored[d] for d in prop.dimensions]
-            elif prop.composition:
-                vector = compose(prop, {p: aggregated[i][p] for p in PHYSICAL if p in aggregated[i]})
-            else:
-                vector = None
-            if vector is not None:
-                names.append(i)
-                rows.append(vector)
-        if names:
-            tables[prop.name] = PropertyTable(prop.name, names, np.asarray(rows, dtype=float))
+        stored = aggregated[:, [column_of[(prop.name, d)] for d in prop.dimensions]]
+        vectors = np.where(np.isnan(stored).any(axis=1, keepdims=True), np.nan, stored)
+        if prop.composition:
+            composed = np.column_stack([sign * aggregated[:, column_of[(p, d)]] for p, d, sign in prop.composition])
+            vectors = np.where(np.isnan(vectors), composed, vectors)
+        keep = ~np.isnan(vectors).any(axis=1)
+        if keep.any():
+            tables[prop.name] = PropertyTable(prop.name, [i for i, k in zip(instances, keep) if k], vectors[keep])
     return {i: classes[i] for i in instances}, tables
+
+
+def _aggregate(keys: np.ndarray, values: np.ndarray, n_instances: int, n_columns: int, reduce) -> np.ndarray:
+    """Reduce the values of each ``instance * n_columns + column`` key, shape (n_instances, n_columns).
+
+    Values keep their order within a key (a stable sort), and the keys with the same number
+    of values are reduced together along a row, which sums the way ``reduce`` of each key's
+    list does: the same floats as aggregating one list at a time.
+    """
+    out = np.full(n_instances * n_columns, np.nan)
+    order = np.argsort(keys, kind="stable")
+    unique, starts, counts = np.unique(keys[order], return_index=True, return_counts=True)
+    ordered = values[order]
+    for count in np.unique(counts):
+        group = counts == count
+        rows = ordered[starts[group][:, None] + np.arange(count)]
+        out[unique[group]] = reduce(rows, axis=1)
+    return out.reshape(n_instances, n_columns)
 
 
 def subcategorizer(config: KnowledgeConfig, k: int, *, seed: int | None = None) -> SubCategorizer:
@@ -109,14 +128,18 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         fits.append({"property": prop_name, **model.fit_record()})
         for idx, label in enumerate(labels):
             qualities.append({"label": label, "property": prop_name, "idx": idx, "centroid": [float(x) for x in model.centroids_[idx]]})
-        class_size: dict[str, int] = defaultdict(int)
-        counts: dict[tuple[str, str], int] = defaultdict(int)
-        for instance, idx in zip(table.instances, model.labels_):
-            holds.append({"instance": instance, "property": prop_name, "quality": labels[idx]})
-            class_size[classes[instance]] += 1
-            counts[(classes[instance], labels[idx])] += 1
-        for (cls, label), count in sorted(counts.items()):
-            memberships.append({"class_name": cls, "quality": label, "proportion": count / class_size[cls], "count": count, "class_size": class_size[cls]})
+        # Counted array-wise: at 10^6 instances a loop per instance and property took longer
+        # than the clustering.
+        class_names = sorted({classes[i] for i in table.instances})
+        code = {c: n for n, c in enumerate(class_names)}
+        class_of = np.fromiter((code[classes[i]] for i in table.instances), dtype=np.int64, count=len(table.instances))
+        class_size = np.bincount(class_of, minlength=len(class_names))
+        pairs, counts = np.unique(class_of * model.k_ + model.labels_, return_counts=True)
+        holds.extend({"instance": instance, "property": prop_name, "quality": label} for instance, label in zip(table.instances, [labels[i] for i in model.labels_]))
+        rows = sorted((class_names[pair // model.k_], labels[pair % model.k_], int(count)) for pair, count in zip(pairs.tolist(), counts))
+        for cls, label, count in rows:
+            size = int(class_size[code[cls]])
+            memberships.append({"class_name": cls, "quality": label, "proportion": count / size, "count": count, "class_size": size})
     return qualities, holds, memberships, fits
 
 

@@ -116,8 +116,8 @@ def load_kb(store: Store) -> KnowledgeBase:
     if not qualities:
         raise RocsError(f"{store.location}: no knowledge base yet; run `rocs build-kb` first")
     holds: dict[str, dict[str, str]] = {}
-    for h in store.holds():
-        holds.setdefault(h.instance, {})[h.property] = h.quality
+    for instance, prop, quality in store.holds_tuples():
+        holds.setdefault(instance, {})[prop] = quality
     memberships: dict[str, dict[str, Membership]] = {}
     for m in store.memberships():
         memberships.setdefault(m.class_name, {})[m.quality] = Membership(m.class_name, m.quality, m.proportion, m.count, m.class_size)

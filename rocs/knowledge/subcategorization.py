@@ -27,6 +27,11 @@ from threadpoolctl import threadpool_limits
 from rocs.knowledge.optimal_1d import optimal_boundaries
 
 METHODS = ("auto", "kmeans", "exact_1d")
+# Sampled restarts: how many of the best distinct sample partitions are refined on all
+# rows. Two local optima whose inertia differs by 1e-4 can swap places on a sample
+# (movability at 10^5 generated instances); refining the best three found the full-data
+# optimum wherever 100 full restarts did (benchmarks/bench_knowledge.py --quality).
+REFINED_CANDIDATES = 3
 # Rows whose distinct count is checked before the whole array is: k is capped by the
 # number of distinct rows, and np.unique over 10^6 rows costs a second per property.
 _DISTINCT_HEAD = 4096
@@ -106,9 +111,7 @@ class SubCategorizer:
             if exact:
                 km = _refine(Z, _optimal_1d_centers(Z[:, 0], k))
             elif self.restart_sample is not None and len(Z) > self.restart_sample:
-                sample = np.random.default_rng(self.seed).choice(len(Z), self.restart_sample, replace=False)
-                best = KMeans(n_clusters=k, n_init=self.n_init, random_state=self.seed, algorithm="lloyd").fit(Z[np.sort(sample)])
-                km = _refine(Z, best.cluster_centers_)
+                km = _sampled_restarts(Z, k, self.n_init, self.restart_sample, self.seed)
             else:
                 km = KMeans(n_clusters=k, n_init=self.n_init, random_state=self.seed, algorithm="lloyd").fit(Z)
         centers = km.cluster_centers_
@@ -170,6 +173,24 @@ def _optimal_1d_centers(values: np.ndarray, k: int) -> np.ndarray:
     distinct, counts, starts, _ = optimal_boundaries(values, k)
     sums = np.add.reduceat(distinct * counts, starts)
     return (sums / np.add.reduceat(counts, starts))[:, None]
+
+
+def _sampled_restarts(Z: np.ndarray, k: int, n_init: int, size: int, seed: int) -> KMeans:
+    """k-means restarts on a seeded sample of ``size`` rows of ``Z`` (shape (n, d)); the best
+    :data:`REFINED_CANDIDATES` distinct partitions refined on all rows, the lowest inertia kept."""
+    rng = np.random.RandomState(seed)
+    sample = Z[np.sort(rng.choice(len(Z), size, replace=False))]
+    found: dict[bytes, tuple[float, np.ndarray]] = {}
+    for _ in range(n_init):
+        run = KMeans(n_clusters=k, n_init=1, random_state=rng.randint(2**31 - 1), algorithm="lloyd").fit(sample)
+        # The same partition found twice, in any cluster order, has the same centroids up to rounding.
+        centers = run.cluster_centers_
+        key = np.round(centers[np.lexsort(centers.T[::-1])], 9).tobytes()
+        if key not in found or run.inertia_ < found[key][0]:
+            found[key] = (run.inertia_, run.cluster_centers_)
+    candidates = sorted(found.values(), key=lambda item: item[0])[:REFINED_CANDIDATES]
+    refined = [_refine(Z, centers) for _, centers in candidates]
+    return min(refined, key=lambda km: km.inertia_)
 
 
 def _refine(Z: np.ndarray, centers: np.ndarray) -> KMeans:
