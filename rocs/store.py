@@ -587,12 +587,12 @@ class Store:
 
     # -- knowledge -----------------------------------------------------------------------
 
-    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[dict], memberships: list[dict],
+    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[tuple[str, str, str]], memberships: list[dict],
                           fits: list[dict] | None = None) -> None:
         """Replace the generated knowledge (inside the caller's transaction).
 
         ``qualities`` rows: label, property, idx, centroid (list of floats);
-        ``holds`` rows: instance, property, quality;
+        ``holds`` rows: ``(instance, property, quality)`` tuples;
         ``memberships`` rows: class_name, quality, proportion, count, class_size;
         ``fits`` rows: property, scaling, offset, scale, centers (lists of floats; centers
         of shape (k, d) in the scaled space, in label order).
@@ -612,7 +612,7 @@ class Store:
         if qualities:
             conn.execute(qualities_table.insert(), [{**q, "centroid": json.dumps(list(q["centroid"])), "run_id": run_id} for q in qualities])
         if holds:
-            _insert_many(conn, holds_table, [(h["instance"], h["property"], h["quality"]) for h in holds])
+            _insert_many(conn, holds_table, holds)
         if memberships:
             conn.execute(memberships_table.insert(), memberships)
 

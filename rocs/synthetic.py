@@ -102,3 +102,4 @@ def store_generated(store: Store, classes: list[str], instances: int, repetition
                         records.append(ObservationRecord(names[i], classes[class_of[i]], r + 1, experiment, IMPORT_BACKEND, None, Status.OK, "", measured))
             stored += store.add_observations(records, run_id=run_id, conn=conn)[0]
     return stored
+

@@ -8,6 +8,7 @@ memberships back in one transaction.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import repeat
 
 import numpy as np
 
@@ -116,9 +117,16 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         k: when given, the number of qualities for every property (overrides the config).
 
     Returns:
-        ``(qualities, holds, memberships, fits)`` as lists of store rows.
+        ``(qualities, holds, memberships, fits)``: lists of store rows, qualities, memberships
+        and fits as dicts, holds as ``(instance, property, quality)`` tuples (10^7 of them at
+        10^6 instances, where a dict each cost seconds and gigabytes).
     """
     qualities, holds, memberships, fits = [], [], [], []
+    # Counted array-wise, with class codes looked up once per instance: at 10^6 instances a
+    # loop per instance and property took longer than the clustering.
+    class_names = sorted(set(classes.values()))
+    code = {c: n for n, c in enumerate(class_names)}
+    class_code = {instance: code[c] for instance, c in classes.items()}
     for prop_name in KNOWLEDGE:
         table = tables.get(prop_name)
         if table is None:
@@ -128,14 +136,10 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         fits.append({"property": prop_name, **model.fit_record()})
         for idx, label in enumerate(labels):
             qualities.append({"label": label, "property": prop_name, "idx": idx, "centroid": [float(x) for x in model.centroids_[idx]]})
-        # Counted array-wise: at 10^6 instances a loop per instance and property took longer
-        # than the clustering.
-        class_names = sorted({classes[i] for i in table.instances})
-        code = {c: n for n, c in enumerate(class_names)}
-        class_of = np.fromiter((code[classes[i]] for i in table.instances), dtype=np.int64, count=len(table.instances))
+        holds.extend(zip(table.instances, repeat(prop_name), np.array(labels, dtype=object)[model.labels_]))
+        class_of = np.fromiter(map(class_code.__getitem__, table.instances), dtype=np.int64, count=len(table.instances))
         class_size = np.bincount(class_of, minlength=len(class_names))
         pairs, counts = np.unique(class_of * model.k_ + model.labels_, return_counts=True)
-        holds.extend({"instance": instance, "property": prop_name, "quality": label} for instance, label in zip(table.instances, [labels[i] for i in model.labels_]))
         rows = sorted((class_names[pair // model.k_], labels[pair % model.k_], int(count)) for pair, count in zip(pairs.tolist(), counts))
         for cls, label, count in rows:
             size = int(class_size[code[cls]])

@@ -9,9 +9,10 @@ How the partition is found (``method``):
 - one-dimensional values: the exact optimum by dynamic programming
   (:mod:`rocs.knowledge.optimal_1d`), the partition that k-means restarts look for;
 - several dimensions: k-means with ``n_init`` restarts, the lowest inertia kept. Above
-  ``restart_sample`` rows the restarts run on a seeded sample of that many rows and the
-  best is refined by Lloyd iterations on every row, because each restart costs a pass over
-  all rows per iteration and 100 of them on 10^6 rows took minutes.
+  ``restart_sample`` rows the restarts run on three seeded samples of that many rows and
+  the best of each is refined by Lloyd iterations on every row, the lowest inertia kept,
+  because each restart costs a pass over all rows per iteration and 100 of them on 10^6
+  rows took minutes per property.
 
 Either way the last step is scikit-learn's Lloyd iteration on all rows from the found
 centroids, so centroids, labels and inertia are computed by the same arithmetic whichever
@@ -27,11 +28,12 @@ from threadpoolctl import threadpool_limits
 from rocs.knowledge.optimal_1d import optimal_boundaries
 
 METHODS = ("auto", "kmeans", "exact_1d")
-# Sampled restarts: how many of the best distinct sample partitions are refined on all
-# rows. Two local optima whose inertia differs by 1e-4 can swap places on a sample
-# (movability at 10^5 generated instances); refining the best three found the full-data
-# optimum wherever 100 full restarts did (benchmarks/bench_knowledge.py --quality).
-REFINED_CANDIDATES = 3
+# Sampled restarts: the restarts are shared among this many independent samples, and the
+# best partition of each is refined on all rows. Two local optima whose inertia differs by
+# 1e-4 can swap places on one sample (movability at 10^5 generated instances); the best of
+# three refinements matched or beat 100 restarts on all rows there
+# (benchmarks/bench_knowledge.py --quality).
+SAMPLES = 3
 # Rows whose distinct count is checked before the whole array is: k is capped by the
 # number of distinct rows, and np.unique over 10^6 rows costs a second per property.
 _DISTINCT_HEAD = 4096
@@ -176,20 +178,15 @@ def _optimal_1d_centers(values: np.ndarray, k: int) -> np.ndarray:
 
 
 def _sampled_restarts(Z: np.ndarray, k: int, n_init: int, size: int, seed: int) -> KMeans:
-    """k-means restarts on a seeded sample of ``size`` rows of ``Z`` (shape (n, d)); the best
-    :data:`REFINED_CANDIDATES` distinct partitions refined on all rows, the lowest inertia kept."""
-    rng = np.random.RandomState(seed)
-    sample = Z[np.sort(rng.choice(len(Z), size, replace=False))]
-    found: dict[bytes, tuple[float, np.ndarray]] = {}
-    for _ in range(n_init):
-        run = KMeans(n_clusters=k, n_init=1, random_state=rng.randint(2**31 - 1), algorithm="lloyd").fit(sample)
-        # The same partition found twice, in any cluster order, has the same centroids up to rounding.
-        centers = run.cluster_centers_
-        key = np.round(centers[np.lexsort(centers.T[::-1])], 9).tobytes()
-        if key not in found or run.inertia_ < found[key][0]:
-            found[key] = (run.inertia_, run.cluster_centers_)
-    candidates = sorted(found.values(), key=lambda item: item[0])[:REFINED_CANDIDATES]
-    refined = [_refine(Z, centers) for _, centers in candidates]
+    """k-means restarts on :data:`SAMPLES` seeded samples of ``size`` rows of ``Z`` (shape
+    (n, d)), ``n_init`` in all; each sample's best refined on all rows, the lowest inertia kept."""
+    rng = np.random.default_rng(seed)
+    refined = []
+    for part in range(SAMPLES):
+        rows = np.sort(rng.choice(len(Z), size, replace=False))
+        restarts = max(1, (n_init + SAMPLES - 1 - part) // SAMPLES)
+        best = KMeans(n_clusters=k, n_init=restarts, random_state=seed + part, algorithm="lloyd").fit(Z[rows])
+        refined.append(_refine(Z, best.cluster_centers_))
     return min(refined, key=lambda km: km.inertia_)
 
 
