@@ -12,8 +12,8 @@ values in ``c`` clusters and ``cost(i, j)`` that of values ``i..j-1`` in one clu
 prefix sums in O(1). The optimal ``i`` does not decrease with ``j`` (the cost satisfies the
 quadrangle inequality), so each layer is solved by divide and conquer in O(n log n): the
 middle ``j`` of a range is solved by scanning its allowed ``i``, and that ``i`` bounds the
-search on either side. Every recursion level is one vectorised numpy pass, which keeps
-10^6 values at about a second per layer.
+search on either side (compiled with numba; the first and the last layer are one numpy
+pass each).
 
 Ties and duplicates:
     - Identical values are never split: the dynamic programme runs over the distinct
@@ -28,6 +28,7 @@ Ties and duplicates:
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
 def optimal_boundaries(values: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
@@ -89,47 +90,54 @@ def _segment_cost(weight: np.ndarray, total: np.ndarray, squares: np.ndarray) ->
     return np.maximum(squares - total * total / weight, 0.0)
 
 
-def _layer(previous: np.ndarray, prefix: tuple[np.ndarray, np.ndarray, np.ndarray], c: int, m: int) -> tuple[np.ndarray, np.ndarray]:
-    """D[c][j] for every j in c..m from D[c-1], by divide and conquer over j.
+@njit(cache=True)
+def _layer_into(previous: np.ndarray, cum_w: np.ndarray, cum_s: np.ndarray, cum_q: np.ndarray, c: int, m: int,
+                current: np.ndarray, argbest: np.ndarray) -> None:  # pragma: no cover - compiled
+    # Depth first over the tasks (j range, allowed i range); the stack never holds more
+    # than two tasks per halving, and there are at most 64 halvings of an int64 range.
+    stack = np.empty((130, 4), dtype=np.int64)
+    stack[0, 0], stack[0, 1], stack[0, 2], stack[0, 3] = c, m, c - 1, m - 1
+    size = 1
+    while size > 0:
+        size -= 1
+        j_lo, j_hi, i_lo, i_hi = stack[size, 0], stack[size, 1], stack[size, 2], stack[size, 3]
+        mid = (j_lo + j_hi) // 2
+        best = np.inf
+        chosen = i_lo
+        for i in range(i_lo, min(i_hi, mid - 1) + 1):
+            weight = cum_w[mid] - cum_w[i]
+            total = cum_s[mid] - cum_s[i]
+            cost = (cum_q[mid] - cum_q[i]) - total * total / weight
+            if cost < 0.0:  # a run of identical values can come out a rounding error below 0
+                cost = 0.0
+            cost += previous[i]
+            if cost < best:  # strictly: of equal costs the leftmost start is kept
+                best = cost
+                chosen = i
+        current[mid] = best
+        argbest[mid] = chosen
+        if mid + 1 <= j_hi:
+            stack[size, 0], stack[size, 1], stack[size, 2], stack[size, 3] = mid + 1, j_hi, chosen, i_hi
+            size += 1
+        if mid - 1 >= j_lo:
+            stack[size, 0], stack[size, 1], stack[size, 2], stack[size, 3] = j_lo, mid - 1, i_lo, chosen
+            size += 1
 
-    Each pending task is a range of j with the range of cluster starts i allowed for it;
-    one pass solves the middle j of every task at once, then halves the tasks.
+
+def _layer(previous: np.ndarray, prefix: tuple[np.ndarray, np.ndarray, np.ndarray], c: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """D[c][j] for every j in c..m from D[c-1], by divide and conquer over j, and the
+    cluster start that reaches each.
+
+    The middle j of a range is solved by scanning the starts i allowed for it; that i bounds
+    both halves. Compiled (numba): as numpy passes over every recursion level it took 3 s
+    per layer at 10^6 values, scalar loops take a tenth of that.
 
     Args:
         previous: D[c-1], shape (m + 1,).
         prefix: cumulative weight, sum and sum of squares of the first j distinct values,
             each of shape (m + 1,).
     """
-    cum_w, cum_s, cum_q = prefix
     current = np.full(m + 1, np.inf)
     argbest = np.zeros(m + 1, dtype=np.int64)
-    j_lo = np.array([c], dtype=np.int64)
-    j_hi = np.array([m], dtype=np.int64)
-    i_lo = np.array([c - 1], dtype=np.int64)
-    i_hi = np.array([m - 1], dtype=np.int64)
-    while len(j_lo):
-        mid = (j_lo + j_hi) // 2
-        lengths = np.minimum(i_hi, mid - 1) - i_lo + 1
-        offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]])
-        i = np.arange(int(lengths.sum())) + np.repeat(i_lo - offsets, lengths)
-        # The end j is one per task: repeat its sums rather than gather them per candidate.
-        weight = np.repeat(cum_w[mid], lengths) - cum_w[i]
-        total = np.repeat(cum_s[mid], lengths) - cum_s[i]
-        squares = np.repeat(cum_q[mid], lengths) - cum_q[i]
-        totals = _segment_cost(weight, total, squares)
-        totals += previous[i]
-        lowest = np.minimum.reduceat(totals, offsets)
-        # The first position in each task reaching its minimum: the leftmost start i.
-        hits = np.flatnonzero(totals == np.repeat(lowest, lengths))
-        chosen = i[hits[np.searchsorted(hits, offsets)]]
-        current[mid] = lowest
-        argbest[mid] = chosen
-        left = mid - 1 >= j_lo
-        right = mid + 1 <= j_hi
-        j_lo, j_hi, i_lo, i_hi = (
-            np.concatenate([j_lo[left], mid[right] + 1]),
-            np.concatenate([mid[left] - 1, j_hi[right]]),
-            np.concatenate([i_lo[left], chosen[right]]),
-            np.concatenate([chosen[left], i_hi[right]]),
-        )
+    _layer_into(previous, *prefix, c, m, current, argbest)
     return current, argbest
