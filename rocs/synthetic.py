@@ -17,7 +17,8 @@ import numpy as np
 from rocs.core.status import Status
 from rocs.dataset import IMPORT_BACKEND, INSTANCE_COLUMN, file_name, write_csv
 from rocs.properties import PHYSICAL
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import Store
 
 
 def generate_values(classes: list[str], instances: int, repetitions: int, seed: int = 0) -> dict[str, dict[tuple[str, int], list[float]]]:

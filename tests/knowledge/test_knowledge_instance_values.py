@@ -8,7 +8,8 @@ import pytest
 
 from rocs.core.status import Status
 from rocs.knowledge import instance_values
-from rocs.store import ObservationRecord, Store
+from rocs.core.records import ObservationRecord
+from rocs.store import Store
 
 # (instance, repetition) -> weight in kg; cup_1's third weighing failed
 WEIGHTS = {("cup_1", 1): 0.1, ("cup_1", 2): 0.2, ("cup_1", 3): None, ("cup_2", 1): 0.3, ("cup_2", 2): 0.7, ("cup_2", 3): 0.8,
