@@ -77,7 +77,7 @@ def test_the_real_kb_is_the_same_with_exact_1d_as_with_restarts(real_run, tmp_pa
 
 def _knowledge(store: Store):
     """What a build stored, without the id of the run that stored it."""
-    qualities = [{key: value for key, value in q.items() if key != "run_id"} for q in store.qualities()]
+    qualities = [(q.label, q.property, q.idx, q.centroid) for q in store.qualities()]
     return qualities, store.holds(), store.memberships()
 
 
