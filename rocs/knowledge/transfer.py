@@ -391,7 +391,7 @@ def write_transfer(result: Transfer, store: Store, *, config_json: dict | None =
     """
     kb = result.kb
     qualities = [{"label": q.label, "property": q.property, "idx": q.index, "centroid": list(q.centroid)} for q in kb.qualities.values()]
-    holds = [{"instance": i, "property": p, "quality": label} for i, ps in kb.holds.items() for p, label in ps.items()]
+    holds = [(i, p, label) for i, ps in kb.holds.items() for p, label in ps.items()]
     memberships = [{"class_name": m.class_name, "quality": m.quality, "proportion": m.proportion, "count": m.count, "class_size": m.class_size}
                    for ms in kb.memberships.values() for m in ms.values()]
     prov = kb.provenance
