@@ -32,6 +32,10 @@ class ExportOptions:
         classes_only: only classes and their memberships (overrides ``instances``).
         base_iri: base IRI of RDF exports.
         fuzzy: RDF exports also carry each membership as a Fuzzy OWL 2 degree.
+        align: RDF exports aligned with an upper ontology: ``"none"`` or ``"soma"``
+            (:mod:`kb_exporters.soma`).
+        offline_imports: with ``align="soma"``, also write SOMA's ontologies and an XML
+            catalog beside the export so that its ``owl:imports`` resolve offline.
     """
 
     instances: bool = True
@@ -39,6 +43,8 @@ class ExportOptions:
     classes_only: bool = False
     base_iri: str = ExportConfig().base_iri
     fuzzy: bool = False
+    align: str = "none"
+    offline_imports: bool = False
 
     @property
     def with_instances(self) -> bool:

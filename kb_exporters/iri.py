@@ -88,7 +88,7 @@ class DataNamespace:
         ontology: the ontology's IRI, the base without its final ``#`` or ``/``.
     """
 
-    KINDS = ("class", "instance", "property", "quality", "membership", "measurement", "centroid")
+    KINDS = ("class", "instance", "property", "quality", "membership", "measurement", "centroid", "trait")
 
     def __init__(self, base: str):
         if not base.endswith(("#", "/")) or not _SCHEME.match(base):
@@ -101,9 +101,13 @@ class DataNamespace:
         self.namespaces = {kind: Namespace(f"{base}{kind}/") for kind in self.KINDS}
 
     def prefixes(self) -> dict[str, Namespace]:
-        """Short Turtle/SPARQL prefixes of the sub-namespaces, e.g. ``inst:cup_1``."""
+        """Short Turtle/SPARQL prefixes of the sub-namespaces, e.g. ``inst:cup_1``.
+
+        Not ``trait``: only aligned exports mint traits (:mod:`kb_exporters.soma`), and a
+        plain export binds the same prefixes as before they existed.
+        """
         short = {"class": "cls", "instance": "inst", "property": "prop", "quality": "qual", "membership": "mem", "measurement": "meas", "centroid": "ctr"}
-        return {short[k]: ns for k, ns in self.namespaces.items()}
+        return {prefix: self.namespaces[kind] for kind, prefix in short.items()}
 
     def _iri(self, kind: str, *names: str) -> URIRef:
         return URIRef(self.namespaces[kind] + "/".join(escape(str(n)) for n in names))
@@ -125,6 +129,10 @@ class DataNamespace:
 
     def centroid(self, label: str, dimension: str) -> URIRef:
         return self._iri("centroid", label, dimension)
+
+    def trait(self, instance: str, prop: str) -> URIRef:
+        """The quality (in DUL's sense: of this one object) an instance has of a property."""
+        return self._iri("trait", instance, prop)
 
     def measurement(self, instance: str, repetition: int, experiment: str, prop: str, dimension: str) -> URIRef:
         return self._iri("measurement", instance, str(repetition), experiment, prop, dimension)

@@ -25,7 +25,10 @@ What the ontology holds (terms from :mod:`kb_exporters.vocabulary`, IRIs from
   assertion at degree 1: the class (not its instances) then "has" every quality with a
   non-zero membership;
 - with ``measurements``: every stored measurement (failed ones too, without a value) as a
-  ``rocs:Measurement`` node.
+  ``rocs:Measurement`` node;
+- with ``align="soma"``: the SOMA import, alignment axioms, each instance's qualities in
+  DUL's pattern and measured weights and roughnesses as SOMA attributes
+  (:mod:`kb_exporters.soma`). ``align="none"`` writes the plain export, unchanged.
 
 No blank node is created except the fuzzy ``owl:Axiom`` nodes (OWL 2 requires them blank),
 labelled by their rank among the sorted memberships; with every writer sorting its
@@ -44,6 +47,7 @@ from pathlib import Path
 
 from rdflib import OWL, RDF, RDFS, XSD, BNode, Graph, Literal, URIRef
 
+from kb_exporters import soma
 from kb_exporters.base import ExportOptions, ExportSource
 from kb_exporters.iri import DataNamespace
 from kb_exporters.turtle import ntriples, turtle
@@ -73,13 +77,15 @@ def fuzzy_label(ns: DataNamespace) -> URIRef:
     return URIRef(f"{ns.ontology}#fuzzyLabel")
 
 
-def prefixes(base_iri: str) -> dict[str, str]:
-    """The prefixes every export binds, vocabulary and data."""
+def prefixes(base_iri: str, align: str = "none") -> dict[str, str]:
+    """The prefixes every export binds, vocabulary and data (and SOMA's when aligned)."""
     ns = DataNamespace(base_iri)
     out = {"rdf": str(RDF), "rdfs": str(RDFS), "owl": str(OWL), "xsd": str(XSD), "dul": str(DUL), "rocs": VOCABULARY_IRI}
     out.update({prefix: str(namespace) for prefix, namespace in ns.prefixes().items()})
     # Bound here, not left to rdflib, whose generated "ns1" prefixes depend on visit order.
     out["fuzzy"] = f"{ns.ontology}#"
+    if soma.check_alignment(align) == "soma":
+        out.update(soma.prefixes(ns))
     return out
 
 
@@ -90,6 +96,7 @@ def build_graph(
     instances: bool = True,
     measurements: list[dict] | None = None,
     fuzzy: bool = False,
+    align: str = "none",
 ) -> Graph:
     """The knowledge base as an rdflib graph (see the module docstring for its content).
 
@@ -100,11 +107,13 @@ def build_graph(
         measurements: rows of :meth:`rocs.store.Store.measurements` to include as
             ``rocs:Measurement`` nodes, or ``None``.
         fuzzy: add the Fuzzy OWL 2 degree of every membership.
+        align: ``"soma"`` to align the export with SOMA (:mod:`kb_exporters.soma`), or
+            ``"none"``.
     """
     g = Graph(bind_namespaces="none")
-    for prefix, namespace in prefixes(base_iri).items():
+    for prefix, namespace in prefixes(base_iri, align).items():
         g.bind(prefix, namespace)
-    for triple in triples(kb, base_iri, instances=instances, measurements=measurements, fuzzy=fuzzy):
+    for triple in triples(kb, base_iri, instances=instances, measurements=measurements, fuzzy=fuzzy, align=align):
         g.add(triple)
     return g
 
@@ -122,11 +131,16 @@ def triples(
     instances: bool = True,
     measurements: list[dict] | None = None,
     fuzzy: bool = False,
+    align: str = "none",
 ) -> Iterator[tuple]:
     """The triples of :func:`build_graph`, in a stable order, possibly repeated."""
     ns = DataNamespace(base_iri)
+    aligned = soma.check_alignment(align) == "soma"
     yield from _header(ns, kb.provenance)
     yield from tbox()
+    if aligned:
+        yield from soma.header(ns)
+        yield from soma.tbox()
 
     kb_props = kb.properties  # recomputed from every quality on each access
     present = set(kb_props) | {row.property for row in measurements or ()}
@@ -204,6 +218,8 @@ def triples(
         for prop in kb_props:
             if prop in held:
                 yield (iri, ROCS.hasQuality, ns.quality(held[prop]))
+        if aligned:
+            yield from soma.instance_qualities(ns, instance, {prop: held[prop] for prop in kb_props if prop in held})
 
     for row in measurements or ():
         iri = ns.measurement(row.instance, row.repetition, row.experiment, row.property, row.dimension)
@@ -218,6 +234,8 @@ def triples(
             yield (iri, ROCS.value, Literal(float(row.value)))
         if row.reason:
             yield (iri, ROCS.reason, Literal(row.reason))
+        if aligned:
+            yield from soma.measured_attribute(ns, row, iri)
 
 
 def _header(ns: DataNamespace, provenance: dict) -> Iterator[tuple]:
@@ -324,13 +342,15 @@ class RdfExporter:
                 f"{out}: the {self.format} format is written to a file named {' or '.join(SUFFIXES[self.format])}, "
                 f"not {out.suffix or 'one without a suffix'} (tools choose their parser by the suffix)"
             )
+        if options.offline_imports and soma.check_alignment(options.align) == "none":
+            raise RocsError("offline imports resolve the SOMA import of an aligned export; add --align soma")
         kb = source.kb
         rows = source.store.measurements(include_failed=True) if options.measurements and options.with_instances else None
-        content = dict(instances=options.with_instances, measurements=rows, fuzzy=options.fuzzy)
+        content = dict(instances=options.with_instances, measurements=rows, fuzzy=options.fuzzy, align=options.align)
         # Turtle and N-Triples are written straight from the triples: an rdflib graph of
         # 10^6 triples costs more time and memory than the writing.
         if self.format == "ttl":
-            data, count = turtle(triples(kb, options.base_iri, **content), prefixes(options.base_iri))
+            data, count = turtle(triples(kb, options.base_iri, **content), prefixes(options.base_iri, options.align))
         elif self.format == "nt":
             data, count = ntriples(triples(kb, options.base_iri, **content))
         else:
@@ -338,7 +358,10 @@ class RdfExporter:
             data, count = serialize(g, self.format), len(g)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_bytes(data)
-        return {"file": str(out), "triples": count}
+        report = {"file": str(out), "triples": count}
+        if options.offline_imports:
+            report["offline_imports"] = [str(p) for p in soma.write_offline_imports(out.parent)]
+        return report
 
 
 _RDF_FORMATS = {

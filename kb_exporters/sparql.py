@@ -7,7 +7,8 @@ never the data IRIs, so they work on an export with any base IRI. Change the val
 
 from __future__ import annotations
 
-from kb_exporters.vocabulary import VOCABULARY_IRI
+from kb_exporters.soma import SOMA
+from kb_exporters.vocabulary import DUL, VOCABULARY_IRI
 
 PREFIXES = f"""\
 PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>
@@ -43,6 +44,41 @@ SELECT ?property ?quality WHERE {
   ?p rdfs:label ?property .
 }
 ORDER BY ?property
+"""
+
+
+# The same question in SOMA's and DUL's terms only, over an export aligned with SOMA
+# (--align soma): the classes in which at least half of the objects have a SOMA:Containment
+# disposition in the region labelled containment_3. SOMA has no class-level proportion, so
+# it is counted from the objects; an object counts for its most specific class under
+# dul:PhysicalObject.
+SOMA_CLASSES_WITH_DISPOSITION = f"""\
+PREFIX rdfs: <http://www.w3.org/2000/01/rdf-schema#>
+PREFIX dul: <{DUL}>
+PREFIX soma: <{SOMA}>
+""" + """\
+SELECT ?class ?proportion WHERE {
+  {
+    SELECT ?type (COUNT(DISTINCT ?object) AS ?members) (COUNT(DISTINCT ?holder) AS ?holders) WHERE {
+      ?object a ?type .
+      ?type rdfs:subClassOf+ dul:PhysicalObject .
+      FILTER NOT EXISTS { ?object a ?narrower . ?narrower rdfs:subClassOf+ ?type . }
+      OPTIONAL {
+        VALUES ?regionLabel { "containment_3" }
+        ?object soma:hasDisposition ?disposition .
+        ?disposition a soma:Containment ;
+            dul:hasRegion ?region .
+        ?region rdfs:label ?regionLabel .
+        BIND (?object AS ?holder)
+      }
+    }
+    GROUP BY ?type
+  }
+  ?type rdfs:label ?class .
+  BIND (?holders / ?members AS ?proportion)
+  FILTER (?proportion >= 0.5)
+}
+ORDER BY DESC(?proportion) ?class
 """
 
 

@@ -111,16 +111,27 @@ def export_command(
     classes_only: bool = typer.Option(False, "--classes-only", help="Only classes and their memberships."),
     base_iri: str = typer.Option(None, "--base-iri", help="Base IRI of RDF exports (default from the config)."),
     fuzzy: bool = typer.Option(False, "--fuzzy", help="RDF formats: also write each membership as a Fuzzy OWL 2 degree (fuzzyLabel)."),
+    align: str = typer.Option("none", "--align", help="RDF formats: 'soma' aligns the export with SOMA and DUL (KnowRob's ontologies) and imports SOMA; 'none' (default) writes the plain export."),
+    offline_imports: bool = typer.Option(False, "--offline-imports", help="With --align soma: write SOMA's ontologies and catalog-v001.xml beside the output, so the import resolves offline."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
     """Export the knowledge base (or the measurements) in one format."""
     from kb_exporters import ExportOptions, ExportSource, exporter_for
+    from kb_exporters.soma import check_alignment
+    from rocs.core.errors import RocsError
     from rocs.store import Store
 
     exporter = exporter_for(fmt)
+    check_alignment(align)
+    rdf_formats = sorted(name for name, (module, _) in FORMATS.items() if module == "kb_exporters.owl")
+    if align != "none" and fmt not in rdf_formats:
+        raise RocsError(f"--align {align} aligns an RDF export ({', '.join(rdf_formats)}); {fmt} has no ontology to align")
     cfg = config(config_file)
-    options = ExportOptions(instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri, fuzzy=fuzzy)
+    options = ExportOptions(
+        instances=instances, measurements=measurements, classes_only=classes_only, base_iri=base_iri or cfg.export.base_iri,
+        fuzzy=fuzzy, align=align, offline_imports=offline_imports,
+    )
     with Store(store_location(run_dir, store_url, cfg)) as store:
         report = exporter.export(ExportSource(store), out, options)
     emit({"format": fmt, **report}, as_json, f"wrote {fmt} to {out}")
