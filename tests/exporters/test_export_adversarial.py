@@ -118,9 +118,11 @@ def swapped_graph(g: Graph, names: dict[str, str]) -> Graph:
     return out
 
 
-@pytest.mark.parametrize("fmt", sorted(FORMATS))
-def test_rdf_hostile_names_parse_intact_with_no_extra_triple(named_runs, tmp_path, fmt):
-    [(_, plain), (hostile_kb, hostile)], names = export_both(named_runs, tmp_path, fmt, measurements=True, fuzzy=True)
+# Aligned: the trait IRIs hold names too; Turtle (the streaming writer's prefixed names)
+# and RDF/XML (XML's rules for names) are where an unescaped one would break.
+@pytest.mark.parametrize("fmt, align", [(fmt, "none") for fmt in sorted(FORMATS)] + [("ttl", "soma"), ("owl", "soma")])
+def test_rdf_hostile_names_parse_intact_with_no_extra_triple(named_runs, tmp_path, fmt, align):
+    [(_, plain), (hostile_kb, hostile)], names = export_both(named_runs, tmp_path, fmt, measurements=True, fuzzy=True, align=align)
     p = Graph().parse(plain, format=PARSER[fmt])
     h = Graph().parse(hostile, format=PARSER[fmt])
     assert len(h) == len(p)

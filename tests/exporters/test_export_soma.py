@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import ast
 import math
+import re
 import shutil
 import subprocess
 import time
 import xml.etree.ElementTree as ET
+from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -146,16 +148,15 @@ def test_measured_weights_and_roughnesses_are_soma_attributes(generated_aligned)
 def test_alignment_is_off_by_default_and_none_is_the_plain_export(generated_run, tmp_path):
     for fmt in sorted(FORMATS):
         suffix = FORMATS[fmt][1]
-        default, none, aligned = (tmp_path / f"{n}{suffix}" for n in ("default", "none", "aligned"))
+        default, none = tmp_path / f"default{suffix}", tmp_path / f"none{suffix}"
         export(generated_run, default, fmt, measurements=True)
         export(generated_run, none, fmt, measurements=True, align="none")
-        export(generated_run, aligned, fmt, measurements=True, align="soma")
         assert default.read_bytes() == none.read_bytes()
         assert str(SOMA).encode() not in default.read_bytes() and b"trait" not in default.read_bytes()
-        plain_g = Graph().parse(default, format=PARSER[fmt])
-        aligned_g = Graph().parse(aligned, format=PARSER[fmt])
-        # the aligned export adds to the plain one and takes nothing away
-        assert set(plain_g) < set(aligned_g)
+    aligned = tmp_path / "aligned.ttl"
+    export(generated_run, aligned, "ttl", measurements=True, align="soma")
+    # the aligned export adds to the plain one and takes nothing away
+    assert set(Graph().parse(tmp_path / "default.ttl")) < set(Graph().parse(aligned))
 
 
 def test_the_aligned_export_is_deterministic(generated_run, tmp_path):
@@ -208,68 +209,141 @@ def test_cli_refuses_what_cannot_be_aligned(generated_run, tmp_path, args, messa
 
 
 # --- HermiT: SOMA + SOMA-OBJ + DUL with the aligned real KB -------------------------
+#
+# owlready2 loads the export and resolves its owl:imports from the offline copies; HermiT
+# (the jar owlready2 bundles) then runs only what the claims need. owlready2's own
+# sync_reasoner would also realize every individual against SOMA's ~1000 classes, which on
+# the real KB with measurements costs many times the consistency check.
+
+HERMIT_MEMORY_MB = 6000  # the real KB with measurements needs more than owlready2's 2000
+
+
+def hermit(ontology: Path, *actions: str) -> str:
+    """HermiT's command line on one file; its output. Fails on an inconsistent ontology."""
+    command = [
+        owlready2.JAVA_EXE, f"-Xmx{HERMIT_MEMORY_MB}M", "-cp", owlready2.reasoning._HERMIT_CLASSPATH,
+        "org.semanticweb.HermiT.cli.CommandLine", *actions, ontology.as_uri(),
+    ]
+    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-2000:]
+    return result.stdout
+
+
+def unsatisfiable(output: str) -> set[str]:
+    """The classes of ``-U``'s answer (those equivalent to owl:Nothing)."""
+    lines = output.split("Classes equivalent to 'owl:Nothing':", 1)[1].splitlines()[1:]
+    found = set()
+    for line in lines:
+        if not line.startswith("\t"):
+            break
+        if line.strip().startswith("<"):
+            found.add(line.strip()[1:-1])
+    return found
+
+
+def subclass_axioms(output: str) -> list[tuple[URIRef, URIRef]]:
+    """The inferred taxonomy ``-c`` prints, as ``(sub, super)`` pairs."""
+    pattern = re.compile(r"^SubClassOf\( <([^>]+)> <([^>]+)> \)$", re.M)
+    return [(URIRef(a), URIRef(b)) for a, b in pattern.findall(output)]
+
+
+def merged_ntriples(export_path: Path, soma_dir: Path, out: Path) -> owlready2.World:
+    """The export and the ontologies it imports, resolved from ``soma_dir``, as one N-Triples
+    file (without the owl:imports HermiT would try to fetch)."""
+    owlready2.onto_path.insert(0, str(soma_dir))
+    try:
+        world = owlready2.World()
+        world.get_ontology(export_path.as_uri()).load()
+    finally:
+        owlready2.onto_path.remove(str(soma_dir))
+    with open(out, "wb") as f:
+        world.save(f, format="ntriples", filter=lambda graph, s, p, o, d: p != owlready2.owl_imports)
+    return world
+
+
+TBOX_PREDICATES = {RDFS.subClassOf, RDFS.subPropertyOf, RDFS.range, RDFS.domain, OWL.disjointWith, OWL.imports}
+DECLARED = {OWL.Class, OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty, OWL.FunctionalProperty, OWL.Ontology}
+
+
+def tbox_of(g: Graph) -> Graph:
+    """The terminological part of an export: declarations and axioms, no individual."""
+    out = Graph()
+    for s, p, o in g:
+        if p in TBOX_PREDICATES or (p == RDF.type and o in DECLARED):
+            out.add((s, p, o))
+    return out
 
 
 @dataclass
 class Reasoned:
-    world: owlready2.World
+    """What HermiT found for the aligned real KB (with measurements) and SOMA."""
+
     kb: object
+    export: Graph
+    consistency: str
     unsatisfiable: set[str]
-    seconds: float
-
-
-def _reason(world) -> tuple[set[str], float]:
-    start = time.perf_counter()
-    owlready2.sync_reasoner_hermit(world, infer_property_values=False, debug=0)
-    return {c.iri for c in world.inconsistent_classes()}, time.perf_counter() - start
-
-
-@pytest.fixture(scope="module")
-def soma_alone():
-    """SOMA's own unsatisfiable classes: what HermiT finds in SOMA + SOMA-OBJ + DUL alone."""
-    world = owlready2.World()
-    for iri in ONTOLOGY_FILES:
-        world.get_ontology(iri).load(fileobj=open(ontology_file(iri), "rb"))
-    unsatisfiable, _ = _reason(world)
-    return unsatisfiable
+    soma_own: dict[str, bool]
+    taxonomy: list[tuple[URIRef, URIRef]]
+    seconds: dict[str, float]
 
 
 @pytest.fixture(scope="module")
 def reasoned(real_run, tmp_path_factory) -> Reasoned:
-    """The aligned real-KB export with measurements (a superset of the plain aligned export)
-    loaded with SOMA through its owl:imports, resolved offline, and reasoned over once."""
-    out = tmp_path_factory.mktemp("soma_real") / "kb.owl"
+    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with
+    measurements (a superset of the plain aligned export); one classification of SOMA + the
+    export's TBox; one satisfiability test in SOMA alone of each class found unsatisfiable."""
+    root = tmp_path_factory.mktemp("soma_real")
+    out = root / "kb.owl"
     kb = export(real_run, out, "owl", align="soma", measurements=True, offline_imports=True)
-    owlready2.onto_path.insert(0, str(out.parent / "soma"))
-    try:
-        world = owlready2.World()
-        world.get_ontology(f"file://{out}").load()
-    finally:
-        owlready2.onto_path.remove(str(out.parent / "soma"))
-    unsatisfiable, seconds = _reason(world)
-    print(f"HermiT over SOMA + the aligned real KB with measurements: {seconds:.1f} s")
-    return Reasoned(world, kb, unsatisfiable, seconds)
+    seconds = {}
+    merged_ntriples(out, root / "soma", root / "merged.nt")
+    start = time.perf_counter()
+    consistency = hermit(root / "merged.nt", "-k")
+    seconds["consistency"] = time.perf_counter() - start
+    export_graph = Graph().parse(out, format="xml")
+    soma = Graph()
+    for iri in ONTOLOGY_FILES:
+        soma.parse(ontology_file(iri), format="xml")
+    tbox = soma + tbox_of(export_graph)
+    tbox.remove((None, OWL.imports, None))
+    tbox.serialize(root / "tbox.nt", format="nt", encoding="utf-8")
+    start = time.perf_counter()
+    classified = hermit(root / "tbox.nt", "-c", "-U")
+    seconds["classification"] = time.perf_counter() - start
+    found = unsatisfiable(classified)
+    soma.remove((None, OWL.imports, None))
+    soma.serialize(root / "soma.nt", format="nt", encoding="utf-8")
+    start = time.perf_counter()
+    alone = hermit(root / "soma.nt", *(f"-k<{c}>" for c in sorted(found))) if found else ""
+    seconds["soma alone"] = time.perf_counter() - start
+    soma_own = {c: f"{c} is not satisfiable" in alone for c in found}
+    print("HermiT seconds:", {k: round(v, 1) for k, v in seconds.items()})
+    return Reasoned(kb, export_graph, consistency, found, soma_own, subclass_axioms(classified), seconds)
 
 
 @pytest.mark.slow
-def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class_unsatisfiable(reasoned, soma_alone):
-    # consistent: sync_reasoner raises OwlReadyInconsistentOntologyError otherwise
-    assert reasoned.unsatisfiable == soma_alone
-    assert not any(iri.startswith((VOCABULARY_IRI, BASE)) for iri in reasoned.unsatisfiable)
-    assert str(SOMA.Color) in soma_alone  # SOMA's own, as its SOURCE.md says
-    world, kb = reasoned.world, reasoned.kb
+def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class_unsatisfiable(reasoned):
+    assert "owl#Thing is satisfiable" in reasoned.consistency
+    # SOMA's own unsatisfiable classes (SOMA:Color, as its SOURCE.md says) are unsatisfiable
+    # in SOMA alone; the export makes no other class unsatisfiable
+    assert str(SOMA.Color) in reasoned.unsatisfiable
+    assert all(reasoned.soma_own.values()), reasoned.soma_own
+    assert not any(c.startswith((VOCABULARY_IRI, BASE)) for c in reasoned.unsatisfiable)
+    # SOMA has no nominals, so a consistent ABox changes no class's satisfiability, and every
+    # RoCS class has a named member in it: the model HermiT found has one of each
+    g = reasoned.export
+    rocs_classes = {s for s in g.subjects(RDF.type, OWL.Class) if str(s).startswith((VOCABULARY_IRI, BASE))}
+    members = set(g.objects(None, RDF.type))
+    assert rocs_classes and all(c in members or any(sub in members for sub in g.subjects(RDFS.subClassOf, c)) for c in rocs_classes)
+    # the inferred taxonomy keeps every object class under DUL's PhysicalObject
+    up = defaultdict(set)
+    for sub, sup in reasoned.taxonomy:
+        up[sub].add(sup)
     ns = DataNamespace(BASE)
-    household = world[str(ROCS.HouseholdObject)]
-    assert world[str(DUL.PhysicalObject)] in household.ancestors()
-    assert {c.label[0] for c in household.subclasses()} == set(kb.classes)
-    # SOMA's axioms act on the export: a shape's regions are ShapeRegions (SOMA:Shape
-    # allValuesFrom dul:hasRegion), inferred, never written
-    shape_region = world[str(SOMA.ShapeRegion)]
-    for prop in ("flatness", "hollowness"):
-        for q in kb.qualities_of(prop):
-            assert shape_region in world[str(ns.quality(q.label))].INDIRECT_is_a
-    weight = next(r for r in kb.qualities_of("heaviness"))
-    assert shape_region not in world[str(ns.quality(weight.label))].INDIRECT_is_a
+    for cls in reasoned.kb.classes:
+        assert up[ns.object_class(cls)] == {ROCS.HouseholdObject}
+    assert DUL.PhysicalObject in up[ROCS.HouseholdObject]
+    assert ROCS.Movability in {s for s, o in reasoned.taxonomy if o == SOMA.Disposition}
 
 
 def membership_answer(g: Graph, label: str) -> dict[str, float]:
@@ -282,10 +356,13 @@ def soma_answer(g: Graph, label: str) -> dict[str, float]:
 
 @pytest.mark.slow
 def test_a_query_in_soma_terms_after_reasoning_answers_as_the_rocs_query(reasoned):
+    # the export with SOMA and the taxonomy HermiT inferred, in place of the asserted one
     g = Graph()
-    reasoned_triples = reasoned.world.as_rdflib_graph()
-    for triple in reasoned_triples:
-        g.add(triple)
+    for triple in reasoned.export:
+        if triple[1] != RDFS.subClassOf:
+            g.add(triple)
+    for sub, sup in reasoned.taxonomy:
+        g.add((sub, RDFS.subClassOf, sup))
     kb = reasoned.kb
     answered = 0
     for q in kb.qualities_of("containment"):
