@@ -22,10 +22,10 @@ from typer.testing import CliRunner
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
 from kb_exporters.iri import DataNamespace
-from kb_exporters.owl import FORMATS
+from kb_exporters.owl import FORMATS, build_graph, serialize
 from kb_exporters.soma import (
     ALIGNMENT, CATALOG_FILE, MEASURED, ONTOLOGY_DIR, ONTOLOGY_FILES, SOMA, SOMA_OBJ_ONTOLOGY, USED_TERMS,
-    convert_functional_syntax, ontology_file,
+    convert_functional_syntax, ontology_file, write_offline_imports,
 )
 from kb_exporters.sparql import CLASSES_WITH_QUALITY, SOMA_CLASSES_WITH_DISPOSITION, with_value
 from kb_exporters.vocabulary import DUL, ROCS, VOCABULARY_IRI
@@ -218,13 +218,17 @@ def test_cli_refuses_what_cannot_be_aligned(generated_run, tmp_path, args, messa
 HERMIT_MEMORY_MB = 6000  # the real KB with measurements needs more than owlready2's 2000
 
 
-def hermit(ontology: Path, *actions: str) -> str:
-    """HermiT's command line on one file; its output. Fails on an inconsistent ontology."""
+def run_hermit(ontology: Path, *actions: str) -> subprocess.CompletedProcess:
     command = [
         owlready2.JAVA_EXE, f"-Xmx{HERMIT_MEMORY_MB}M", "-cp", owlready2.reasoning._HERMIT_CLASSPATH,
         "org.semanticweb.HermiT.cli.CommandLine", *actions, ontology.as_uri(),
     ]
-    result = subprocess.run(command, capture_output=True, text=True, timeout=1800)
+    return subprocess.run(command, capture_output=True, text=True, timeout=1800)
+
+
+def hermit(ontology: Path, *actions: str) -> str:
+    """HermiT's command line on one file; its output. Fails on an inconsistent ontology."""
+    result = run_hermit(ontology, *actions)
     assert result.returncode == 0, (result.stdout + result.stderr)[-2000:]
     return result.stdout
 
@@ -289,12 +293,22 @@ class Reasoned:
 
 @pytest.fixture(scope="module")
 def reasoned(real_run, tmp_path_factory) -> Reasoned:
-    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with
-    measurements (a superset of the plain aligned export); one classification of SOMA + the
-    export's TBox; one satisfiability test in SOMA alone of each class found unsatisfiable."""
+    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with the
+    measurements SOMA has attributes for; one classification of SOMA + the export's TBox; one
+    satisfiability test in SOMA alone of each class found unsatisfiable.
+
+    The ontology checked is a superset of the plain aligned export: the aligned
+    --measurements export without the measurements of properties SOMA has no attribute for.
+    Those nodes are written in RoCS terms only, which no SOMA axiom mentions, and HermiT
+    needs more than 2 GB and several minutes for the 23,000 of them.
+    """
     root = tmp_path_factory.mktemp("soma_real")
+    with Store(real_run) as store:
+        kb = ExportSource(store).kb
+        rows = [r for r in store.measurements(include_failed=True) if (r["property"], r["dimension"]) in MEASURED]
     out = root / "kb.owl"
-    kb = export(real_run, out, "owl", align="soma", measurements=True, offline_imports=True)
+    out.write_bytes(serialize(build_graph(kb, BASE, measurements=rows, align="soma"), "owl"))
+    write_offline_imports(root)
     seconds = {}
     merged_ntriples(out, root / "soma", root / "merged.nt")
     start = time.perf_counter()
@@ -304,6 +318,7 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     soma = Graph()
     for iri in ONTOLOGY_FILES:
         soma.parse(ontology_file(iri), format="xml")
+    soma.remove((None, OWL.imports, None))
     tbox = soma + tbox_of(export_graph)
     tbox.remove((None, OWL.imports, None))
     tbox.serialize(root / "tbox.nt", format="nt", encoding="utf-8")
@@ -311,12 +326,11 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     classified = hermit(root / "tbox.nt", "-c", "-U")
     seconds["classification"] = time.perf_counter() - start
     found = unsatisfiable(classified)
-    soma.remove((None, OWL.imports, None))
     soma.serialize(root / "soma.nt", format="nt", encoding="utf-8")
     start = time.perf_counter()
-    alone = hermit(root / "soma.nt", *(f"-k<{c}>" for c in sorted(found))) if found else ""
+    alone = hermit(root / "soma.nt", *(f"--consistency=<{c}>" for c in sorted(found))) if found else ""
     seconds["soma alone"] = time.perf_counter() - start
-    soma_own = {c: f"{c} is not satisfiable" in alone for c in found}
+    soma_own = {c: f"<{c}> is not satisfiable" in alone for c in found}
     print("HermiT seconds:", {k: round(v, 1) for k, v in seconds.items()})
     return Reasoned(kb, export_graph, consistency, found, soma_own, subclass_axioms(classified), seconds)
 
@@ -324,6 +338,8 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
 @pytest.mark.slow
 def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class_unsatisfiable(reasoned):
     assert "owl#Thing is satisfiable" in reasoned.consistency
+    g = reasoned.export
+    assert {SOMA.MassAttribute, SOMA.StaticFrictionAttribute} <= set(g.objects(None, RDF.type))
     # SOMA's own unsatisfiable classes (SOMA:Color, as its SOURCE.md says) are unsatisfiable
     # in SOMA alone; the export makes no other class unsatisfiable
     assert str(SOMA.Color) in reasoned.unsatisfiable
@@ -331,7 +347,6 @@ def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class
     assert not any(c.startswith((VOCABULARY_IRI, BASE)) for c in reasoned.unsatisfiable)
     # SOMA has no nominals, so a consistent ABox changes no class's satisfiability, and every
     # RoCS class has a named member in it: the model HermiT found has one of each
-    g = reasoned.export
     rocs_classes = {s for s in g.subjects(RDF.type, OWL.Class) if str(s).startswith((VOCABULARY_IRI, BASE))}
     members = set(g.objects(None, RDF.type))
     assert rocs_classes and all(c in members or any(sub in members for sub in g.subjects(RDFS.subClassOf, c)) for c in rocs_classes)
@@ -344,6 +359,25 @@ def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class
         assert up[ns.object_class(cls)] == {ROCS.HouseholdObject}
     assert DUL.PhysicalObject in up[ROCS.HouseholdObject]
     assert ROCS.Movability in {s for s, o in reasoned.taxonomy if o == SOMA.Disposition}
+
+
+@pytest.mark.slow
+def test_hermit_with_soma_does_find_a_flaw_in_dul_terms(generated_run, tmp_path):
+    # The consistency above means something only if SOMA's axioms act on the export: a
+    # RoCS quality (a region) typed as a DUL quality too breaks DUL's Region/Quality split.
+    with Store(generated_run) as store:
+        kb = ExportSource(store).kb
+    g = build_graph(kb, BASE, align="soma")
+    out = tmp_path / "kb.owl"
+    out.write_bytes(serialize(g, "owl"))
+    write_offline_imports(tmp_path)
+    merged_ntriples(out, tmp_path / "soma", tmp_path / "sound.nt")
+    assert "owl#Thing is satisfiable" in hermit(tmp_path / "sound.nt", "-k")
+    g.add((DataNamespace(BASE).quality(sorted(kb.qualities)[0]), RDF.type, DUL.Quality))
+    out.write_bytes(serialize(g, "owl"))
+    merged_ntriples(out, tmp_path / "soma", tmp_path / "flawed.nt")
+    result = run_hermit(tmp_path / "flawed.nt", "-k")
+    assert "owl#Thing is not satisfiable" in result.stdout or "Inconsistent" in result.stdout + result.stderr
 
 
 def membership_answer(g: Graph, label: str) -> dict[str, float]:
