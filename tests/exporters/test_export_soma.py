@@ -129,15 +129,15 @@ def test_measured_weights_and_roughnesses_are_soma_attributes(generated_aligned)
     ns = DataNamespace(BASE)
     seen = {"mass": 0, "friction": 0, "none": 0}
     for row in rows:
-        node = ns.measurement(row["instance"], row["repetition"], row["experiment"], row["property"], row["dimension"])
-        holder = ns.instance(row["instance"])
-        if (row["property"], row["dimension"]) == ("heaviness", "weight") and row["value"] is not None:
+        node = ns.measurement(row.instance, row.repetition, row.experiment, row.property, row.dimension)
+        holder = ns.instance(row.instance)
+        if (row.property, row.dimension) == ("heaviness", "weight") and row.value is not None:
             assert (node, RDF.type, SOMA.MassAttribute) in g and (holder, SOMA.hasMassAttribute, node) in g
-            assert g.value(node, SOMA.hasMassValue).toPython() == row["value"]
+            assert g.value(node, SOMA.hasMassValue).toPython() == row.value
             seen["mass"] += 1
-        elif row["property"] == "roughness" and row["status"] == "ok" and row["value"] < 1:
+        elif row.property == "roughness" and row.status == "ok" and row.value < 1:
             assert (node, RDF.type, SOMA.StaticFrictionAttribute) in g and (holder, SOMA.hasFrictionAttribute, node) in g
-            assert g.value(node, SOMA.hasFrictionValue).toPython() == math.tan(row["value"] * math.pi / 2)
+            assert g.value(node, SOMA.hasFrictionValue).toPython() == math.tan(row.value * math.pi / 2)
             seen["friction"] += 1
         else:
             assert not set(g.objects(node, RDF.type)) & {SOMA.MassAttribute, SOMA.StaticFrictionAttribute}
@@ -305,7 +305,7 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     root = tmp_path_factory.mktemp("soma_real")
     with Store(real_run) as store:
         kb = ExportSource(store).kb
-        rows = [r for r in store.measurements(include_failed=True) if (r["property"], r["dimension"]) in MEASURED]
+        rows = [r for r in store.measurements(include_failed=True) if (r.property, r.dimension) in MEASURED]
     out = root / "kb.owl"
     out.write_bytes(serialize(build_graph(kb, BASE, measurements=rows, align="soma"), "owl"))
     write_offline_imports(root)
