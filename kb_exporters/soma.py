@@ -276,6 +276,7 @@ def _alignment(prop: str) -> PropertyAlignment:
 
 
 def check_alignment(align: str) -> str:
+    """``align`` if it names an alignment (:data:`ALIGNMENTS`); a :class:`RocsError` otherwise."""
     if align not in ALIGNMENTS:
         raise RocsError(f"unknown alignment {align!r}; expected one of {', '.join(ALIGNMENTS)}")
     return align

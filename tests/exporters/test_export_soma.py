@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import ast
 import math
-import re
 import shutil
 import subprocess
-import time
 import xml.etree.ElementTree as ET
 from collections import defaultdict
 from dataclasses import dataclass
@@ -17,7 +15,7 @@ from pathlib import Path
 
 import owlready2
 import pytest
-from rdflib import OWL, RDF, RDFS, Graph, Literal, URIRef
+from rdflib import OWL, RDF, RDFS, Graph, URIRef
 from typer.testing import CliRunner
 
 from kb_exporters import EXPORTERS, ExportOptions, ExportSource
@@ -32,6 +30,8 @@ from kb_exporters.vocabulary import DUL, ROCS, VOCABULARY_IRI
 from rocs.cli import app
 from rocs.properties import ALL
 from rocs.store import Store
+
+from soma_hermit import hermit, merged_ntriples, run_hermit, subclass_axioms, tbox_of, unsatisfiable
 
 pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
 
@@ -209,74 +209,6 @@ def test_cli_refuses_what_cannot_be_aligned(generated_run, tmp_path, args, messa
 
 
 # --- HermiT: SOMA + SOMA-OBJ + DUL with the aligned real KB -------------------------
-#
-# owlready2 loads the export and resolves its owl:imports from the offline copies; HermiT
-# (the jar owlready2 bundles) then runs only what the claims need. owlready2's own
-# sync_reasoner would also realize every individual against SOMA's ~1000 classes, which on
-# the real KB with measurements costs many times the consistency check.
-
-HERMIT_MEMORY_MB = 6000  # the real KB with measurements needs more than owlready2's 2000
-
-
-def run_hermit(ontology: Path, *actions: str) -> subprocess.CompletedProcess:
-    command = [
-        owlready2.JAVA_EXE, f"-Xmx{HERMIT_MEMORY_MB}M", "-cp", owlready2.reasoning._HERMIT_CLASSPATH,
-        "org.semanticweb.HermiT.cli.CommandLine", *actions, ontology.as_uri(),
-    ]
-    return subprocess.run(command, capture_output=True, text=True, timeout=1800)
-
-
-def hermit(ontology: Path, *actions: str) -> str:
-    """HermiT's command line on one file; its output. Fails on an inconsistent ontology."""
-    result = run_hermit(ontology, *actions)
-    assert result.returncode == 0, (result.stdout + result.stderr)[-2000:]
-    return result.stdout
-
-
-def unsatisfiable(output: str) -> set[str]:
-    """The classes of ``-U``'s answer (those equivalent to owl:Nothing)."""
-    lines = output.split("Classes equivalent to 'owl:Nothing':", 1)[1].splitlines()[1:]
-    found = set()
-    for line in lines:
-        if not line.startswith("\t"):
-            break
-        if line.strip().startswith("<"):
-            found.add(line.strip()[1:-1])
-    return found
-
-
-def subclass_axioms(output: str) -> list[tuple[URIRef, URIRef]]:
-    """The inferred taxonomy ``-c`` prints, as ``(sub, super)`` pairs."""
-    pattern = re.compile(r"^SubClassOf\( <([^>]+)> <([^>]+)> \)$", re.M)
-    return [(URIRef(a), URIRef(b)) for a, b in pattern.findall(output)]
-
-
-def merged_ntriples(export_path: Path, soma_dir: Path, out: Path) -> owlready2.World:
-    """The export and the ontologies it imports, resolved from ``soma_dir``, as one N-Triples
-    file (without the owl:imports HermiT would try to fetch)."""
-    owlready2.onto_path.insert(0, str(soma_dir))
-    try:
-        world = owlready2.World()
-        world.get_ontology(export_path.as_uri()).load()
-    finally:
-        owlready2.onto_path.remove(str(soma_dir))
-    with open(out, "wb") as f:
-        world.save(f, format="ntriples", filter=lambda graph, s, p, o, d: p != owlready2.owl_imports)
-    return world
-
-
-TBOX_PREDICATES = {RDFS.subClassOf, RDFS.subPropertyOf, RDFS.range, RDFS.domain, OWL.disjointWith, OWL.imports}
-DECLARED = {OWL.Class, OWL.ObjectProperty, OWL.DatatypeProperty, OWL.AnnotationProperty, OWL.FunctionalProperty, OWL.Ontology}
-
-
-def tbox_of(g: Graph) -> Graph:
-    """The terminological part of an export: declarations and axioms, no individual."""
-    out = Graph()
-    for s, p, o in g:
-        if p in TBOX_PREDICATES or (p == RDF.type and o in DECLARED):
-            out.add((s, p, o))
-    return out
-
 
 @dataclass
 class Reasoned:
@@ -288,7 +220,7 @@ class Reasoned:
     unsatisfiable: set[str]
     soma_own: dict[str, bool]
     taxonomy: list[tuple[URIRef, URIRef]]
-    seconds: dict[str, float]
+    seconds: dict[str, tuple[float, float]]
 
 
 @pytest.fixture(scope="module")
@@ -311,9 +243,7 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     write_offline_imports(root)
     seconds = {}
     merged_ntriples(out, root / "soma", root / "merged.nt")
-    start = time.perf_counter()
-    consistency = hermit(root / "merged.nt", "-k")
-    seconds["consistency"] = time.perf_counter() - start
+    consistency = hermit(root / "merged.nt", "-k", seconds=seconds, step="consistency")
     export_graph = Graph().parse(out, format="xml")
     soma = Graph()
     for iri in ONTOLOGY_FILES:
@@ -322,16 +252,12 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     tbox = soma + tbox_of(export_graph)
     tbox.remove((None, OWL.imports, None))
     tbox.serialize(root / "tbox.nt", format="nt", encoding="utf-8")
-    start = time.perf_counter()
-    classified = hermit(root / "tbox.nt", "-c", "-U")
-    seconds["classification"] = time.perf_counter() - start
+    classified = hermit(root / "tbox.nt", "-c", "-U", seconds=seconds, step="classification")
     found = unsatisfiable(classified)
     soma.serialize(root / "soma.nt", format="nt", encoding="utf-8")
-    start = time.perf_counter()
-    alone = hermit(root / "soma.nt", *(f"--consistency=<{c}>" for c in sorted(found))) if found else ""
-    seconds["soma alone"] = time.perf_counter() - start
+    alone = hermit(root / "soma.nt", *(f"--consistency=<{c}>" for c in sorted(found)), seconds=seconds, step="soma alone") if found else ""
     soma_own = {c: f"<{c}> is not satisfiable" in alone for c in found}
-    print("HermiT seconds:", {k: round(v, 1) for k, v in seconds.items()})
+    print("HermiT (wall s, CPU s):", seconds)
     return Reasoned(kb, export_graph, consistency, found, soma_own, subclass_axioms(classified), seconds)
 
 
@@ -358,7 +284,7 @@ def test_hermit_finds_soma_with_the_aligned_real_kb_consistent_and_no_rocs_class
     for cls in reasoned.kb.classes:
         assert up[ns.object_class(cls)] == {ROCS.HouseholdObject}
     assert DUL.PhysicalObject in up[ROCS.HouseholdObject]
-    assert ROCS.Movability in {s for s, o in reasoned.taxonomy if o == SOMA.Disposition}
+    assert ALIGNMENT["movability"].quality_class in {s for s, o in reasoned.taxonomy if o == SOMA.Disposition}
 
 
 @pytest.mark.slow
