@@ -13,11 +13,17 @@ import json
 from pathlib import Path
 from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from rocs.core.errors import RocsError
+from rocs.core.limits import YAML_MAX_BYTES, LimitsConfig
+from rocs.core.names import shorten
 from rocs.core.definitions import FUNCTIONAL, KNOWLEDGE
+from rocs.safe_files import read_regular_file
+from rocs.strict_yaml import load_text
+
+# A seed is handed to numpy and scikit-learn, which take 0 .. 2^32 - 1.
+MAX_SEED = 2**32 - 1
 
 DEFAULT_CONFIG = Path("config/rocs.yaml")
 
@@ -33,7 +39,7 @@ ABSOLUTE_K_DEFAULT = 6
 class KnowledgeConfig(_Strict):
     """Parameters of knowledge generation (paper section 3)."""
 
-    seed: int = Field(0, description="seed of k-means initialisation")
+    seed: int = Field(0, ge=0, le=MAX_SEED, description="seed of k-means initialisation")
     k_default: int = Field(4, ge=1, description="number of qualities per property")
     k: dict[str, int] = Field(default_factory=dict, description="per-property k, overrides k_default")
     aggregation: Literal["mean", "median"] = Field("mean", description="how repetitions of an instance are aggregated")
@@ -82,7 +88,7 @@ class ExtractionConfig(_Strict):
     ransac_threshold: float = Field(0.02, gt=0, description="RANSAC inlier distance, metres")
     normal_agreement: float = Field(0.95, gt=0, le=1, description="share of plane points whose normals must agree for flatness")
     hollowness_min_depth: float = Field(0.01, ge=0, description="h - b below this (metres) sanitizes hollowness to 0")
-    seed: int = Field(0, description="seed of RANSAC sampling")
+    seed: int = Field(0, ge=0, le=MAX_SEED, description="seed of RANSAC sampling")
     # Implementation parameters of rocs.features (not in the paper).
     roi_radius: float = Field(0.65, gt=0, description="object ROI: radius around the reference marker, metres")
     roi_height: float = Field(0.6, gt=0, description="object ROI: top above the table, metres")
@@ -283,7 +289,7 @@ class AcquisitionConfig(_Strict):
     """Parameters of acquisition on the twin."""
 
     catalog: Path = Path("config/catalog/household.yaml")
-    seed: int = 0
+    seed: int = Field(0, ge=0, le=MAX_SEED)
     workers: int = Field(1, ge=1)
     twin: TwinConfig = TwinConfig()
     experiments: ExperimentConfig = ExperimentConfig()
@@ -299,7 +305,7 @@ class AcquisitionConfig(_Strict):
 class EvaluationConfig(_Strict):
     """Parameters of the paper's evaluation (section 4) as ``rocs evaluate report`` runs it."""
 
-    seed: int = Field(0, description="seed of the semantics k-means and of the substitution scenarios")
+    seed: int = Field(0, ge=0, le=MAX_SEED, description="seed of the semantics k-means and of the substitution scenarios")
     semantics_k: list[int] = Field(default_factory=lambda: list(range(2, 12)), description="k of each row of the semantics pyramid")
     substitution_choices: int = Field(5, ge=1, description="available classes drawn for each substitution scenario")
 
@@ -347,6 +353,20 @@ class RocsConfig(_Strict):
             raise ValueError(f"task {both[0]!r} is defined both in tasks and in substitution.tasks; keep one")
         return self
 
+    # Bounds on work, not parameters of results: out of the digest, like the store.
+    limits: LimitsConfig = Field(LimitsConfig(), exclude=True)
+
+    @model_validator(mode="after")
+    def _within_limits(self):
+        limits, knowledge = self.limits, self.knowledge
+        bounded = {"knowledge.k_default": knowledge.k_default, "knowledge.k_absolute": knowledge.k_absolute}
+        for name, k in {**bounded, **{f"knowledge.k.{p}": v for p, v in knowledge.k.items()}}.items():
+            if k > limits.max_k:
+                raise ValueError(f"{name} is {k}, above limits.max_k = {limits.max_k}; lower it or raise the limit")
+        if knowledge.n_init > limits.max_restarts:
+            raise ValueError(f"knowledge.n_init is {knowledge.n_init}, above limits.max_restarts = {limits.max_restarts}; lower it or raise the limit")
+        return self
+
     def digest(self) -> str:
         """A stable hash of the configuration, recorded with every run."""
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()[:16]
@@ -363,38 +383,48 @@ def _format_location(loc: tuple) -> str:
 
 
 def load_yaml(path: Path) -> object:
-    """Read a YAML file, with errors that name the file and the line."""
+    """Read a YAML file strictly (:mod:`rocs.strict_yaml`), with errors that name the file
+    and the line; a directory, a FIFO, a link or an unreadable file is an error too."""
     path = Path(path)
+    data = read_regular_file(path, YAML_MAX_BYTES, what="configuration file", limit_key="the YAML size limit")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise RocsError(f"{path}: configuration file not found") from None
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    try:
-        # libyaml's loader, when present, reads a generated 10^4-instance catalog 4x faster.
-        return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "somewhere"
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise RocsError(f"{path}: malformed YAML at {where}: {problem}") from None
+    return load_text(text, str(path))
+
+
+def _cut(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def _json_value(value):
+    # YAML dates and the like: validated as their text, which no field accepts as a number.
+    return str(value)
 
 
 def validate(model: type[BaseModel], data: object, path: Path):
-    """Validate ``data`` read from ``path`` into ``model`` with file-and-key errors."""
+    """Validate ``data`` read from ``path`` into ``model`` with file-and-key errors.
+
+    Validation is strict, as JSON: ``true`` is not the integer 1 and ``"3"`` is not 3,
+    while a list is a tuple and a string a path, as YAML writes them.
+    """
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise RocsError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
     try:
-        return model.model_validate(data)
+        return model.model_validate_json(json.dumps(data, default=_json_value), strict=True)
     except ValidationError as exc:
         lines = [f"{path}: invalid configuration"]
         for err in exc.errors():
             got = err.get("input")
-            got_text = "" if isinstance(got, dict) else f" (got {got!r})"
-            lines.append(f"  key {_format_location(err['loc'])}: {err['msg']}{got_text}")
+            # The value, cut short: a message must not copy a huge input back.
+            got_text = "" if isinstance(got, (dict, list)) else f" (got {shorten(got) if isinstance(got, str) else _cut(repr(got))})"
+            lines.append(f"  key {_format_location(err['loc'])}: {_cut(err['msg'], 300)}{got_text}")
+            if len(lines) > 20:
+                lines.append(f"  ... and {len(exc.errors()) - 20} more")
+                break
         raise RocsError("\n".join(lines)) from None
 
 

@@ -20,9 +20,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from rocs.core.errors import RocsError
+from rocs.core.limits import DEFAULT_LIMITS, LimitsConfig
+from rocs.core.names import check_number, shorten, split_instance
+from rocs.core.ranges import check_value
 from rocs.properties import ALL, FUNCTIONAL, PHYSICAL, PropertyDef, compose
 from rocs.core.status import Status
 from rocs.core.records import ObservationRecord
+from rocs.safe_files import read_regular_file
 from rocs.store import Store
 
 INSTANCE_COLUMN = "instance_name"
@@ -35,7 +39,12 @@ _FILE_STEM = {"heaviness": "weight"}
 _PROPERTY_OF_STEM = {_FILE_STEM.get(name, name): name for name in ALL}
 
 # <class>_<number>_<repetition>: the class is everything before the last two numbers.
-_OBSERVATION_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)_(?P<repetition>\d+)$", re.DOTALL)
+# ASCII digits only: \d also matches look-alike digits, which int() folds to ASCII ones.
+_OBSERVATION_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>[0-9]+)_(?P<repetition>[0-9]+)$", re.DOTALL)
+# A decimal number as the published files write it, and nothing else: float() also takes
+# "1_000", full-width digits and surrounding whitespace of every kind.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+_NON_FINITE = {sign + word for sign in ("", "+", "-") for word in ("nan", "inf", "infinity")}
 _INSTANCE_NAME = re.compile(r"^(?P<cls>.+?)_(?P<number>\d+)$", re.DOTALL)
 
 # The real containment.csv names three columns for four values per row.
@@ -57,6 +66,17 @@ def parse_observation_name(name: str) -> tuple[str, int, int]:
     if not match:
         raise ValueError(f"instance name {name!r} is not <class>_<number>_<repetition>")
     return match["cls"], int(match["number"]), int(match["repetition"])
+
+
+def _checked_observation_name(name: str, where: str, limits: LimitsConfig) -> tuple[str, int, int]:
+    """``parse_observation_name`` with the name rule and the number limits applied."""
+    parts = name.rsplit("_", 2)
+    # Any digits make the shape (look-alike ones are then refused by name, not as a shape).
+    if len(parts) < 3 or not parts[0] or not all(p.isdigit() for p in parts[1:]):
+        raise RocsError(f"{where}: instance name {shorten(name)} is not <class>_<number>_<repetition>")
+    instance, repetition = f"{parts[0]}_{parts[1]}", parts[2]
+    cls, number = split_instance(instance, where, limits.max_instance_number)
+    return cls, number, check_number(repetition, "repetition", where, limits.max_repetition)
 
 
 def instance_sort_key(instance: str) -> tuple[str, int]:
@@ -98,19 +118,33 @@ class ImportResult:
 
 
 def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+    text = text.strip(" ")
+    return bool(_DECIMAL.fullmatch(text)) or text.lower() in _NON_FINITE
 
 
-def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> PropertyFile:
+def _parse_number(cell: str) -> float | None:
+    """The cell's value; ``None`` when it is not a decimal number (NaN and infinities are
+    numbers here, refused by the caller with their own message)."""
+    text = cell.strip(" ")
+    if _DECIMAL.fullmatch(text) or text.lower() in _NON_FINITE:
+        return float(text)
+    return None
+
+
+def _check_lines(path: Path, text: str, limit: int) -> None:
+    for number, line in enumerate(text.split("\n"), 1):
+        if len(line) > limit:
+            raise RocsError(f"{path}:{number}: line of {len(line)} characters, longer than the limit {limit} (limits.line_max_chars)")
+
+
+def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str], limits: LimitsConfig = DEFAULT_LIMITS) -> PropertyFile:
+    data = read_regular_file(path, limits.file_max_mb * 2**20, what="dataset file")
     try:
         # Bytes, not read_text: universal newlines would turn a quoted CR into LF.
-        text = path.read_bytes().decode("utf-8-sig")
+        text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise RocsError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    _check_lines(path, text, limits.line_max_chars)
     rows = []
     # strict: an unterminated quote is an error, not a field that swallows the file.
     reader = csv.reader(io.StringIO(text, newline=""), strict=True)
@@ -155,21 +189,20 @@ def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> P
     classes: dict[str, str] = {}
     for line, row in rows:
         name = row[0].strip()
-        try:
-            cls, number, repetition = parse_observation_name(name)
-        except ValueError as exc:
-            raise RocsError(f"{path}:{line}: {exc}") from None
+        cls, number, repetition = _checked_observation_name(name, f"{path}:{line}", limits)
         if len(row) - 1 != width:
             raise RocsError(f"{path}:{line}: {name} has {len(row) - 1} values, expected {width} ({','.join(prop.dimensions)})")
         values = [math.nan] * width
         for j, cell in enumerate(row[1:]):
             column = prop.dimensions[order[j]]
-            try:
-                value = float(cell)
-            except ValueError:
-                raise RocsError(f"{path}:{line}: column {column} of {name} is {cell!r}, not a number") from None
+            value = _parse_number(cell)
+            if value is None:
+                raise RocsError(f"{path}:{line}: column {column} of {name} is {shorten(cell)}, not a number") from None
             if not math.isfinite(value):
                 raise RocsError(f"{path}:{line}: column {column} of {name} is {cell.strip()}, expected a finite number")
+            problem = check_value(prop.name, column, value, limits)
+            if problem:
+                raise RocsError(f"{path}:{line}: column {column} of {name} is {cell.strip()}: {problem}; refusing the file (nothing is stored)")
             values[order[j]] = value
         instance = f"{cls}_{number}"
         key = (instance, repetition)
@@ -181,39 +214,63 @@ def _read_property_file(path: Path, prop: PropertyDef, warnings: list[str]) -> P
     return PropertyFile(path, prop, parsed, classes, lines)
 
 
-def _check_repetitions(files: list[PropertyFile]) -> None:
-    """Every instance has repetitions 1..n, the same ones in every file."""
-    reference = files[0]
+def _check_repetitions(files: list[PropertyFile], warnings: list[str]) -> None:
+    """Every instance has repetitions 1..n in each file, and every file that holds an
+    instance holds the same repetitions of it.
+
+    A file may leave an instance out entirely: a dataset measured only in part (a store
+    holding the published data and a dataset with a size file only, exported again) is
+    data, not damage. That is a warning; a missing repetition is an error.
+    """
+    reps_of: list[dict[str, set[int]]] = []
     for pf in files:
         by_instance: dict[str, set[int]] = defaultdict(set)
         for instance, repetition in pf.rows:
             by_instance[instance].add(repetition)
         for instance, reps in sorted(by_instance.items()):
-            expected = set(range(1, max(reps) + 1))
-            if reps != expected:
-                missing = sorted(expected - reps)
+            # max(reps) is bounded by limits.max_repetition, checked as each row was read.
+            if len(reps) != max(reps):
+                missing = sorted(set(range(1, max(reps) + 1)) - reps)
                 raise RocsError(f"{pf.path}: {instance} lacks repetition(s) {missing} (has {sorted(reps)})")
-        if pf is reference:
-            continue
-        only_here = sorted(pf.rows.keys() - reference.rows.keys())
-        only_there = sorted(reference.rows.keys() - pf.rows.keys())
-        if only_here or only_there:
-            examples = [f"{i} repetition {r} only in {pf.path.name}" for i, r in only_here[:3]]
-            examples += [f"{i} repetition {r} missing from {pf.path.name} (in {reference.path.name})" for i, r in only_there[:3]]
-            raise RocsError(f"{pf.path.parent}: files disagree on the observations they hold: " + "; ".join(examples))
+        reps_of.append(by_instance)
+    first_holder: dict[str, int] = {}
+    for index, by_instance in enumerate(reps_of):
+        for instance in by_instance:
+            first_holder.setdefault(instance, index)
+    for index, pf in enumerate(files):
+        examples = []
+        for instance, reps in sorted(reps_of[index].items()):
+            ref_index = first_holder[instance]
+            if ref_index == index:
+                continue
+            reference, ref_reps = files[ref_index], reps_of[ref_index][instance]
+            examples += [f"{instance} repetition {r} only in {pf.path.name}" for r in sorted(reps - ref_reps)]
+            examples += [f"{instance} repetition {r} missing from {pf.path.name} (in {reference.path.name})" for r in sorted(ref_reps - reps)]
+        if examples:
+            raise RocsError(f"{pf.path.parent}: files disagree on the observations they hold: " + "; ".join(examples[:6]))
+    for pf, by_instance in zip(files, reps_of):
+        absent = sorted(set(first_holder) - by_instance.keys(), key=instance_sort_key)
+        if absent:
+            shown = ", ".join(absent[:5]) + (f" and {len(absent) - 5} more" if len(absent) > 5 else "")
+            warnings.append(f"{pf.path.name}: no values for {len(absent)} instance(s) other files hold ({shown}); they are imported without {pf.prop.name}")
 
 
-def read_rocs_dir(src: Path) -> ImportResult:
+def read_rocs_dir(src: Path, limits: LimitsConfig = DEFAULT_LIMITS) -> ImportResult:
     """Read a directory in the RoCS layout into observation records.
 
     Functional files present are checked against the composition of the physical values;
     a mismatch is a warning (the real data has one) and the file's values are kept as
-    given. Functional files absent are composed later, by knowledge generation.
+    given. Functional files absent are composed later, by knowledge generation. Every
+    name, number and value is checked (:mod:`rocs.core.names`, :mod:`rocs.core.ranges`,
+    ``limits``) before anything is returned.
     """
     src = Path(src)
     if not src.is_dir():
-        raise RocsError(f"{src}: not a directory")
-    csv_paths = sorted(p for p in src.iterdir() if p.suffix.lower() == ".csv")
+        raise RocsError(f"{src}: not a directory" if src.exists() else f"{src}: no such directory; give a directory of RoCS CSV files")
+    try:
+        csv_paths = sorted(p for p in src.iterdir() if p.suffix.lower() == ".csv")
+    except PermissionError:
+        raise RocsError(f"{src}: directory is not readable (permission denied)") from None
     if not csv_paths:
         raise RocsError(f"{src}: no CSV files; expected {', '.join(file_name(p) for p in ALL)}")
     warnings: list[str] = []
@@ -222,22 +279,28 @@ def read_rocs_dir(src: Path) -> ImportResult:
         prop_name = _PROPERTY_OF_STEM.get(path.stem)
         if prop_name is None:
             raise RocsError(f"{path}: unknown property file; expected one of {', '.join(sorted(file_name(p) for p in ALL))}")
-        files.append(_read_property_file(path, ALL[prop_name], warnings))
+        files.append(_read_property_file(path, ALL[prop_name], warnings, limits))
     physical = [f for f in files if f.prop.is_physical]
     functional = [f for f in files if not f.prop.is_physical]
     if not physical:
         raise RocsError(f"{src}: no physical property file; expected at least one of {', '.join(file_name(p) for p in PHYSICAL)}")
-    _check_repetitions(files)
-    classes = physical[0].classes
+    if not any(pf.rows for pf in files):
+        raise RocsError(f"{src}: the files hold a header but no observations; nothing to import (no run is recorded)")
+    _check_repetitions(files, warnings)
+    classes: dict[str, str] = {}
+    for pf in files:
+        for instance, cls in pf.classes.items():
+            classes.setdefault(instance, cls)
 
-    keys = sorted(physical[0].rows, key=lambda k: (*instance_sort_key(k[0]), k[1]))
+    all_keys = set().union(*(pf.rows.keys() for pf in files))
+    keys = sorted(all_keys, key=lambda k: (*instance_sort_key(k[0]), k[1]))
     values_by_key = {
-        key: {pf.prop.name: dict(zip(pf.prop.dimensions, pf.rows[key])) for pf in physical}
+        key: {pf.prop.name: dict(zip(pf.prop.dimensions, pf.rows[key])) for pf in physical if key in pf.rows}
         for key in keys
     }
     for pf in functional:
         mismatched = sorted(
-            (k for k in keys if (composed := compose(pf.prop, values_by_key[k])) is not None and composed != pf.rows[k]),
+            (k for k in keys if k in pf.rows and (composed := compose(pf.prop, values_by_key[k])) is not None and composed != pf.rows[k]),
             key=lambda k: (*instance_sort_key(k[0]), k[1]),
         )
         if mismatched:
@@ -252,6 +315,8 @@ def read_rocs_dir(src: Path) -> ImportResult:
         instance, repetition = key
         by_experiment: dict[str, dict] = defaultdict(dict)
         for pf in files:
+            if key not in pf.rows:
+                continue
             experiment = pf.prop.experiment if pf.prop.is_physical else FUNCTIONAL_EXPERIMENT
             for dim, value in zip(pf.prop.dimensions, pf.rows[key]):
                 by_experiment[experiment][(pf.prop.name, dim)] = (value, Status.OK, "")
@@ -260,9 +325,13 @@ def read_rocs_dir(src: Path) -> ImportResult:
     return ImportResult(records, warnings, {pf.path.name: len(pf.rows) for pf in files})
 
 
-def import_rocs(src: Path, store: Store, *, config_json: dict, config_hash: str) -> dict:
+def import_rocs(src: Path, store: Store, *, config_json: dict, config_hash: str, limits: LimitsConfig = DEFAULT_LIMITS) -> dict:
     """Validate ``src`` completely, then store it in one transaction; return the report."""
-    result = read_rocs_dir(src)
+    return store_import(read_rocs_dir(src, limits), src, store, config_json=config_json, config_hash=config_hash)
+
+
+def store_import(result: ImportResult, src: Path, store: Store, *, config_json: dict, config_hash: str) -> dict:
+    """Store what :func:`read_rocs_dir` read from ``src``, in one transaction; the report."""
     with store.transaction() as conn:
         run_id = store.begin_run(conn, "import-rocs", config=config_json, config_hash=config_hash, seeds={}, details={"source": str(src), "warnings": result.warnings})
         inserted, skipped = store.add_observations(result.records, run_id=run_id, conn=conn)

@@ -43,7 +43,8 @@ def generate_values(classes: list[str], instances: int, repetitions: int, seed: 
                     if p == "size":
                         v = v / v.max()  # size is normalised by its largest dimension
                     if p == "heaviness":
-                        v = np.round(v * 2.0, 3)  # kilograms at the scale's 1 g resolution
+                        # kilograms at the scale's 1 g resolution; an object weighs at least that
+                        v = np.maximum(np.round(v * 2.0, 3), 0.001)
                     out[p][(instance, r)] = [float(x) for x in v]
     return out
 

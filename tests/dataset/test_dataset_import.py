@@ -117,9 +117,19 @@ def test_header_names_choose_the_column_order(tmp_path):
 def test_files_disagreeing_on_observations_are_an_error(tmp_path):
     src = generate_rocs_dataset(tmp_path / "src", ["cup"], 2, 2, seed=0)
     lines = (src / "rigidity.csv").read_text().splitlines()
-    (src / "rigidity.csv").write_text("\n".join(line for line in lines if not line.startswith("cup_2_")) + "\n")
-    with pytest.raises(RocsError, match="missing from rigidity.csv"):
+    (src / "rigidity.csv").write_text("\n".join(line for line in lines if not line.startswith("cup_2_2")) + "\n")
+    with pytest.raises(RocsError, match="cup_2 repetition 2 missing from rigidity.csv"):
         read_rocs_dir(src)
+
+
+def test_a_file_leaving_an_instance_out_is_a_partial_dataset_with_a_warning(tmp_path):
+    src = generate_rocs_dataset(tmp_path / "src", ["cup"], 2, 2, seed=0)
+    lines = (src / "rigidity.csv").read_text().splitlines()
+    (src / "rigidity.csv").write_text("\n".join(line for line in lines if not line.startswith("cup_2_")) + "\n")
+    result = read_rocs_dir(src)
+    assert any("rigidity.csv: no values for 1 instance(s) other files hold (cup_2)" in w for w in result.warnings)
+    rigidity = {(r.instance, r.repetition) for r in result.records if r.experiment == "rigidity"}
+    assert rigidity == {("cup_1", 1), ("cup_1", 2)}
 
 
 def test_changed_values_for_a_stored_observation_are_refused(tmp_path):

@@ -12,12 +12,11 @@ from rocs.dataset import read_rocs_dir, write_rocs_dir
 from rocs.store import Store
 from rocs.synthetic import write_rocs_layout
 
-# Class names: any text without surrounding whitespace (the reader strips it, as people
-# write "cup_1_1, 0.5") and not ending in "_<digits>" ambiguity-free by construction.
-class_names = st.text(
-    alphabet=st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"), min_size=1, max_size=12
-).map(str.strip).filter(lambda s: s != "" and s != "instance_name")
-finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# Class names: any name the one name rule (rocs.core.names) admits, underscores and
+# trailing digits included ("a_1" is class a_1 of instance a_1_2).
+class_names = st.from_regex(r"\A[A-Za-z][A-Za-z0-9_\-]{0,11}\Z").filter(lambda s: s != "instance_name")
+# Any double in the physical range of a normalised property (rocs.core.ranges).
+finite = st.floats(min_value=-0.25, max_value=1.25, allow_nan=False, allow_infinity=False, width=64)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
