@@ -8,6 +8,8 @@ plain values ready for JSON.
 
 from __future__ import annotations
 
+import os
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,8 +17,10 @@ import clingo
 
 from kb_exporters.asp import _CONSTANT, facts, symbol_name, term
 from rocs.core.errors import RocsError
+from rocs.core.limits import DEFAULT_LIMITS, LimitsConfig
 from rocs.knowledge import KnowledgeBase
 
+from reasoning.bounded import solve_bounded
 from reasoning.solving import Solver
 from reasoning.substitution import kind_of
 
@@ -90,6 +94,7 @@ def run_query(
     max_models: int = 0,
     name: str = "<query>",
     time_limit: float | None = None,
+    limits: LimitsConfig | None = None,
 ) -> QueryResult:
     """Run a query program with the KB facts.
 
@@ -101,11 +106,16 @@ def run_query(
         max_models: stop after this many answer sets; 0 for all. Programs with an
             optimization statement return their optimal answer sets only.
         time_limit: seconds the search may take (grounding excluded), or ``None``.
+        limits: when given, grounding and solving run in a child process bounded by
+            ``limits.query_seconds`` (or ``time_limit`` when shorter) and
+            ``limits.query_memory_mb`` (:mod:`reasoning.bounded`), and stopped at once by
+            Ctrl-C; the command line passes the configuration's. Without it they run
+            here (the server bounds its worker processes itself).
 
     Raises:
         RocsError: a missing file, a syntax or grounding error (with clingo's location),
-            an unknown available object, a program without answer sets, or a search
-            stopped at ``time_limit``.
+            an unknown available object, a program without answer sets, a search
+            stopped at ``time_limit``, a limit reached or Ctrl-C.
     """
     if max_models < 0:
         raise RocsError(f"max_models must be >= 0, got {max_models}")
@@ -118,6 +128,10 @@ def run_query(
         except RuntimeError as exc:
             raise RocsError(f"--const {key}={val}: not a clingo term: {str(exc).strip()}") from None
         arguments += ["-c", f"{key}={val}"]
+    if limits is not None:
+        return _run_bounded(kb, program, arguments, available=available, name=name, limits=limits, time_limit=time_limit)
+    if isinstance(program, Path):
+        _check_program_file(program, DEFAULT_LIMITS)
     solver = Solver(arguments, time_limit=time_limit)
     if isinstance(program, Path):
         solver.load(program)
@@ -126,13 +140,7 @@ def run_query(
         solver.add(program, name)
         label = name
     solver.add(facts(kb), "KB facts")
-    if isinstance(available, str):
-        raise RocsError(f"available: expected a list of names, got the string {available!r}")
-    names = list(available)
-    for obj in names:
-        kind_of(kb, obj, "available")
-    if len(set(names)) != len(names):
-        raise RocsError("available: an object is listed twice")
+    names = _available_names(kb, available)
     if names:
         solver.add("".join(f"available({term(n)}).\n" for n in names), "available objects")
     solver.ground()
@@ -140,3 +148,54 @@ def run_query(
     if not models:
         raise RocsError(f"{label}: no answer set with the KB facts (the program is unsatisfiable)")
     return QueryResult(label, models, exhausted, solver.warnings())
+
+
+def _available_names(kb: KnowledgeBase, available) -> list[str]:
+    if isinstance(available, str):
+        raise RocsError(f"available: expected a list of names, got the string {available!r}")
+    names = list(available)
+    for obj in names:
+        kind_of(kb, obj, "available")
+    if len(set(names)) != len(names):
+        raise RocsError("available: an object is listed twice")
+    return names
+
+
+def _run_bounded(kb: KnowledgeBase, program: Path | str, arguments: list[str], *, available, name: str, limits: LimitsConfig, time_limit: float | None) -> QueryResult:
+    files: list[Path] = []
+    programs: list[tuple[str, str]] = []
+    if isinstance(program, Path):
+        _check_program_file(program, limits)
+        files.append(program)
+        label = str(program)
+    else:
+        programs.append((program, name))
+        label = name
+    programs.append((facts(kb), "KB facts"))
+    names = _available_names(kb, available)
+    if names:
+        programs.append(("".join(f"available({term(n)}).\n" for n in names), "available objects"))
+    seconds = limits.query_seconds if time_limit is None else min(limits.query_seconds, time_limit)
+    solved = solve_bounded(arguments, files=files, programs=programs, seconds=seconds, memory_mb=limits.query_memory_mb, label=label)
+    models, exhausted = solved.models, solved.exhausted
+    if not models:
+        raise RocsError(f"{label}: no answer set with the KB facts (the program is unsatisfiable)")
+    return QueryResult(label, models, exhausted, solved.warnings)
+
+
+def _check_program_file(path: Path, limits: LimitsConfig) -> None:
+    """A program is a regular file of bounded size: clingo would block on a FIFO and read
+    a file of any size into memory before the child's limit could help."""
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise RocsError(f"{path}: program file not found") from None
+    except OSError as exc:
+        raise RocsError(f"{path}: cannot read the program file ({exc.strerror})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise RocsError(f"{path}: not a regular file; give a .lp program file")
+    if not os.access(path, os.R_OK):
+        raise RocsError(f"{path}: program file is not readable (permission denied)")
+    if info.st_size > limits.file_max_mb * 2**20:
+        raise RocsError(f"{path}: {info.st_size} bytes, more than limits.file_max_mb = {limits.file_max_mb} MiB")
+

@@ -22,7 +22,10 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import os
 import platform
+import sqlite3
+import urllib.parse
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
@@ -285,19 +288,32 @@ class Store:
 
     def __init__(self, location: Path | str, *, create: bool = False):
         self.location = display_url(str(location))
+        # Set when this user may not write the store: it is opened for reading, and a
+        # write is refused with that reason instead of SQLite's "readonly database".
+        self.read_only = False
+        self._integrity_checked = False
         url = store_url(location)
         if url.startswith("sqlite:///"):
             path = Path(url.removeprefix("sqlite:///"))
+            self.path: Path | None = path
+            _check_store_path(path, create)
             if not path.exists():
                 if not create:
                     raise RocsError(f"{path}: no RoCS store here (run `rocs import-rocs` or `rocs acquire` first)")
                 path.parent.mkdir(parents=True, exist_ok=True)
-            self.engine = sa.create_engine(url, connect_args={"timeout": 60})
+            elif not _writable(path):
+                self.read_only = True
+            if self.read_only:
+                uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
+                self.engine = sa.create_engine("sqlite://", creator=lambda: sqlite3.connect(uri, uri=True, timeout=60, check_same_thread=False))
+            else:
+                self.engine = sa.create_engine(url, connect_args={"timeout": 60})
             sa.event.listen(self.engine, "connect", _sqlite_pragmas)
             # pysqlite commits DDL implicitly; take transactions over so that creating the
             # schema is as atomic as every other write (a kill mid-creation leaves nothing).
             sa.event.listen(self.engine, "begin", _sqlite_begin)
         else:
+            self.path = None
             self.engine = _server_engine(url)
         self._check_or_create_schema(create)
 
@@ -314,6 +330,17 @@ class Store:
         if not tables:
             if not create:
                 raise RocsError(f"{self.location}: empty database, not a RoCS store")
+            if self.read_only:
+                raise RocsError(f"{self.location}: empty database, and read-only for this user: cannot create a store in it")
+            if self.engine.dialect.name == "sqlite":
+                # WAL lets readers (a report) run while a writer (an acquisition) commits.
+                # Set once, here: the mode is kept in the file, and setting it on every
+                # connection wrote to stores that were only being read.
+                raw = self.engine.raw_connection()
+                try:
+                    raw.cursor().execute("PRAGMA journal_mode=WAL")
+                finally:
+                    raw.close()
             with self._write_transaction() as conn:
                 # Several writers may find a shared database empty at once: the first to
                 # get the lock creates the schema, the others find it made.
@@ -329,7 +356,10 @@ class Store:
             rows = dict(conn.execute(sa.select(meta_table.c.key, meta_table.c.value)).all())
         if rows.get("format") != "rocs-store":
             raise RocsError(f"{self.location}: not a RoCS store (meta.format is {rows.get('format')!r})")
-        version = int(rows.get("schema_version", "0"))
+        text = str(rows.get("schema_version", "0"))
+        if not (text.isascii() and text.isdigit()):
+            raise RocsError(f"{self.location}: damaged store: meta.schema_version is {text[:40]!r}, not a number; {RECOVERY}")
+        version = int(text)
         if version > SCHEMA_VERSION:
             raise RocsError(
                 f"{self.location}: store schema version {version} is newer than this RoCS understands "
@@ -337,6 +367,10 @@ class Store:
             )
         if version < SCHEMA_VERSION:
             raise RocsError(f"{self.location}: store schema version {version} is older than {SCHEMA_VERSION} and has no migration")
+        # ground_truth is made on first use; every other table belongs to every store.
+        missing = sorted(t.name for t in metadata_obj.sorted_tables if t.name not in tables and t is not ground_truth_table)
+        if missing:
+            raise RocsError(f"{self.location}: damaged store: table(s) {', '.join(missing)} missing; {RECOVERY}")
 
     @property
     def schema_version(self) -> int:
@@ -350,9 +384,25 @@ class Store:
         On a shared server store the transaction holds the database's write lock, so
         concurrent writers commit one after another, each seeing all that came before.
         """
+        if self.read_only:
+            raise RocsError(
+                f"{self.location}: the store is read-only for this user (it was opened for reading); "
+                "copy the run directory somewhere you can write, or ask its owner, to change it"
+            )
         with self._write_transaction() as conn:
             take_write_lock(conn)
+            if not self._integrity_checked:
+                self._check_integrity(conn)
             yield conn
+
+    def _check_integrity(self, conn: sa.Connection) -> None:
+        """Refuse to write into a damaged SQLite store (``PRAGMA quick_check``): rows added
+        to it would be lost with it, and an import reporting "8 new" would be a lie."""
+        if self.engine.dialect.name == "sqlite":
+            problems = [row[0] for row in conn.exec_driver_sql("PRAGMA quick_check(5)")]
+            if problems != ["ok"]:
+                raise RocsError(f"{self.location}: damaged store, nothing written (quick_check: {'; '.join(p[:120] for p in problems)}); {RECOVERY}")
+        self._integrity_checked = True
 
     @contextmanager
     def _write_transaction(self) -> Iterator[sa.Connection]:
@@ -384,7 +434,10 @@ class Store:
         change before the insert, so concurrent writers never draw the same sequence.
         """
         take_write_lock(conn)
-        sequence = conn.execute(sa.select(sa.func.count()).select_from(runs_table)).scalar_one() + 1
+        # One past the highest sequence, not the count: with a run removed (rocs runs
+        # remove) the count would give an id that is already taken.
+        ids = conn.execute(sa.select(runs_table.c.id)).scalars().all()
+        sequence = max((int(i.split("-", 1)[0]) for i in ids if i.split("-", 1)[0].isdigit()), default=0) + 1
         run_id = f"{sequence:04d}-{kind}-{config_hash[:8] or 'noconfig'}"
         conn.execute(
             runs_table.insert().values(
@@ -766,11 +819,29 @@ def _sqlite_begin(conn: sa.Connection) -> None:
     conn.exec_driver_sql("BEGIN IMMEDIATE" if conn.get_execution_options().get("rocs_writer") else "BEGIN")
 
 
+RECOVERY = (
+    "to recover, restore the run directory from a backup, or import its data again into a new run directory "
+    "(sqlite3 store.sqlite .recover | sqlite3 recovered.sqlite salvages what is readable)"
+)
+
+
+def _check_store_path(path: Path, create: bool) -> None:
+    parent = path.parent
+    if parent.exists() and not parent.is_dir():
+        raise RocsError(f"{parent}: is a file, expected a run directory (give a directory, or a path that does not exist yet)")
+    if path.exists() and not path.is_file():
+        raise RocsError(f"{path}: not a file; a run directory's store is a regular file {STORE_FILE}")
+
+
+def _writable(path: Path) -> bool:
+    # A WAL store's writer also creates store.sqlite-wal and -shm beside it.
+    return os.access(path, os.W_OK) and os.access(path.parent, os.W_OK | os.X_OK)
+
+
 def _sqlite_pragmas(dbapi_conn, _record) -> None:
     dbapi_conn.isolation_level = None  # BEGIN is emitted by the "begin" listener
     cursor = dbapi_conn.cursor()
-    # WAL lets readers (a report) run while a writer (an acquisition) commits.
-    cursor.execute("PRAGMA journal_mode=WAL")
+    # No journal_mode here: it writes, and a store only being read must stay unchanged.
     cursor.execute("PRAGMA foreign_keys=ON")
     cursor.execute("PRAGMA synchronous=NORMAL")
     # Up to 256 MB of page cache (the default is 2 MB): replacing 10^7 holds rows spilled

@@ -34,6 +34,7 @@ from acquisition.ros.codecs import BagCodec, BagReading, BagWriting
 from acquisition.ros.config import Topic, TopicMap
 from rocs.config import ExperimentConfig
 from rocs.core.errors import RocsError
+from rocs.core.names import check_instance_name
 from rocs.core.observation import Observation, RGBDFrame
 
 FORMATS = ("ros1", "ros2")
@@ -78,7 +79,8 @@ def bag_path(root: Path, instance: str, repetition: int, experiment: str, fmt: s
 
 
 def _name_pattern(experiments) -> re.Pattern:
-    return re.compile(rf"^r(\d+)_({'|'.join(re.escape(e) for e in experiments)})(\.bag)?$")
+    # ASCII digits: \d also matches look-alike digits, which int() folds.
+    return re.compile(rf"^r([0-9]+)_({'|'.join(re.escape(e) for e in experiments)})(\.bag)?$")
 
 
 def _session(obs: Observation, codec: BagCodec) -> dict:
@@ -261,6 +263,8 @@ def scan(root: Path, experiments) -> dict[tuple[str, int, str], Path]:
             is_ros2 = entry.is_dir() and match.group(3) is None
             if not (is_ros2 or (entry.is_file() and match.group(3))):
                 continue
+            # The directory names the instance: the one name rule applies, as at every door.
+            check_instance_name(inst_dir.name, f"--bags {inst_dir}")
             key = (inst_dir.name, int(match.group(1)), match.group(2))
             if key in found:
                 raise RocsError(f"{root}: two recordings of {key[0]} repetition {key[1]} {key[2]}: {found[key]} and {entry}")

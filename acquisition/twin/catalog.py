@@ -15,6 +15,7 @@ from pydantic import Field, model_validator
 
 from rocs.config import _Strict, load_yaml, validate
 from rocs.core.errors import RocsError
+from rocs.core.names import check_class_name, check_number, shorten
 
 Shape = Literal["box", "ball", "round_vessel", "rect_vessel"]
 
@@ -76,9 +77,17 @@ class Catalog(_Strict):
     @model_validator(mode="after")
     def _consistent(self):
         for cls, spec in self.classes.items():
+            try:
+                check_class_name(cls, "class")
+            except RocsError as exc:
+                raise ValueError(str(exc)) from None
             for inst in spec.instances:
                 if not inst.name.startswith(cls + "_") or not inst.name[len(cls) + 1 :].isdigit():
-                    raise ValueError(f"instance {inst.name!r} of class {cls!r} must be named {cls}_<number>")
+                    raise ValueError(f"instance {shorten(inst.name)} of class {cls!r} must be named {cls}_<number>")
+                try:
+                    check_number(inst.name[len(cls) + 1 :], "instance number", inst.name, 10**9)
+                except RocsError as exc:
+                    raise ValueError(str(exc)) from None
                 if spec.shape in ("round_vessel", "rect_vessel"):
                     if inst.wall <= 0 or inst.floor <= 0:
                         raise ValueError(f"{inst.name}: a vessel needs wall > 0 and floor > 0")
@@ -106,6 +115,8 @@ class Catalog(_Strict):
             if cls not in self.classes:
                 raise RocsError(f"class {cls!r} is not in the catalog; it has {', '.join(sorted(self.classes))}")
             members = sorted(self.classes[cls].instances, key=lambda i: int(i.name.rsplit("_", 1)[1]))
+            if instances is not None and instances > len(members):
+                raise RocsError(f"class {cls!r} has {len(members)} instance(s) in the catalog; {instances} were asked for (--instances)")
             out += [(i.name, cls) for i in members[: instances or len(members)]]
         return out
 

@@ -9,7 +9,9 @@ import typer
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, acquisition_progress, config, emit
 from rocs.cli.store_option import StoreOption, store_location
+from rocs.cli.guard import leave_nothing_on_failure
 from rocs.core.errors import RocsError
+from rocs.core.names import check_class_name, shorten
 
 
 def _classes(text: str | None) -> list[str] | None:
@@ -17,7 +19,12 @@ def _classes(text: str | None) -> list[str] | None:
         return None
     names = [c.strip() for c in text.split(",") if c.strip()]
     if not names:
-        raise RocsError(f"--classes {text!r} names no class")
+        raise RocsError(f"--classes {shorten(text)} names no class")
+    for name in names:
+        check_class_name(name, "--classes")
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise RocsError(f"--classes names {', '.join(repeated)} more than once; give each class once")
     return names
 
 
@@ -59,7 +66,8 @@ def acquire_command(
         ros = validate(RosConfig, {**cfg.acquisition.ros.model_dump(), **ros_options}, Path("rocs acquire options"))
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"ros": ros})})
     n_workers = workers or cfg.acquisition.workers
-    with acquisition_progress("acquiring", disable=as_json) as (on_result, _):
+    location = store_location(None, store_url, None) if store_url else (cfg.store.url or out)
+    with leave_nothing_on_failure(location), acquisition_progress("acquiring", disable=as_json) as (on_result, _):
         report = acquire(
             cfg, out, backend=backend, classes=_classes(classes), instances=instances, repetitions=repetitions,
             workers=n_workers, keep_raw=keep_raw, preview=preview, on_result=on_result,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -16,6 +17,7 @@ if TYPE_CHECKING:
 # rocs.config's own default, written out here because importing rocs.config (pydantic
 # models) is a third of `rocs --help`'s time; tests/cli checks that the two agree.
 DEFAULT_CONFIG = Path("config/rocs.yaml")
+from rocs.core.names import escape_controls
 
 ConfigOption = typer.Option(DEFAULT_CONFIG, "--config", "-c", help="RoCS configuration file (YAML).", show_default=True)
 JsonOption = typer.Option(False, "--json", help="Print the report as JSON.")
@@ -28,11 +30,23 @@ def config(path: Path) -> "RocsConfig":
 
 
 def emit(report: dict, as_json: bool, human: str | None = None) -> None:
-    """Print a report as JSON, or as the human text given (the JSON when none is)."""
-    if as_json:
-        typer.echo(json.dumps(report, indent=2, sort_keys=True, ensure_ascii=False, default=str))
+    """Print a report as JSON, or as the human text given (the JSON when none is).
+
+    Control characters a name or a message may carry are printed as escapes, so that no
+    value can drive the terminal; the JSON stays valid JSON (``\\u001b``).
+    """
+    if as_json or human is None:
+        typer.echo(json_controls(json.dumps(report, indent=2, sort_keys=True, ensure_ascii=False, default=str)))
     else:
-        typer.echo(human if human is not None else json.dumps(report, indent=2, sort_keys=True, ensure_ascii=False, default=str))
+        typer.echo(escape_controls(human))
+
+
+def json_controls(text: str) -> str:
+    # json.dumps escapes C0 controls itself; C1 controls and bidirectional overrides it keeps.
+    return _JSON_CONTROL.sub(lambda m: f"\\u{ord(m[0]):04x}", text)
+
+
+_JSON_CONTROL = re.compile(r"[\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
 
 
 @contextmanager

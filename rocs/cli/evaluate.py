@@ -12,6 +12,7 @@ import typer
 
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.safe_files import check_writable_dir
 
 evaluate_app = typer.Typer(
     help="Reproduce the paper's evaluation: stability, coverage, correlation, semantics, knowledge, substitution, accuracy.",
@@ -38,6 +39,7 @@ def report_command(
     from rocs.evaluation.report import write_report
 
     cfg = config(config_file)
+    check_writable_dir(out, "--out")
     with Status("evaluating", console=Console(stderr=True)) as status:
         summary = write_report(run_dir, out, cfg, progress=lambda title: status.update(f"evaluating: {title}"))
     lines = [f"wrote {summary['html']}", f"  tables (CSV + Markdown) and figures in {summary['out_dir']}"]

@@ -10,6 +10,8 @@ from kb_exporters import FORMATS
 from rocs.cli import app
 from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
+from rocs.cli.guard import leave_nothing_on_failure
+from rocs.core.errors import RocsError
 
 
 @app.command("import-rocs")
@@ -25,12 +27,16 @@ def import_rocs_command(
     The whole source is validated first; a bad file changes nothing. Re-importing the same
     data adds nothing.
     """
-    from rocs.dataset import import_rocs
+    from rocs.dataset import read_rocs_dir, store_import
     from rocs.store import Store
 
     cfg = config(config_file)
-    with Store(store_location(run_dir, store_url, cfg), create=True) as store:
-        report = import_rocs(src, store, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
+    location = store_location(run_dir, store_url, cfg)
+    # The source is read and checked before the store is opened: a bad or missing source
+    # creates no run directory and no store.
+    result = read_rocs_dir(src, cfg.limits)
+    with leave_nothing_on_failure(location), Store(location, create=True) as store:
+        report = store_import(result, src, store, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
     lines = [
         f"imported {src} into {store.location}",
         f"  {report['classes']} classes, {report['instances']} instances, {report['observations']} observations "
@@ -54,6 +60,8 @@ def build_kb_command(
     from rocs.store import Store
 
     cfg = config(config_file)
+    if k is not None and k > cfg.limits.max_k:
+        raise RocsError(f"--k {k} is above limits.max_k = {cfg.limits.max_k}; give a smaller k or raise the limit in the configuration")
     with Store(store_location(run_dir, store_url, cfg)) as store:
         kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
         counts = store.counts()
@@ -65,8 +73,13 @@ def build_kb_command(
         "holds": counts["holds"],
         "memberships": counts["memberships"],
     }
-    emit(report, as_json, f"built a knowledge base in {store.location}: {report['classes']} classes, {report['instances']} instances, "
-         f"{len(kb.qualities)} qualities over {len(kb.properties)} properties, {report['memberships']} memberships")
+    # k-means cannot make more qualities than there are distinct values: say so, not silently.
+    fewer = {p: (n, k or cfg.knowledge.k_for(p)) for p, n in report["qualities"].items() if n < (k or cfg.knowledge.k_for(p))}
+    report["fewer_qualities_than_k"] = {p: {"qualities": n, "k": asked} for p, (n, asked) in fewer.items()}
+    human = (f"built a knowledge base in {store.location}: {report['classes']} classes, {report['instances']} instances, "
+             f"{len(kb.qualities)} qualities over {len(kb.properties)} properties, {report['memberships']} memberships")
+    human += "".join(f"\n  note: {p} has {n} distinct instance value(s), so {n} qualities instead of k = {asked}" for p, (n, asked) in fewer.items())
+    emit(report, as_json, human)
 
 
 @app.command("attribute")

@@ -7,16 +7,17 @@ from pathlib import Path
 import typer
 
 from rocs.cli import app
-from rocs.cli.common import ConfigOption, JsonOption, config, emit
+from rocs.cli.common import DEFAULT_CONFIG, ConfigOption, JsonOption, config, emit
 from rocs.cli.store_option import StoreOption, store_location
 from rocs.core.errors import RocsError
+from rocs.core.names import check_names, shorten
 
 
 def _names(text: str, option: str) -> list[str]:
     names = [n.strip() for n in text.split(",")]
     if any(not n for n in names):
-        raise RocsError(f"{option} {text!r}: empty name in the comma-separated list")
-    return names
+        raise RocsError(f"{option} {shorten(text)}: empty name in the comma-separated list")
+    return check_names(names, option)
 
 
 @app.command("substitute")
@@ -74,15 +75,22 @@ def query_command(
     available: str = typer.Option(None, "--available", "-a", help="Comma-separated classes or instances, added as available/1 facts."),
     const: list[str] = typer.Option([], "--const", "-c", help="Override a #const, NAME=VALUE in clingo syntax (repeatable)."),
     models: int = typer.Option(0, "--models", "-n", min=0, help="Stop after this many answer sets; 0 for all."),
+    # -c is --const here, as in clingo.
+    config_file: Path = typer.Option(DEFAULT_CONFIG, "--config", help="RoCS configuration file (YAML); its limits bound the query.", show_default=True),
     as_json: bool = JsonOption,
 ) -> None:
-    """Run a planner's query program with the KB facts and print its answer sets."""
-    from reasoning.query import parse_consts
+    """Run a planner's query program with the KB facts and print its answer sets.
+
+    Grounding and solving run in a child process bounded by limits.query_seconds and
+    limits.query_memory_mb; Ctrl-C stops them at once.
+    """
+    from reasoning.query import parse_consts, run_query
     from rocs import api
 
+    cfg = config(config_file)
     names = _names(available, "--available") if available is not None else []
-    with api.open(run_dir) as kb:
-        result = kb.query(program, available=names, consts=parse_consts(const), max_models=models)
+    with api.open(run_dir, config=cfg) as kb:
+        result = run_query(kb.kb, program, available=names, consts=parse_consts(const), max_models=models, limits=cfg.limits)
     lines = [f"{result.program}: {len(result.answer_sets)} answer set(s)" + ("" if result.exhausted else " (more exist)")]
     for n, atoms in enumerate(result.answer_sets, 1):
         lines.append(f"answer {n}: " + (" ".join(str(a) for a in atoms) or "(no shown atoms)"))

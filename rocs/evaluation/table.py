@@ -12,12 +12,14 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rocs.core.errors import RocsError
+from rocs.core.names import escape_controls
 
 
 @dataclass(frozen=True)
@@ -82,12 +84,23 @@ class Table:
         lines = [f"**{self.title}**", "", "| " + " | ".join((self.index, *self.columns)) + " |"]
         lines.append("|" + "---|" + "---:|" * len(self.columns))
         for label, row in zip(self.rows, self.values):
-            lines.append("| " + " | ".join((label, *(self.format(v, c) for v, c in zip(row, self.columns)))) + " |")
+            lines.append("| " + " | ".join((md_cell(label), *(self.format(v, c) for v, c in zip(row, self.columns)))) + " |")
         return "\n".join(lines) + "\n"
 
     def write(self, out_dir: Path) -> list[Path]:
         """Write ``<name>.csv`` and ``<name>.md`` into ``out_dir``; returns their paths."""
         return _write_copies(self, out_dir)
+
+
+_MD_SPECIAL = re.compile(r"([\\`*\[\]<>|])")
+
+
+def md_cell(text: str) -> str:
+    """``text`` safe in one Markdown table cell: the characters that end a cell, start a
+    link, emphasis, code or HTML are escaped, and line breaks and other control characters
+    (which would end the table) become escapes too. Names that follow the name rule pass
+    through unchanged."""
+    return escape_controls(_MD_SPECIAL.sub(r"\\\1", str(text))).replace("\n", "\\n").replace("\t", " ")
 
 
 def _write_copies(table: "Table | TextTable | RecordTable", out_dir: Path) -> list[Path]:
@@ -115,11 +128,8 @@ class TextTable:
         return buf.getvalue()
 
     def to_markdown(self) -> str:
-        def cell(text: str) -> str:
-            return text.replace("|", "\\|")
-
         lines = [f"**{self.title}**", "", "| " + " | ".join(self.columns) + " |", "|" + "---|" * len(self.columns)]
-        lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in self.rows]
+        lines += ["| " + " | ".join(md_cell(c) for c in row) + " |" for row in self.rows]
         return "\n".join(lines) + "\n"
 
     def display(self) -> tuple[list[str], list[list[str]]]:
@@ -190,7 +200,7 @@ class RecordTable:
     def to_markdown(self) -> str:
         header, body = self.display()
         lines = [f"**{self.title}**", "", "| " + " | ".join(header) + " |", "|" + "".join("---|" if text else "---:|" for text in self.text_columns())]
-        lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
+        lines += ["| " + " | ".join(md_cell(c) for c in row) + " |" for row in body]
         return "\n".join(lines) + "\n"
 
     def write(self, out_dir: Path) -> list[Path]:
