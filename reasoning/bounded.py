@@ -19,7 +19,7 @@ from pathlib import Path
 
 import clingo
 
-from rocs.core.errors import RocsError
+from rocs.core.errors import Interrupted, RocsError
 
 _ROOT = Path(__file__).resolve().parent.parent
 
@@ -66,7 +66,7 @@ def solve_bounded(arguments: list[str], *, files: list[Path], programs: list[tup
         ) from None
     except KeyboardInterrupt:
         _end(proc)
-        raise RocsError(f"{label}: interrupted (Ctrl-C) after {time.monotonic() - started:.1f} s; the query was stopped") from None
+        raise Interrupted(f"{label}: interrupted (Ctrl-C) after {time.monotonic() - started:.1f} s; the query was stopped") from None
     except BaseException:
         _end(proc)
         raise

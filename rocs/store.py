@@ -304,7 +304,12 @@ class Store:
             elif not _writable(path):
                 self.read_only = True
             if self.read_only:
-                uri = f"file:{urllib.parse.quote(str(path.resolve()))}?mode=ro"
+                # A WAL store is read through its -shm index, which this user may not be
+                # able to create. Without a -wal file no writer is at work and the file is
+                # the whole store: read it as immutable. With one, read beside the writer.
+                wal = Path(f"{path}-wal")
+                mode = "mode=ro" if wal.exists() else "mode=ro&immutable=1"
+                uri = f"file:{urllib.parse.quote(str(path.resolve()))}?{mode}"
                 self.engine = sa.create_engine("sqlite://", creator=lambda: sqlite3.connect(uri, uri=True, timeout=60, check_same_thread=False))
             else:
                 self.engine = sa.create_engine(url, connect_args={"timeout": 60})

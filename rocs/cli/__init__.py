@@ -8,13 +8,18 @@ become a readable message and exit status 2, never a traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import typer
 from typer.core import TyperGroup
 
-from rocs.core.errors import RocsError
+from rocs.core.errors import Interrupted, RocsError
 from rocs.core.names import escape_controls
+
+# Set when the command was interrupted: main() then ends the process without the
+# interpreter's teardown (2 s with this many modules loaded), which Ctrl-C must not wait for.
+_interrupted = False
 
 
 def os_error_message(exc: OSError) -> str:
@@ -53,10 +58,12 @@ def database_error_message(exc: Exception) -> str | None:
 
 class _RocsGroup(TyperGroup):
     def invoke(self, ctx):
+        global _interrupted
         try:
             return super().invoke(ctx)
         except RocsError as exc:
             message = str(exc)
+            _interrupted = isinstance(exc, Interrupted)
         except OSError as exc:
             message = os_error_message(exc)
         except Exception as exc:
@@ -105,4 +112,11 @@ from rocs.cli import runs as _runs  # noqa: E402,F401
 
 
 def main() -> None:
-    app()
+    try:
+        app()
+    except SystemExit as exc:
+        if _interrupted:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(exc.code if isinstance(exc.code, int) else 2)
+        raise

@@ -26,9 +26,12 @@ def leave_nothing_on_failure(location: Path | str) -> Iterator[None]:
     try:
         yield
     except BaseException:
-        if path is not None and not existed:
+        if path is not None and not existed and path.parent.is_dir():
             for suffix in ("", "-wal", "-shm", "-journal"):
-                Path(f"{path}{suffix}").unlink(missing_ok=True)
+                try:
+                    Path(f"{path}{suffix}").unlink(missing_ok=True)
+                except OSError:
+                    pass  # cleaning up must not hide the command's own error
             for directory in created_dirs:  # innermost first
                 try:
                     directory.rmdir()

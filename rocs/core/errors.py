@@ -14,3 +14,8 @@ class MeasurementError(RocsError):
     :mod:`rocs.extraction` stores the affected values as failed with that reason. Input of
     the wrong shape or type is a :class:`RocsError` that propagates.
     """
+
+
+class Interrupted(RocsError):
+    """Work stopped by the user (Ctrl-C). The CLI reports it like any error, then leaves
+    without the interpreter's teardown, so that Ctrl-C ends a command within a second."""

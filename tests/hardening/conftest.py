@@ -1,0 +1,96 @@
+"""Fixtures of the hardening tests (issue 20): a small run with a KB, and ways to run
+``rocs`` that tell a clean refusal (exit 2, a message) from a crash."""
+
+from __future__ import annotations
+
+import os
+import pwd
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from rocs.cli import app
+from rocs.synthetic import generate_rocs_dataset
+
+ROOT = Path(__file__).resolve().parents[2]
+RUNNER = CliRunner()
+
+
+def cli(*args: str):
+    """``rocs ARGS`` in this process; the result keeps an uncaught exception apart."""
+    return RUNNER.invoke(app, [str(a) for a in args])
+
+
+def assert_refused(result, *fragments: str) -> str:
+    """Exit status 2 with a message holding ``fragments``, and no exception escaped (the
+    in-process form of "no traceback")."""
+    output = result.output
+    assert result.exit_code == 2, (result.exit_code, output, result.exception)
+    assert isinstance(result.exception, SystemExit), result.exception
+    assert "Traceback" not in output
+    for fragment in fragments:
+        assert fragment in output, (fragment, output)
+    return output
+
+
+def rocs_process(*args, timeout: float = 120, user: str | None = None, **kwargs) -> subprocess.CompletedProcess:
+    """``python -m rocs ARGS`` as a child process (as ``user`` when given, via setpriv)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    command = [sys.executable, "-m", "rocs", *map(str, args)]
+    if user is not None:
+        uid = pwd.getpwnam(user).pw_uid
+        command = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", *command]
+        env["HOME"] = "/tmp"
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT, **kwargs)
+
+
+def assert_process_refused(proc: subprocess.CompletedProcess, *fragments: str) -> None:
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-3000:])
+    assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
+    for fragment in fragments:
+        assert fragment in proc.stderr, (fragment, proc.stderr[-3000:])
+
+
+@pytest.fixture(scope="session")
+def small_source(tmp_path_factory) -> Path:
+    """Two classes, three instances, two repetitions, every physical file."""
+    return generate_rocs_dataset(tmp_path_factory.mktemp("small_src") / "src", ["cup", "plate"], 3, 2, seed=1)
+
+
+@pytest.fixture(scope="session")
+def small_run(tmp_path_factory, small_source) -> Path:
+    """A run directory with the small source imported and a KB built; copy before changing."""
+    run = tmp_path_factory.mktemp("small_run") / "run"
+    assert cli("import-rocs", small_source, run).exit_code == 0
+    assert cli("build-kb", run, "--k", "2").exit_code == 0
+    return run
+
+
+@pytest.fixture()
+def run_copy(small_run, tmp_path) -> Path:
+    target = tmp_path / "run"
+    shutil.copytree(small_run, target)
+    return target
+
+
+@pytest.fixture(scope="session")
+def world_dir():
+    """A directory every user can enter, for the tests that run as ``nobody`` (root
+    ignores file permissions, so they are the only honest test of them)."""
+    base = Path("/tmp") / f"rocs-harden-{os.getpid()}"
+    base.mkdir(mode=0o755, exist_ok=True)
+    base.chmod(0o755)
+    yield base
+    shutil.rmtree(base, ignore_errors=True)
+
+
+def copy_dataset(src: Path, dst: Path, **replace: str) -> Path:
+    """``src`` copied to ``dst`` with files replaced: ``weight="text"`` writes weight.csv."""
+    shutil.copytree(src, dst)
+    for stem, text in replace.items():
+        (dst / f"{stem}.csv").write_text(text)
+    return dst

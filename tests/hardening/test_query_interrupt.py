@@ -1,0 +1,61 @@
+"""Ctrl-C ends a long solve within a second (issue 20, case 1), as a real child process
+receiving a real SIGINT."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from conftest import ROOT
+
+# Pigeons into fewer holes: grounds in milliseconds, and clasp needs hours to prove it
+# unsatisfiable.
+PIGEONHOLE = """
+pigeon(1..14). hole(1..13).
+1 { at(P, H) : hole(H) } 1 :- pigeon(P).
+:- at(P, H), at(Q, H), P < Q.
+#show at/2.
+"""
+
+
+def _solver_child(pid: int) -> int | None:
+    children = Path(f"/proc/{pid}/task/{pid}/children")
+    for child in children.read_text().split() if children.exists() else []:
+        cmdline = Path(f"/proc/{child}/cmdline")
+        if cmdline.exists() and b"reasoning.solve_worker" in cmdline.read_bytes():
+            return int(child)
+    return None
+
+
+def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
+    program = tmp_path / "pigeons.lp"
+    program.write_text(PIGEONHOLE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rocs", "query", str(small_run), str(program)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    try:
+        deadline = time.monotonic() + 60
+        child = None
+        while child is None and time.monotonic() < deadline and proc.poll() is None:
+            child = _solver_child(proc.pid)
+            time.sleep(0.05)
+        assert child is not None, "the solver process never started"
+        time.sleep(1.5)  # well into solving
+        assert proc.poll() is None, proc.communicate()
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=10)
+        elapsed = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert elapsed < 1.0, f"took {elapsed:.2f} s after SIGINT"
+    assert proc.returncode == 2, stderr
+    assert "interrupted (Ctrl-C)" in stderr and "Traceback" not in stderr
+    assert not Path(f"/proc/{child}").exists() or b"Z" in Path(f"/proc/{child}/stat").read_bytes().split()[2:3]
