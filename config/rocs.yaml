@@ -123,3 +123,17 @@ store:
   # this URL, e.g. postgresql://rocs@db-host:5432/rocs for one store several robots share.
   # Leave the password out: libpq reads PGPASSWORD or ~/.pgpass.
   url: null
+
+limits:
+  # Bounds on work a user's input can make arbitrarily large (README, "Limits"). Not part
+  # of the configuration digest: they decide whether work is done, never its numbers.
+  query_seconds: 60.0        # rocs query: grounding and solving, wall seconds
+  query_memory_mb: 2048      # rocs query: address space of the solver process, MiB
+  max_repetition: 1000       # largest repetition number an import accepts
+  max_instance_number: 100000
+  max_k: 64                  # knowledge.k, knowledge.k_default, --k
+  max_restarts: 1000         # knowledge.n_init
+  file_max_mb: 256           # a dataset CSV or a query program
+  line_max_chars: 65536      # a line of a dataset CSV
+  max_mass_kg: 100.0         # heaviness above this is refused (import) or failed (extraction)
+  range_tolerance: 0.25      # normalised properties may lie in [-0.25, 1.25] (sensor noise)

@@ -271,12 +271,14 @@ def extract(observation: Observation, params: ExtractionConfig, extractor: Extra
             f"{type(observation.data).__name__}, expected {extractor.data_type.__name__}"
         )
     found = extractor.run(observation.data, params, inputs if inputs is not None else {})
+    # A value outside its physical range (rocs.core.ranges) is stored as failed, not as data.
+    checked = [value.within_range() for value in found.values]
     values = {}
-    for value in found.values:
+    for value in checked:
         values.update(value.records())
     values.update(found.extensions)
-    failed = [v for v in found.values if v.status == Status.FAILED]
-    if len(failed) == len(found.values):
+    failed = [v for v in checked if v.status == Status.FAILED]
+    if len(failed) == len(checked):
         return ExtractionResult(values, found.context, Status.FAILED, "; ".join(f"{v.property}: {v.reason}" for v in failed), found.features)
     return ExtractionResult(values, found.context, Status.OK, "", found.features)
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 # YAML: the file's size, and the number of nodes once every alias is expanded (a
-# "billion laughs" document is a few hundred bytes that expand to 10^9 nodes). The
-# generated 10^4-instance catalog is ~3 MB and 2.3 * 10^5 nodes.
+# "billion laughs" document is a few hundred bytes that expand to 10^9 nodes). A
+# generated catalog of 10^4 instances (11 classes x 910) is 2.7 MB and 2.6 * 10^5 nodes.
 YAML_MAX_BYTES = 64 * 2**20
 YAML_MAX_NODES = 2_000_000
 YAML_MAX_DEPTH = 200

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 from rocs.core.errors import RocsError
 from rocs.core.records import MeasuredValue
 from rocs.core.definitions import MEASURED
+from rocs.core.limits import DEFAULT_LIMITS, LimitsConfig
+from rocs.core.ranges import check_value
 from rocs.core.status import Status
 
 
@@ -57,3 +59,15 @@ class PropertyValue:
         if self.value is None:
             return {(self.property, d): MeasuredValue(None, self.status, self.reason) for d in dims}
         return {(self.property, d): MeasuredValue(v, self.status, self.reason) for d, v in zip(dims, self.value)}
+
+    def within_range(self, limits: LimitsConfig = DEFAULT_LIMITS) -> "PropertyValue":
+        """This value, or a failed one when a component lies outside its physical range
+        (:mod:`rocs.core.ranges`): an extractor's absurd result is a failed measurement
+        with the reason, never a stored value that decides a property's qualities."""
+        if self.value is None:
+            return self
+        for dim, component in zip(MEASURED[self.property].dimensions, self.value):
+            problem = check_value(self.property, dim, component, limits)
+            if problem:
+                return PropertyValue.failed(self.property, f"extracted {problem}")
+        return self

@@ -170,7 +170,7 @@ def _bomb(levels: int = 9) -> str:
 def test_case_4_a_yaml_bomb_is_refused_fast_with_a_short_message(tmp_path):
     config = tmp_path / "bomb.yaml"
     config.write_text(_bomb())
-    proc = rocs_process("build-kb", tmp_path / "run", "--config", config, timeout=60)
+    proc = rocs_process("build-kb", tmp_path / "run", "--config", config, timeout=20)
     assert_process_refused(proc, "bomb.yaml", "YAML expands to more than")
     assert len(proc.stderr) < 1000
 
@@ -375,7 +375,7 @@ def test_case_10_rocs_csv_round_trips_real_data_plus_a_dataset_with_some_propert
 # -- 11. silent leniency -----------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("cell", ["1_000", "\uff10.3", "0x1p-2", " 0.3\u00a0"])
+@pytest.mark.parametrize("cell", ["1_000", "\uff10.3", "\u0663", " 0.3\u00a0"])
 def test_case_11_numbers_are_plain_ascii_decimals(tmp_path, cell):
     src = _dataset(tmp_path, weight=f"instance_name,weight\ncup_1_1,0.3\ncup_1_2,{cell}\n")
     assert_refused(cli("import-rocs", src, tmp_path / "run"), "weight.csv:3", "not a number")
@@ -456,3 +456,13 @@ def test_case_11_control_characters_never_reach_the_terminal(small_run, tmp_path
     result = cli("query", small_run, program, "--available", "cup\x1b[2J")
     assert_refused(result, "--available")
     assert "\x1b" not in result.output
+
+
+def test_case_3_an_extracted_value_outside_its_range_is_stored_as_failed():
+    from rocs.properties.value import PropertyValue
+
+    absurd = PropertyValue.ok("heaviness", 1e200).within_range()
+    assert absurd.status == "failed" and absurd.value is None
+    assert "1e+200 is outside the physical range (0, 100] kg of heaviness.weight" in absurd.reason
+    assert PropertyValue.ok("heaviness", 0.3).within_range().status == "ok"
+    assert PropertyValue.ok("size", 0.5, 1.0, 0.2).within_range().value == (0.5, 1.0, 0.2)
