@@ -29,8 +29,8 @@ DEFAULT_CONFIG = Path("config/rocs.yaml")
 
 
 class _Strict(BaseModel):
-    # Unknown keys are typos until proven otherwise.
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # Unknown keys are typos until proven otherwise; no parameter is infinite or NaN.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 ABSOLUTE_K_DEFAULT = 6

@@ -21,7 +21,7 @@ YAML_MAX_DEPTH = 200
 class LimitsConfig(BaseModel):
     """The ``limits`` section: bounds on input and on the work it asks for."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 
     query_seconds: float = Field(60.0, gt=0, description="wall time of one `rocs query` (grounding and solving), seconds")
     query_memory_mb: int = Field(2048, ge=64, description="address space of the process that grounds and solves a query, MiB")
