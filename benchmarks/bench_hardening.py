@@ -2,7 +2,7 @@
 and time under the default limits, and how soon Ctrl-C ends a long solve.
 
 Prints ``name: value unit`` lines for ``benchmarks/run_all.py``. Options: ``--scale N``
-multiplies the fuzz test's examples (default 10: 1200 datasets, 2000 YAML documents, 120
+multiplies the fuzz test's examples (default 10: 800 datasets, 2000 YAML documents, 120
 queries); ``--skip-query`` leaves out the 60 s unbounded query.
 """
 

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import pwd
 import shutil
@@ -48,6 +49,26 @@ def rocs_process(*args, timeout: float = 120, user: str | None = None, **kwargs)
     return subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT, **kwargs)
 
 
+def rocs_batch(commands: list[list], *, timeout: float = 120, user: str | None = None) -> list[dict]:
+    """Several commands in one child process (``batch_cli.py``), as ``user`` when given;
+    a traceback anywhere fails the test."""
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{Path(__file__).parent}"}
+    command = [sys.executable, str(Path(__file__).parent / "batch_cli.py"), json.dumps([[str(a) for a in c] for c in commands])]
+    if user is not None:
+        uid = pwd.getpwnam(user).pw_uid
+        command = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", *command]
+        env["HOME"] = "/tmp"
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr[-3000:]
+    return json.loads(proc.stdout.splitlines()[-1])
+
+
+def assert_batch_refused(result: dict, *fragments: str) -> None:
+    assert result["exit_code"] == 2 and not result["escaped"], result
+    for fragment in fragments:
+        assert fragment in result["output"], (fragment, result["output"])
+
+
 def assert_process_refused(proc: subprocess.CompletedProcess, *fragments: str) -> None:
     assert proc.returncode == 2, (proc.returncode, proc.stderr[-3000:])
     assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
@@ -86,11 +107,3 @@ def world_dir():
     base.chmod(0o755)
     yield base
     shutil.rmtree(base, ignore_errors=True)
-
-
-def copy_dataset(src: Path, dst: Path, **replace: str) -> Path:
-    """``src`` copied to ``dst`` with files replaced: ``weight="text"`` writes weight.csv."""
-    shutil.copytree(src, dst)
-    for stem, text in replace.items():
-        (dst / f"{stem}.csv").write_text(text)
-    return dst

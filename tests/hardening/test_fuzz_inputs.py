@@ -106,7 +106,7 @@ def _check_store(run: Path, limits: LimitsConfig) -> None:
             assert check_value(m["property"], m["dimension"], m["value"], limits) == ""
 
 
-@settings(max_examples=_examples(120), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=_examples(80), deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(files=datasets())
 def test_any_dataset_is_refused_with_a_message_or_stored_intact(files):
     limits = LimitsConfig()

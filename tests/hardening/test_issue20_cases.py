@@ -21,7 +21,7 @@ from rocs.dataset import write_rocs_dir
 from rocs.evaluation.table import Table, TextTable
 from rocs.store import STORE_FILE, Store
 
-from conftest import ROOT, assert_process_refused, assert_refused, cli, copy_dataset, rocs_process
+from conftest import assert_batch_refused, assert_process_refused, assert_refused, cli, rocs_batch, rocs_process
 
 WEIGHT = "instance_name,weight\ncup_1_1,0.3\ncup_1_2,0.3\n"
 SIZE = "instance_name,length,width,height\ncup_1_1,0.8,1.0,0.9\ncup_1_2,0.81,1.0,0.9\n"
@@ -90,11 +90,22 @@ def test_case_1_infinite_recursion_is_stopped_at_the_time_limit(small_run, tmp_p
 # -- 2. one row can exhaust memory ---------------------------------------------------------
 
 
-def test_case_2_a_huge_repetition_number_is_refused_at_once(tmp_path):
-    src = _dataset(tmp_path, weight=WEIGHT + "cup_1_99999999999999999999,0.3\n")
-    proc = rocs_process("import-rocs", src, tmp_path / "run", timeout=60)
-    assert_process_refused(proc, "weight.csv:4", "repetition '99999999999999999999' is above the limit 1000")
-    assert not (tmp_path / "run").exists()
+@pytest.fixture(scope="module")
+def hang_prone(tmp_path_factory):
+    """Cases 2 and 4 in one child process with a timeout: before the fix the first built
+    set(range(1, 10^20)) and the second's message grew by 100 MB/s."""
+    tmp = tmp_path_factory.mktemp("hang_prone")
+    src = _dataset(tmp, weight=WEIGHT + "cup_1_99999999999999999999,0.3\n")
+    bomb = tmp / "bomb.yaml"
+    bomb.write_text(_bomb())
+    results = rocs_batch([["import-rocs", src, tmp / "run"], ["build-kb", tmp / "kb_run", "--config", bomb]], timeout=40)
+    return tmp, results
+
+
+def test_case_2_a_huge_repetition_number_is_refused_at_once(hang_prone):
+    tmp, (imported, _) = hang_prone
+    assert_batch_refused(imported, "weight.csv:4", "repetition '99999999999999999999' is above the limit 1000")
+    assert not (tmp / "run").exists()
 
 
 def test_case_2_a_huge_instance_number_is_refused(tmp_path):
@@ -167,12 +178,10 @@ def _bomb(levels: int = 9) -> str:
     return "\n".join(lines) + f"\nknowledge:\n  k: *a{levels - 1}\n"
 
 
-def test_case_4_a_yaml_bomb_is_refused_fast_with_a_short_message(tmp_path):
-    config = tmp_path / "bomb.yaml"
-    config.write_text(_bomb())
-    proc = rocs_process("build-kb", tmp_path / "run", "--config", config, timeout=20)
-    assert_process_refused(proc, "bomb.yaml", "YAML expands to more than")
-    assert len(proc.stderr) < 1000
+def test_case_4_a_yaml_bomb_is_refused_fast_with_a_short_message(hang_prone):
+    _, (_, built) = hang_prone
+    assert_batch_refused(built, "bomb.yaml", "YAML expands to more than")
+    assert len(built["output"]) < 1000
 
 
 # -- 5. a NUL byte in a name -----------------------------------------------------------------
@@ -210,7 +219,10 @@ def test_case_6_a_directory_as_a_dataset_file_is_an_error(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
-def test_case_6_an_unreadable_dataset_file_is_an_error_as_a_non_root_user(world_dir, tmp_path):
+@pytest.fixture(scope="module")
+def as_nobody(world_dir, small_run):
+    """Cases 6 (an unreadable file) and 8 (a read-only store) as the user nobody, in one
+    child process: root ignores file permissions, so only another user tests them."""
     src = world_dir / "unreadable_src"
     shutil.rmtree(src, ignore_errors=True)
     src.mkdir(mode=0o755)
@@ -220,9 +232,20 @@ def test_case_6_an_unreadable_dataset_file_is_an_error_as_a_non_root_user(world_
     out = world_dir / "unreadable_out"
     out.mkdir(mode=0o777, exist_ok=True)
     out.chmod(0o777)
-    proc = rocs_process("import-rocs", src, out / "run", user="nobody")
-    assert_process_refused(proc, "weight.csv: dataset file is not readable (permission denied)")
-    assert not (out / "run").exists()
+    run = world_dir / "readonly_run"
+    shutil.rmtree(run, ignore_errors=True)
+    shutil.copytree(small_run, run)
+    run.chmod(0o755)
+    for f in run.iterdir():
+        f.chmod(0o644)
+    before = {f.name: f.read_bytes() for f in run.iterdir()}
+    results = rocs_batch([["import-rocs", src, out / "run"], ["info", run, "--json"], ["build-kb", run]], user="nobody")
+    return {"out": out, "run": run, "before": before, "results": results}
+
+
+def test_case_6_an_unreadable_dataset_file_is_an_error_as_a_non_root_user(as_nobody):
+    assert_batch_refused(as_nobody["results"][0], "weight.csv: dataset file is not readable (permission denied)")
+    assert not (as_nobody["out"] / "run").exists()
 
 
 @pytest.mark.parametrize("command", ["import-rocs", "acquire"])
@@ -299,20 +322,13 @@ def test_case_7_an_import_into_a_corrupted_store_is_refused_and_writes_nothing(r
 # -- 8. read-only stores ---------------------------------------------------------------------------
 
 
-def test_case_8_a_read_only_store_opens_for_reading_and_refuses_writes(world_dir, small_run):
-    run = world_dir / "readonly_run"
-    shutil.rmtree(run, ignore_errors=True)
-    shutil.copytree(small_run, run)
-    run.chmod(0o755)
-    for f in run.iterdir():
-        f.chmod(0o644)
-    before = {f.name: f.read_bytes() for f in run.iterdir()}
-    info = rocs_process("info", run, "--json", user="nobody")
-    assert info.returncode == 0, info.stderr
-    assert json.loads(info.stdout)["counts"]["instances"] == 6
-    proc = rocs_process("build-kb", run, user="nobody")
-    assert_process_refused(proc, "the store is read-only for this user")
-    assert {f.name: f.read_bytes() for f in run.iterdir()} == before
+def test_case_8_a_read_only_store_opens_for_reading_and_refuses_writes(as_nobody):
+    info, build = as_nobody["results"][1:]
+    assert info["exit_code"] == 0, info
+    assert json.loads(info["output"])["counts"]["instances"] == 6
+    assert_batch_refused(build, "the store is read-only for this user")
+    run = as_nobody["run"]
+    assert {f.name: f.read_bytes() for f in run.iterdir()} == as_nobody["before"]
 
 
 # -- 9. failed and no-op commands change no files ---------------------------------------------------
