@@ -9,8 +9,6 @@ import typer
 from rocs.cli import app
 from rocs.cli.common import JsonOption, emit
 from rocs.cli.store_option import StoreOption, store_location
-from rocs.store import Store
-from rocs.store_runs import list_runs, remove_run
 
 runs_app = typer.Typer(help="List the runs of a store, or remove one run and everything it stored.", no_args_is_help=True)
 app.add_typer(runs_app, name="runs")
@@ -23,6 +21,9 @@ def list_command(
     as_json: bool = JsonOption,
 ) -> None:
     """Every run: id, kind, when, and how many observations and qualities it stored."""
+    from rocs.store import Store
+    from rocs.store_runs import list_runs
+
     with Store(store_location(run_dir, store_url, None)) as store:
         runs = list_runs(store)
     lines = [f"{r['id']}  {r['kind']:<12} {r['started_at']}  {r['observations']} observations, {r['qualities']} qualities"
@@ -43,6 +44,9 @@ def remove_command(
     data, is cleared when the run's data or qualities were part of it: run
     `rocs build-kb` again.
     """
+    from rocs.store import Store
+    from rocs.store_runs import remove_run
+
     with Store(store_location(run_dir, store_url, None)) as store:
         report = remove_run(store, run_id)
     human = (f"removed run {run_id}: {report['observations']} observations, {report['measurements']} measurements, "

@@ -102,8 +102,8 @@ def _check_store(run: Path, limits: LimitsConfig) -> None:
         for name in store.instances():
             check_instance_name(name, "stored instance")
         for m in store.measurements():
-            assert math.isfinite(m["value"])
-            assert check_value(m["property"], m["dimension"], m["value"], limits) == ""
+            assert math.isfinite(m.value)
+            assert check_value(m.property, m.dimension, m.value, limits) == ""
 
 
 @settings(max_examples=_examples(80), deadline=None, suppress_health_check=[HealthCheck.too_slow])

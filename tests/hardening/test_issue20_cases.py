@@ -383,8 +383,8 @@ def test_case_10_rocs_csv_round_trips_real_data_plus_a_dataset_with_some_propert
         assert a.read_bytes() == b.read_bytes(), a.name
     with Store(run) as a, Store(tmp_path / "again") as b:
         def values(store):
-            return sorted((m["instance"], m["repetition"], m["property"], m["dimension"], m["value"]) for m in store.measurements()
-                          if m["experiment"] != "functional")
+            return sorted((m.instance, m.repetition, m.property, m.dimension, m.value) for m in store.measurements()
+                          if m.experiment != "functional")
         assert values(a) == values(b)
 
 
