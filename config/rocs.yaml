@@ -136,4 +136,5 @@ limits:
   file_max_mb: 256           # a dataset CSV or a query program
   line_max_chars: 65536      # a line of a dataset CSV
   max_mass_kg: 100.0         # heaviness above this is refused (import) or failed (extraction)
+  max_extent_m: 5.0          # absolute extensions: extent and cavity depth <= this, area and capacity from it
   range_tolerance: 0.25      # normalised properties may lie in [-0.25, 1.25] (sensor noise)

@@ -32,6 +32,7 @@ class LimitsConfig(BaseModel):
     file_max_mb: int = Field(256, ge=1, description="largest dataset CSV or query program, MiB")
     line_max_chars: int = Field(65_536, ge=80, description="longest line of a dataset CSV, characters")
     max_mass_kg: float = Field(100.0, gt=0, description="heaviest object an import or an extraction accepts, kilograms")
+    max_extent_m: float = Field(5.0, gt=0, description="largest object extent an extraction accepts, metres (bounds the absolute extensions: extent, cavity depth, top area, capacity)")
     range_tolerance: float = Field(
         0.25, ge=0, le=1,
         description="how far a normalised property may lie outside [0, 1] (the published data has hollowness -0.15 and rigidity 1.13 from sensor noise)",

@@ -6,7 +6,9 @@ its largest extent (Eq. 1), flatness, hollowness, rigidity and roughness are rat
 stated maximum. Measured data strays a little past the ratio bounds through sensor noise
 (the published dataset has hollowness -0.152 and rigidity 1.132), so the ratios admit a
 configurable tolerance. Functional dimensions take the range of the physical dimension
-they are composed from, negated for blockage. A value outside its range is refused at
+they are composed from, negated for blockage. The absolute extensions are bounded by the
+largest object extent (``limits.max_extent_m``): extent and cavity depth in metres, top
+area in square metres, capacity in millilitres. A value outside its range is refused at
 import and stored as a failed measurement at extraction: one absurd value (1e200 kg)
 would otherwise decide every quality of its property.
 """
@@ -16,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from rocs.core.definitions import ALL, PHYSICAL
+from rocs.core.definitions import ABSOLUTE, ALL, PHYSICAL
 from rocs.core.limits import DEFAULT_LIMITS, LimitsConfig
 
 
@@ -37,7 +39,7 @@ class Range:
 
     def negated(self) -> "Range":
         # Only heaviness is open at its bound, and blockage negates it: (0, m] -> [-m, 0).
-        return Range(-self.high, -self.low, False, self.unit)
+        return Range(-self.high, 0.0 - self.low + 0.0, False, self.unit)
 
     def text(self) -> str:
         unit = f" {self.unit}" if self.unit else ""
@@ -46,7 +48,11 @@ class Range:
 
 
 def physical_range(prop: str, dimension: str, limits: LimitsConfig = DEFAULT_LIMITS) -> Range:
-    """The range of one physical property's dimension under ``limits``."""
+    """The range of one measured dimension (physical or absolute) under ``limits``."""
+    if prop in ABSOLUTE:
+        largest = limits.max_extent_m
+        bound = {"m": largest, "m2": largest**2, "ml": largest**3 * 1e6}.get(ABSOLUTE[prop].unit, largest)
+        return Range(0.0, bound, unit=ABSOLUTE[prop].unit)
     if prop == "heaviness":
         return Range(0.0, limits.max_mass_kg, low_open=True, unit="kg")
     tol = limits.range_tolerance
@@ -56,8 +62,8 @@ def physical_range(prop: str, dimension: str, limits: LimitsConfig = DEFAULT_LIM
 def dimension_range(prop: str, dimension: str, limits: LimitsConfig = DEFAULT_LIMITS) -> tuple[Range, bool]:
     """``(range, upper_open)`` of any property's dimension; functional dimensions follow the
     physical one they are composed from. The flag marks blockage's negated open bound."""
-    definition = ALL[prop]
-    if definition.is_physical:
+    definition = ALL.get(prop) or ABSOLUTE[prop]
+    if definition.is_physical or prop in ABSOLUTE:
         return physical_range(prop, dimension, limits), False
     index = definition.dimensions.index(dimension)
     source_prop, source_dim, sign = definition.composition[index]
