@@ -18,8 +18,13 @@ def _open_twin(cfg: RocsConfig, experiments: Sequence[Experiment]):
     from acquisition.ros.backends import with_recording
     from acquisition.twin.backend import TwinBackend
     from acquisition.twin.catalog import load_catalog
+    from acquisition.twin.rig import RigParams
+    from rocs.config import load_robot
 
-    return with_recording(TwinBackend(load_catalog(cfg.acquisition.catalog), cfg.acquisition.twin), cfg, experiments)
+    # The configuration carries the profile's cameras and experiment parameters already
+    # (rocs.config.Robot.apply); the rig's hardware comes from the profile itself.
+    rig = RigParams.from_robot(load_robot(cfg.acquisition.robot))
+    return with_recording(TwinBackend(load_catalog(cfg.acquisition.catalog), cfg.acquisition.twin, rig), cfg, experiments)
 
 
 def _open_recordings(cfg: RocsConfig, experiments: Sequence[Experiment]):

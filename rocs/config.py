@@ -26,6 +26,8 @@ from rocs.strict_yaml import load_text
 MAX_SEED = 2**32 - 1
 
 DEFAULT_CONFIG = Path("config/rocs.yaml")
+ROBOTS_DIR = Path("config/robots")
+DEFAULT_ROBOT = "xtion_iiwa"
 
 
 class _Strict(BaseModel):
@@ -229,6 +231,8 @@ class DepthNoiseConfig(_Strict):
     Depth is then quantised in disparity: 1/``subpixel`` pixel steps of f * baseline / z.
     """
 
+    # Left out of every dump: the paper's runs keep their digest (one noise model existed).
+    model: Literal["structured_light"] = Field("structured_light", exclude=True, description="which noise model")
     a: float = Field(0.0012, ge=0, description="noise floor, metres")
     b: float = Field(0.0019, ge=0, description="quadratic growth, metres per square metre")
     z0: float = Field(0.4, ge=0, description="distance of the noise minimum, metres")
@@ -236,6 +240,25 @@ class DepthNoiseConfig(_Strict):
     subpixel: int = Field(8, ge=1, description="disparity steps per pixel")
     min_range: float = Field(0.5, ge=0, description="nearer returns are dropped, metres")
     max_range: float = Field(3.5, gt=0, description="farther returns are dropped, metres")
+    rgb_sigma: float = Field(1.5, ge=0, description="colour noise, grey levels")
+
+
+class StereoDepthNoiseConfig(_Strict):
+    """Depth noise and quantisation of an active stereo camera (Intel RealSense D400 family).
+
+    RMS depth error sigma(z) = z^2 * subpixel / (f * baseline) metres, with f the depth
+    image's focal length in pixels ("Intel RealSense D400 Series Product Family Datasheet",
+    rev. 009 (2020), section 4.4 "Depth Field of View / RMS error"; subpixel 0.08 and
+    baseline 50 mm for the D435). The Z16 depth stream then reports whole ``depth_unit`` s
+    (1 mm by default).
+    """
+
+    model: Literal["active_stereo"] = Field(description="which noise model")
+    subpixel: float = Field(0.08, gt=0, description="RMS disparity error, pixels")
+    baseline: float = Field(0.050, gt=0, description="stereo baseline, metres")
+    depth_unit: float = Field(0.001, gt=0, description="depth quantisation step, metres")
+    min_range: float = Field(0.3, ge=0, description="nearer returns are dropped, metres")
+    max_range: float = Field(3.0, gt=0, description="farther returns are dropped, metres")
     rgb_sigma: float = Field(1.5, ge=0, description="colour noise, grey levels")
 
 
@@ -249,7 +272,7 @@ class TwinConfig(_Strict):
     fov_vertical: float = Field(45.0, gt=0, lt=180, description="Xtion Pro vertical field of view, degrees (58 x 45)")
     ramp_width: int = Field(160, ge=16, description="ramp camera image width, pixels")
     ramp_height: int = Field(120, ge=12, description="ramp camera image height, pixels")
-    depth_noise: DepthNoiseConfig = DepthNoiseConfig()
+    depth_noise: DepthNoiseConfig | StereoDepthNoiseConfig = DepthNoiseConfig()
     placement_sigma: float = Field(0.003, ge=0, description="error of putting an object back, metres (per axis)")
     placement_yaw_sigma: float = Field(0.03, ge=0, description="yaw error of putting an object back, radians")
     effort_noise: float = Field(0.08, ge=0, description="joint effort sensor noise, newton-metres")
@@ -294,6 +317,7 @@ class AcquisitionConfig(_Strict):
     twin: TwinConfig = TwinConfig()
     experiments: ExperimentConfig = ExperimentConfig()
     ros: RosConfig = RosConfig()
+    robot: str = Field(DEFAULT_ROBOT, description="robot profile of the twin: a file stem under config/robots/ or a path (rocs acquire --robot)")
     profiles: dict[str, ProfileConfig] = Field(
         default_factory=lambda: {
             "full": ProfileConfig(instances=None, repetitions=10),
@@ -375,6 +399,8 @@ class RocsConfig(_Strict):
         # A setting added by a RoCS extension leaves the digest as it was before the extension
         # while it keeps its default, so that the paper's runs keep their ids and exports.
         dumped = {**self.model_dump(mode="json"), "knowledge": self.knowledge.recorded()}
+        if dumped["acquisition"]["robot"] == DEFAULT_ROBOT:
+            del dumped["acquisition"]["robot"]
         return json.dumps(dumped, sort_keys=True)
 
 
@@ -432,3 +458,143 @@ def load_config(path: Path | str = DEFAULT_CONFIG) -> RocsConfig:
     """Load and validate ``config/rocs.yaml`` (or another file of the same shape)."""
     path = Path(path)
     return validate(RocsConfig, load_yaml(path), path)
+
+
+# -- robot profiles -----------------------------------------------------------------------
+
+
+class RobotCamera(_Strict):
+    """The RGB-D camera of the side and top views (and, at its own image size, the ramp's).
+
+    Pixels are square: the focal length comes from ``fov_vertical``; ``fov_horizontal`` is
+    the datasheet's figure, checked against it."""
+
+    model: str = Field(description="what the camera is, for people")
+    width: int = Field(ge=16, description="image width, pixels")
+    height: int = Field(ge=12, description="image height, pixels")
+    fov_horizontal: float = Field(gt=0, lt=180, description="horizontal field of view, degrees")
+    fov_vertical: float = Field(gt=0, lt=180, description="vertical field of view, degrees")
+    ramp_width: int = Field(160, ge=16, description="ramp camera image width, pixels")
+    ramp_height: int = Field(120, ge=12, description="ramp camera image height, pixels")
+    depth_noise: DepthNoiseConfig | StereoDepthNoiseConfig = Field(description="depth noise model (model: structured_light or active_stereo)")
+
+    @model_validator(mode="after")
+    def _square_pixels(self) -> "RobotCamera":
+        import math
+
+        f = (self.height / 2) / math.tan(math.radians(self.fov_vertical) / 2)
+        horizontal = math.degrees(2 * math.atan((self.width / 2) / f))
+        if abs(horizontal - self.fov_horizontal) > 1.5:
+            raise ValueError(
+                f"{self.width}x{self.height} px at {self.fov_vertical} deg vertical gives {horizontal:.1f} deg horizontal with square pixels, "
+                f"not {self.fov_horizontal} deg"
+            )
+        return self
+
+
+class RobotArm(_Strict):
+    """The pressing arm: a 7-joint URDF whose flange carries the press plate."""
+
+    model: str = Field(description="what the arm is, for people")
+    urdf: str = Field(description="URDF path, relative to pybullet_data or absolute")
+    flange_link: str = Field(description="the link the press plate is mounted on")
+    plate_offset: float = Field(0.0, ge=0, description="from the flange link's frame to the plate's mounting face, metres")
+    effort_limit: float = Field(gt=0, description="the press stops when any joint's external effort exceeds this, N m")
+    press_speed: float = Field(gt=0, description="descent speed while pressing, m/s")
+    motor_force: float = Field(300.0, gt=0, description="the simulated motors' maximum torque, N m")
+    ik_rest: list[float] = Field(description="rest pose of the null-space IK (picks the arm's branch), radians, one per joint")
+    ik_lower: list[float] = Field(description="lower joint limits for the IK, radians")
+    ik_upper: list[float] = Field(description="upper joint limits for the IK, radians")
+
+    @model_validator(mode="after")
+    def _seven_joints(self) -> "RobotArm":
+        for name in ("ik_rest", "ik_lower", "ik_upper"):
+            if len(getattr(self, name)) != 7:
+                raise ValueError(f"{name} needs 7 values (one per joint), got {len(getattr(self, name))}")
+        return self
+
+
+class RobotRamp(_Strict):
+    tilt_rate: float = Field(gt=0, description="ramp tilt rate, rad/s")
+
+
+class RobotScale(_Strict):
+    model: str = Field("", description="what the scale is, for people")
+    resolution: float = Field(gt=0, description="display step, kilograms")
+    range: float = Field(gt=0, description="largest load it shows, kilograms (heavier reads as this)")
+
+
+class RobotProfile(_Strict):
+    """One robot of ``config/robots/``: its camera, arm, ramp and scale."""
+
+    description: str = ""
+    camera: RobotCamera
+    arm: RobotArm
+    ramp: RobotRamp
+    scale: RobotScale
+
+
+class Robot(BaseModel):
+    """A loaded profile with its identity: ``name`` (the file stem) and ``hash`` (of its
+    validated content, so that an edited profile is a different robot)."""
+
+    model_config = ConfigDict(frozen=True)
+    name: str
+    path: Path
+    profile: RobotProfile
+
+    @builtins.property
+    def hash(self) -> str:
+        return hashlib.sha256(self.profile.model_dump_json().encode()).hexdigest()[:16]
+
+    def urdf_path(self) -> Path:
+        """The arm's URDF; a relative path is under pybullet_data.
+
+        Raises:
+            RocsError: when the file does not exist."""
+        path = Path(self.profile.arm.urdf)
+        if not path.is_absolute():
+            import pybullet_data
+
+            path = Path(pybullet_data.getDataPath()) / path
+        if not path.is_file():
+            raise RocsError(f"{self.path}: key arm.urdf: no URDF at {path}")
+        return path
+
+    def apply(self, cfg: "RocsConfig") -> "RocsConfig":
+        """``cfg`` with the twin's cameras and the experiments' effort limit, press speed and
+        tilt rate taken from this profile, and ``acquisition.robot`` naming it."""
+        p, acq = self.profile, cfg.acquisition
+        twin = acq.twin.model_copy(update={
+            "width": p.camera.width, "height": p.camera.height, "fov_vertical": p.camera.fov_vertical,
+            "ramp_width": p.camera.ramp_width, "ramp_height": p.camera.ramp_height, "depth_noise": p.camera.depth_noise,
+        })
+        experiments = acq.experiments.model_copy(update={
+            "effort_limit": p.arm.effort_limit, "press_speed": p.arm.press_speed, "ramp_rate": p.ramp.tilt_rate,
+        })
+        robot = self.name if self.path == ROBOTS_DIR / f"{self.name}.yaml" else str(self.path)
+        return cfg.model_copy(update={"acquisition": acq.model_copy(update={"twin": twin, "experiments": experiments, "robot": robot})})
+
+
+def robot_path(name_or_path: str | Path) -> Path:
+    """``config/robots/NAME.yaml`` for a bare name, else the path itself."""
+    text = str(name_or_path)
+    if "/" in text or text.endswith((".yaml", ".yml")):
+        return Path(text)
+    return ROBOTS_DIR / f"{text}.yaml"
+
+
+def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> Robot:
+    """Load and validate a robot profile by name (a file stem under ``config/robots/``) or path.
+
+    Raises:
+        RocsError: naming the file (and the key) when it is missing, malformed, has an
+            unknown key or names a URDF that does not exist.
+    """
+    path = robot_path(name_or_path)
+    if not path.is_file():
+        known = sorted(q.stem for q in ROBOTS_DIR.glob("*.yaml")) if ROBOTS_DIR.is_dir() else []
+        raise RocsError(f"{path}: no robot profile here (profiles under {ROBOTS_DIR}: {', '.join(known) or 'none'})")
+    robot = Robot(name=path.stem, path=path, profile=validate(RobotProfile, load_yaml(path), path))
+    robot.urdf_path()
+    return robot

@@ -35,7 +35,7 @@ import numpy as np
 from acquisition.twin.sensors import quantise_mass
 from acquisition.twin.shapes import GROUP_BODY, GROUP_CAP, GROUP_PLATE, GROUP_WORLD
 from acquisition.twin.sim import GRAVITY, Simulator, data_path
-from rocs.config import TwinConfig
+from rocs.config import Robot, TwinConfig
 from rocs.core.errors import RocsError
 from rocs.core.observation import CameraModel, MarkerSpec
 
@@ -122,23 +122,41 @@ class RigParams:
         arm_urdf: the arm's URDF (a 7-joint arm whose last link carries the plate); None:
             the KUKA LBR iiwa of ``pybullet_data``.
         flange_link: the name of the arm link the press plate is mounted on.
+        plate_offset: from the flange link's frame to the plate's mounting face, metres.
+        ik_rest, ik_lower, ik_upper: the null-space IK's rest pose and joint limits, radians.
         ready_height: plate face above the press station in the arm's ready pose, metres.
         arm_force: the arm motors' maximum torque, N m.
         arm_position_gain, arm_velocity_gain: the arm's position control gains.
         ramp_force: the ramp motor's maximum torque, N m.
         scale_resolution: the scale's display step, kilograms.
+        scale_range: the largest load the scale shows, kilograms (more reads as this).
         scale_filter_steps: physics steps a scale reading averages.
     """
 
     arm_urdf: Path | None = None
     flange_link: str = "lbr_iiwa_link_7"
+    plate_offset: float = PLATE_OFFSET
+    ik_rest: tuple[float, ...] = tuple(_IK_REST)
+    ik_lower: tuple[float, ...] = tuple(_IK_LOWER)
+    ik_upper: tuple[float, ...] = tuple(_IK_UPPER)
     ready_height: float = READY_HEIGHT
     arm_force: float = 300.0
     arm_position_gain: float = 0.3
     arm_velocity_gain: float = 1.0
     ramp_force: float = 500.0
     scale_resolution: float = 0.001  # a kitchen scale showing whole grams
+    scale_range: float = 5.0
     scale_filter_steps: int = 12  # 0.05 s at 240 Hz
+
+    @classmethod
+    def from_robot(cls, robot: Robot) -> "RigParams":
+        """The rig of a robot profile (:func:`rocs.config.load_robot`): its arm and scale."""
+        arm, scale = robot.profile.arm, robot.profile.scale
+        return cls(
+            arm_urdf=robot.urdf_path(), flange_link=arm.flange_link, plate_offset=arm.plate_offset,
+            ik_rest=tuple(arm.ik_rest), ik_lower=tuple(arm.ik_lower), ik_upper=tuple(arm.ik_upper),
+            arm_force=arm.motor_force, scale_resolution=scale.resolution, scale_range=scale.range,
+        )
 
 
 _HIDDEN_VISUAL = '<visual><geometry><box size="0.001 0.001 0.001"/></geometry></visual>'
@@ -212,17 +230,23 @@ class Rig:
         src = Path(self.params.arm_urdf) if self.params.arm_urdf is not None else data_path() / "kuka_iiwa" / "model.urdf"
         text = src.read_text()
         text = text.replace('filename="meshes/', f'filename="{src.parent / "meshes"}/')
+        text = text.replace('filename="package://', f'filename="{src.parent}/')
+        if f'<link name="{self.params.flange_link}"' not in text:
+            raise RocsError(f"{src}: the arm has no link {self.params.flange_link!r} to mount the press plate on (flange_link)")
         # The arm stands outside every camera's view, so TinyRenderer need not transform its
         # 10^4 mesh triangles per frame. Each link keeps a 1 mm box as its visual: a link
         # with no visual at all is drawn with its collision meshes instead, which cost half
         # of every ramp frame (7.0 ms of 160x120 with them, 3.7 ms without).
         text = re.sub(r"<visual>.*?</visual>", _HIDDEN_VISUAL, text, flags=re.DOTALL)
+        # A gripper's finger joints are locked: the plate does the work, and the IK solves
+        # for the seven arm joints only (PyBullet's solver covers every movable joint).
+        text = text.replace('type="prismatic"', 'type="fixed"')
         h = PLATE_THICKNESS / 2
         plate = f"""
   <joint name="plate_mount" type="fixed">
     <parent link="{self.params.flange_link}"/>
     <child link="press_plate"/>
-    <origin rpy="0 0 0" xyz="0 0 {PLATE_OFFSET}"/>
+    <origin rpy="0 0 0" xyz="0 0 {self.params.plate_offset}"/>
   </joint>
   <link name="press_plate">
     <inertial><origin xyz="0 0 {h}"/><mass value="0.2"/>
@@ -240,7 +264,7 @@ class Rig:
         p = self.p
         arm = p.loadURDF(str(self._arm_urdf), basePosition=[*ARM_BASE_XY, 0.0], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
         joints = self.sim.revolute_joints(arm)
-        plate = p.getNumJoints(arm) - 1
+        plate = self.sim.link_index(arm, "press_plate")
         for link in range(-1, p.getNumJoints(arm)):
             p.setCollisionFilterGroupMask(arm, link, 0, 0)
         p.setCollisionFilterGroupMask(arm, plate, GROUP_PLATE, GROUP_CAP)
@@ -323,12 +347,14 @@ class Rig:
         p = self.p
         target = face + np.array([0.0, 0.0, PLATE_THICKNESS])
         down = p.getQuaternionFromEuler([math.pi, 0.0, 0.0])
-        ranges = [u - l for l, u in zip(_IK_LOWER, _IK_UPPER)]
+        par = self.params
+        lower, upper, rest = list(par.ik_lower), list(par.ik_upper), list(par.ik_rest)
+        ranges = [u - l for l, u in zip(lower, upper)]
         precise = dict(maxNumIterations=200, residualThreshold=1e-8)
         if reset_iterations:
             # The null-space solve picks an elbow-up pose; plain solves then make it exact
             # (the null-space solver trades accuracy for the rest pose).
-            kwargs = dict(lowerLimits=_IK_LOWER, upperLimits=_IK_UPPER, jointRanges=ranges, restPoses=_IK_REST, maxNumIterations=100)
+            kwargs = dict(lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest, maxNumIterations=100)
             q = np.array(p.calculateInverseKinematics(self.arm, self.plate_link, target.tolist(), down, **kwargs))
             for _ in range(reset_iterations):
                 self.set_arm(q)
@@ -360,14 +386,24 @@ class Rig:
         n = int(round(ready / PRESS_LINE_STEP))
         heights = np.linspace(0.0, ready, n + 1)
         q = self.ik(np.array([x, y, ready]), reset_iterations=30)
+        if not self._within_limits(q):
+            # From the URDF's zero pose the solver can land on a branch outside the joint
+            # limits (the Panda's, whose elbow joint is at its limit at zero): start at rest.
+            self.set_arm(np.array(self.params.ik_rest))
+            q = self.ik(np.array([x, y, ready]), reset_iterations=30)
         solutions = []
         for z in heights[::-1]:
             for _ in range(2):  # from the arm at the previous solution: the solver's start
                 self.set_arm(q)
                 q = self.ik(np.array([x, y, z]))
+            if not self._within_limits(q):
+                raise RocsError(f"the arm ({self.params.flange_link}) cannot hold the plate level {z:.3f} m over the press station within its joint limits")
             solutions.append(q)
         self.set_arm(np.zeros(len(self.arm_joints)))
         self._press_line = (heights, np.array(solutions[::-1]))
+
+    def _within_limits(self, q: np.ndarray) -> bool:
+        return bool(np.all(q >= np.array(self.params.ik_lower) - 1e-6) and np.all(q <= np.array(self.params.ik_upper) + 1e-6))
 
     def press_joints(self, z: float) -> np.ndarray:
         """Joint angles that put the plate's face level at height ``z`` over the press
@@ -428,7 +464,7 @@ class Rig:
         steps (the solver's contact force jitters from step to step by a few grams' worth)."""
         recent = list(self._scale_forces)
         force = float(np.mean(recent)) if recent else 0.0
-        return quantise_mass(force / GRAVITY, self.params.scale_resolution)
+        return quantise_mass(min(force / GRAVITY, self.params.scale_range), self.params.scale_resolution)
 
     def close(self) -> None:
         self._tmp.cleanup()

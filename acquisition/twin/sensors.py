@@ -8,13 +8,16 @@ the way the Asus Xtion Pro (a PrimeSense design like the Kinect v1) does:
 * quantisation in disparity, since the sensor measures disparity d = f * B / z in 1/8 pixel
   steps and depth resolution therefore falls off with z^2 (Khoshelham and Elberink 2012);
 * no return outside the working range.
+
+An active stereo camera (Intel RealSense D400) is modelled too: RMS error z^2 * subpixel /
+(f * baseline) from Intel's D400 datasheet, depth reported in whole depth units (1 mm).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from rocs.config import DepthNoiseConfig
+from rocs.config import DepthNoiseConfig, StereoDepthNoiseConfig
 
 
 def depth_sigma(z: np.ndarray, noise: DepthNoiseConfig) -> np.ndarray:
@@ -30,8 +33,8 @@ def depth_sigma(z: np.ndarray, noise: DepthNoiseConfig) -> np.ndarray:
     return noise.a + noise.b * (z - noise.z0) ** 2
 
 
-def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
-    """Apply axial noise, disparity quantisation and the working range to a true depth image.
+def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig | StereoDepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
+    """Apply axial noise, quantisation and the working range to a true depth image.
 
     Args:
         depth: true depth along the optical axis, shape (h, w), metres; 0 = no surface.
@@ -42,6 +45,8 @@ def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig, rng: np
     Returns:
         Sensed depth, shape (h, w), float32 metres, 0 where the sensor returns nothing.
     """
+    if isinstance(noise, StereoDepthNoiseConfig):
+        return _degrade_stereo(depth, fx, noise, rng)
     z = depth.astype(np.float64)
     valid = (z >= noise.min_range) & (z <= noise.max_range)
     noisy = z + rng.standard_normal(z.shape) * depth_sigma(z, noise)
@@ -50,6 +55,28 @@ def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig, rng: np
     disparity = np.round(disparity * noise.subpixel) / noise.subpixel
     out = np.where(valid & (disparity > 0), fb / np.maximum(disparity, 1e-9), 0.0)
     return out.astype(np.float32)
+
+
+def stereo_sigma(z: np.ndarray, fx: float, noise: StereoDepthNoiseConfig) -> np.ndarray:
+    """RMS depth error of an active stereo camera, z^2 * subpixel / (f * baseline).
+
+    Args:
+        z: true depth, metres, any shape.
+        fx: the depth image's focal length, pixels.
+        noise: the noise model.
+
+    Returns:
+        Standard deviation in metres, same shape as ``z``.
+    """
+    return z**2 * noise.subpixel / (fx * noise.baseline)
+
+
+def _degrade_stereo(depth: np.ndarray, fx: float, noise: StereoDepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
+    z = depth.astype(np.float64)
+    valid = (z >= noise.min_range) & (z <= noise.max_range)
+    noisy = z + rng.standard_normal(z.shape) * stereo_sigma(z, fx, noise)
+    quantised = np.round(noisy / noise.depth_unit) * noise.depth_unit
+    return np.where(valid & (quantised > 0), quantised, 0.0).astype(np.float32)
 
 
 def degrade_rgb(rgb: np.ndarray, noise: DepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:

@@ -176,6 +176,13 @@ class Simulator:
     def joint_names(self, body: int, joints: list[int]) -> tuple[str, ...]:
         return tuple(self.p.getJointInfo(body, j)[1].decode() for j in joints)
 
+    def link_index(self, body: int, name: str) -> int:
+        """The index of the link called ``name`` (a link's index is its parent joint's)."""
+        for j in range(self.p.getNumJoints(body)):
+            if self.p.getJointInfo(body, j)[12].decode() == name:
+                return j
+        raise KeyError(name)
+
     def revolute_joints(self, body: int) -> list[int]:
         p = self.p
         return [j for j in range(p.getNumJoints(body)) if p.getJointInfo(body, j)[2] == p.JOINT_REVOLUTE]

@@ -31,6 +31,7 @@ def _classes(text: str | None) -> list[str] | None:
 @app.command("acquire")
 def acquire_command(
     out: Path = typer.Option(..., "--out", "-o", help="Run directory; its store.sqlite is created when absent, resumed when present."),
+    robot: str = typer.Option(None, "--robot", help="twin: the robot profile, a file stem under config/robots/ (xtion_iiwa, d435_panda) or a path (default: the config's acquisition.robot)."),
     backend: str = typer.Option("twin", "--backend", help="Backend: twin (the PyBullet twin), rosbag (recordings, see --bags) or ros (a live robot at ROS_MASTER_URI)."),
     classes: str = typer.Option(None, "--classes", help="Comma-separated classes (default: every class of the catalog)."),
     instances: int = typer.Option(None, "--instances", min=1, help="The first N instances of each class (default: all)."),
@@ -56,7 +57,13 @@ def acquire_command(
     """
     from rocs.pipeline import acquire
 
+    from rocs.config import load_robot
+
     cfg = config(config_file)
+    if robot is not None and backend != "twin":
+        raise RocsError(f"--robot {robot} is for the twin; a ROS robot is named by the robot key of its topic map ({cfg.acquisition.ros.topics})")
+    if backend == "twin":
+        cfg = load_robot(robot or cfg.acquisition.robot).apply(cfg)
     if catalog is not None:
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
     ros_options = {k: v for k, v in {"bags": bags, "record_bags": record_bags, "bag_format": bag_format, "topics": topics}.items() if v is not None}
