@@ -82,3 +82,7 @@ live:
   hold: /rocs/command/hold
   connect_timeout: 20.0  # s for every mapped topic to connect
   message_timeout: 20.0  # s for a sensor's answer or a command's acknowledgement
+
+# The robot these topics are of: a profile under config/robots/ (or a path), recorded with
+# every observation. The twin published as a ROS robot is the default profile.
+robot: xtion_iiwa

@@ -572,16 +572,23 @@ class Robot(BaseModel):
         experiments = acq.experiments.model_copy(update={
             "effort_limit": p.arm.effort_limit, "press_speed": p.arm.press_speed, "ramp_rate": p.ramp.tilt_rate,
         })
-        robot = self.name if self.path == ROBOTS_DIR / f"{self.name}.yaml" else str(self.path)
+        robot = self.name if robot_path(self.name).resolve() == self.path.resolve() else str(self.path)
         return cfg.model_copy(update={"acquisition": acq.model_copy(update={"twin": twin, "experiments": experiments, "robot": robot})})
 
 
+# The profiles that ship with RoCS, for commands run outside the repository's root.
+SHIPPED_ROBOTS = Path(__file__).resolve().parents[1] / "config" / "robots"
+
+
 def robot_path(name_or_path: str | Path) -> Path:
-    """``config/robots/NAME.yaml`` for a bare name, else the path itself."""
+    """``config/robots/NAME.yaml`` for a bare name (under the working directory, else the
+    shipped one), else the path itself."""
     text = str(name_or_path)
     if "/" in text or text.endswith((".yaml", ".yml")):
         return Path(text)
-    return ROBOTS_DIR / f"{text}.yaml"
+    local = ROBOTS_DIR / f"{text}.yaml"
+    shipped = SHIPPED_ROBOTS / f"{text}.yaml"
+    return shipped if not local.is_file() and shipped.is_file() else local
 
 
 def load_robot(name_or_path: str | Path = DEFAULT_ROBOT) -> Robot:

@@ -27,7 +27,7 @@ from rocs.properties import ALL, FUNCTIONAL, PHYSICAL, PropertyDef, compose
 from rocs.core.status import Status
 from rocs.core.records import ObservationRecord
 from rocs.safe_files import read_regular_file
-from rocs.store import Store
+from rocs.store import REAL_ROBOT, Store
 
 INSTANCE_COLUMN = "instance_name"
 IMPORT_BACKEND = "import"
@@ -321,7 +321,7 @@ def read_rocs_dir(src: Path, limits: LimitsConfig = DEFAULT_LIMITS) -> ImportRes
             for dim, value in zip(pf.prop.dimensions, pf.rows[key]):
                 by_experiment[experiment][(pf.prop.name, dim)] = (value, Status.OK, "")
         for experiment, values in sorted(by_experiment.items()):
-            records.append(ObservationRecord(instance, classes[instance], repetition, experiment, IMPORT_BACKEND, None, Status.OK, "", values))
+            records.append(ObservationRecord(instance, classes[instance], repetition, experiment, IMPORT_BACKEND, None, Status.OK, "", values, robot=REAL_ROBOT))
     return ImportResult(records, warnings, {pf.path.name: len(pf.rows) for pf in files})
 
 

@@ -13,6 +13,7 @@ store's only writer. Every experiment's numbers depend only on its seed
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -36,6 +37,42 @@ def plan(done: set[tuple[str, int, str]], selection: list[tuple[str, str]], repe
         if reps:
             units.append((instance, cls, reps))
     return units
+
+
+def robot_of(cfg: RocsConfig, backend: str) -> tuple[str, str]:
+    """Which robot a backend's observations are of: ``(name, profile hash)``.
+
+    The twin is the profile ``acquisition.robot`` names; a ROS backend (a live robot or its
+    recordings) is the one its topic map's ``robot`` key names, unknown (``("", "")``)
+    when the map names none.
+    """
+    from rocs.config import load_robot
+
+    if backend == "twin":
+        robot = load_robot(cfg.acquisition.robot)
+        return robot.name, robot.hash
+    if backend in ("ros", "rosbag"):
+        from acquisition.ros.config import load_topic_map
+
+        named = load_topic_map(cfg.acquisition.ros.topics).robot
+        if named is None:
+            return "", ""
+        robot = load_robot(named)
+        return robot.name, robot.hash
+    return "", ""
+
+
+def _one_robot_per_instance(store: Store, selection: list[tuple[str, str]], robot: str) -> None:
+    """A store keeps one observation per (instance, repetition, experiment): another
+    robot's measurements of the same instance go into another store (then ``rocs transfer``)."""
+    by = store.instance_robots()
+    for instance, _ in selection:
+        others = sorted(by.get(instance, {robot}) - {robot})
+        if others:
+            raise RocsError(
+                f"{store.location}: {instance} is stored as measured by robot {others[0]!r}, not {robot!r}; "
+                "acquire another robot into another run directory (one store holds one robot's observations of an instance)"
+            )
 
 
 def acquire(
@@ -94,8 +131,10 @@ def acquire(
     else:
         selection = load_catalog(cfg.acquisition.catalog).select(classes, instances)
     run_dir = Path(run_dir)
+    robot_name, robot_hash = robot_of(cfg, backend)
     t0 = time.perf_counter()
     with Store(store if store is not None else run_dir, create=True) as store:
+        _one_robot_per_instance(store, selection, robot_name)
         units = plan(store.observation_keys(), selection, repetitions)
         total = sum(len(r) for _, _, r in units)
         with store.transaction() as conn:
@@ -114,8 +153,9 @@ def acquire(
         # Closed here, not when collected: a local worker's backend closes with the stream.
         with contextlib.closing(run_on.run(Job(cfg, backend, run_dir, keep_raw, preview), units)) as stream:
             for res in stream:
+                records = [dataclasses.replace(r, robot=robot_name, robot_hash=robot_hash) for r in res.records]
                 with store.transaction() as conn:
-                    i, s = store.add_observations(res.records, run_id=run_id, conn=conn)
+                    i, s = store.add_observations(records, run_id=run_id, conn=conn)
                     if res.truth:
                         store.add_ground_truth(res.truth, conn=conn)
                 inserted, skipped, stored = inserted + i, skipped + s, stored + 1

@@ -9,7 +9,8 @@ Tables:
     meta          key/value, among them the schema version
     runs          one row per command run: kind, config, config hash, versions, seeds
     instances     object instances and their classes
-    observations  one per (instance, repetition, experiment): backend, seed, status, reason
+    observations  one per (instance, repetition, experiment): backend, robot (profile name
+                  and hash), seed, status, reason
     measurements  one per (observation, property, dimension): value, status, reason
     qualities     generated qualities: label, property, index, centroid
     holds         (instance, property) -> quality
@@ -41,7 +42,9 @@ from rocs.core.status import Status
 from rocs.store_postgres import create_engine as _server_engine
 from rocs.store_postgres import display_url, name_type, take_write_lock
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+# Schema 2 added observations.robot and robot_hash; a schema-1 store is migrated on open.
+REAL_ROBOT = "youBot + Xtion"  # the robot of the published RoCS dataset (rocs import-rocs)
 STORE_FILE = "store.sqlite"
 
 # Status of an observation or a measurement.
@@ -83,6 +86,8 @@ observations_table = sa.Table(
     sa.Column("repetition", sa.Integer, nullable=False),
     sa.Column("experiment", name_type(32), nullable=False),
     sa.Column("backend", name_type(32), nullable=False),
+    sa.Column("robot", name_type(255), nullable=False, default="", index=True),
+    sa.Column("robot_hash", name_type(32), nullable=False, default=""),
     sa.Column("seed", sa.BigInteger, nullable=True),
     sa.Column("status", name_type(16), nullable=False),
     sa.Column("reason", sa.Text, nullable=False, default=""),
@@ -167,6 +172,8 @@ class ObservationRow:
     repetition: int
     experiment: str
     backend: str
+    robot: str
+    robot_hash: str
     seed: int | None
     status: str
     reason: str
@@ -370,12 +377,36 @@ class Store:
                 f"{self.location}: store schema version {version} is newer than this RoCS understands "
                 f"({SCHEMA_VERSION}); upgrade RoCS to read it"
             )
-        if version < SCHEMA_VERSION:
+        if version == 1:
+            self._migrate_from_1()
+        elif version < SCHEMA_VERSION:
             raise RocsError(f"{self.location}: store schema version {version} is older than {SCHEMA_VERSION} and has no migration")
         # ground_truth is made on first use; every other table belongs to every store.
         missing = sorted(t.name for t in metadata_obj.sorted_tables if t.name not in tables and t is not ground_truth_table)
         if missing:
             raise RocsError(f"{self.location}: damaged store: table(s) {', '.join(missing)} missing; {RECOVERY}")
+
+    def _migrate_from_1(self) -> None:
+        """Schema 1 to 2: add the observations' robot. An imported observation is the real
+        dataset's (:data:`REAL_ROBOT`); a twin observation is of the robot its run's
+        configuration names (``acquisition.robot``; before profiles, the only twin robot,
+        ``xtion_iiwa``); a ROS one is unknown (empty). The hash is unknown (empty)."""
+        from rocs.config import DEFAULT_ROBOT
+
+        with self._write_transaction() as conn:
+            take_write_lock(conn)
+            version = conn.execute(sa.select(meta_table.c.value).where(meta_table.c.key == "schema_version")).scalar_one()
+            if int(version) != 1:  # another process migrated it meanwhile
+                return
+            conn.execute(sa.text("ALTER TABLE observations ADD COLUMN robot VARCHAR(255) NOT NULL DEFAULT ''"))
+            conn.execute(sa.text("ALTER TABLE observations ADD COLUMN robot_hash VARCHAR(32) NOT NULL DEFAULT ''"))
+            o = observations_table.c
+            conn.execute(observations_table.update().where(o.backend == "import").values(robot=REAL_ROBOT))
+            for run_id, config in conn.execute(sa.select(runs_table.c.id, runs_table.c.config)).all():
+                named = json.loads(config).get("acquisition", {}).get("robot", DEFAULT_ROBOT) if config else DEFAULT_ROBOT
+                robot = Path(named).stem  # a profile given by path is known by its file stem
+                conn.execute(observations_table.update().where((o.run_id == run_id) & (o.backend == "twin")).values(robot=robot))
+            conn.execute(meta_table.update().where(meta_table.c.key == "schema_version").values(value=str(SCHEMA_VERSION)))
 
     @property
     def schema_version(self) -> int:
@@ -533,7 +564,7 @@ class Store:
         if pending:
             rows = [
                 {"instance": r.instance, "repetition": r.repetition, "experiment": r.experiment, "backend": r.backend,
-                 "seed": r.seed, "status": r.status, "reason": r.reason, "run_id": run_id}
+                 "robot": r.robot, "robot_hash": r.robot_hash, "seed": r.seed, "status": r.status, "reason": r.reason, "run_id": run_id}
                 for r in pending.values()
             ]
             ids = conn.execute(observations_table.insert().returning(o.id, sort_by_parameter_order=True), rows).scalars().all()
@@ -601,9 +632,24 @@ class Store:
         with self.engine.connect() as conn:
             return [ObservationRow(**r._mapping) for r in conn.execute(query)]
 
-    def measurements(self, *, include_failed: bool = False, instance: str | None = None) -> list[MeasurementRow]:
-        """Every measurement joined with its observation (of one ``instance`` when given),
-        in a stable order."""
+    def instance_robots(self) -> dict[str, set[str]]:
+        """``{instance: robots that observed it}``."""
+        o = observations_table.c
+        out: dict[str, set[str]] = {}
+        with self.engine.connect() as conn:
+            for instance, robot in conn.execute(sa.select(o.instance, o.robot).distinct()):
+                out.setdefault(instance, set()).add(robot)
+        return out
+
+    def robots(self) -> dict[str, int]:
+        """``{robot: number of observations}`` of the store ('' for observations of an unknown robot)."""
+        o = observations_table.c
+        with self.engine.connect() as conn:
+            return dict(conn.execute(sa.select(o.robot, sa.func.count()).group_by(o.robot).order_by(o.robot)).all())
+
+    def measurements(self, *, include_failed: bool = False, instance: str | None = None, robot: str | None = None) -> list[MeasurementRow]:
+        """Every measurement joined with its observation (of one ``instance``, of one
+        ``robot``, when given), in a stable order."""
         o, m, i = observations_table.c, measurements_table.c, instances_table.c
         query = (
             sa.select(o.instance, i.class_name, o.repetition, o.experiment, m.property, m.dimension, m.value, m.status, m.reason)
@@ -614,12 +660,15 @@ class Store:
             query = query.where(m.status != Status.FAILED)
         if instance is not None:
             query = query.where(o.instance == instance)
+        if robot is not None:
+            query = query.where(o.robot == robot)
         with self.engine.connect() as conn:
             return [MeasurementRow(*r) for r in conn.execute(query)]
 
-    def measured_values(self) -> Iterator[tuple[str, str, str, str, float]]:
+    def measured_values(self, robot: str | None = None) -> Iterator[tuple[str, str, str, str, float]]:
         """``(instance, class_name, property, dimension, value)`` of every measurement with a
-        value that did not fail, in :meth:`measurements`' order.
+        value that did not fail (of ``robot``'s observations, when given), in
+        :meth:`measurements`' order.
 
         Tuples, streamed: the knowledge generator reads 10^7 of them at 10^6 instances,
         and a dict per row cost more than clustering them.
@@ -631,6 +680,8 @@ class Store:
             .where(m.status != Status.FAILED, m.value.is_not(None))
             .order_by(o.instance, o.repetition, m.property, m.dimension)
         )
+        if robot is not None:
+            query = query.where(o.robot == robot)
         with self.engine.connect() as conn:
             yield from conn.execute(query.execution_options(yield_per=50_000))
 
@@ -720,7 +771,7 @@ class Store:
             values = self._values_of_many(conn, [r.id for r in rows])
         return [
             ObservationRecord(instance=r.instance, class_name=r.class_name, repetition=r.repetition, experiment=r.experiment, backend=r.backend,
-                              seed=r.seed, status=r.status, reason=r.reason, values=values[r.id])
+                              seed=r.seed, status=r.status, reason=r.reason, values=values[r.id], robot=r.robot, robot_hash=r.robot_hash)
             for r in rows
         ]
 
@@ -857,6 +908,7 @@ def _sqlite_pragmas(dbapi_conn, _record) -> None:
 
 __all__ = [
     "SCHEMA_VERSION",
+    "REAL_ROBOT",
     "STORE_FILE",
     "GroundTruthRow",
     "HoldsRow",

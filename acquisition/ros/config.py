@@ -13,6 +13,7 @@ from pydantic import Field, field_validator, model_validator
 
 from rocs.core.observation import MarkerSpec
 from rocs.config import _Strict, load_yaml, validate
+from rocs.core.errors import RocsError
 
 DEFAULT_TOPIC_MAP = Path("config/ros.yaml")
 
@@ -161,6 +162,7 @@ class TopicMap(_Strict):
     session: Topic = Topic(topic="/rocs/session", type=STRING)
     markers: dict[str, MarkerConfig]
     live: LiveConfig = LiveConfig()
+    robot: str | None = Field(None, description="the robot profile (config/robots/ stem or path) its observations are recorded as being of")
 
     @model_validator(mode="after")
     def _complete(self):
@@ -180,4 +182,12 @@ class TopicMap(_Strict):
 def load_topic_map(path: Path | str = DEFAULT_TOPIC_MAP) -> TopicMap:
     """Load and validate a topic map (errors name the file and the key)."""
     path = Path(path)
-    return validate(TopicMap, load_yaml(path), path)
+    topics = validate(TopicMap, load_yaml(path), path)
+    if topics.robot is not None:
+        from rocs.config import load_robot
+
+        try:
+            load_robot(topics.robot)
+        except RocsError as exc:
+            raise RocsError(f"{path}: key robot: {exc}") from None
+    return topics

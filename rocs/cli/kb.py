@@ -52,6 +52,7 @@ def build_kb_command(
     run_dir: Path = typer.Argument(None, help="Run directory with measurements."),
     store_url: str = StoreOption,
     k: int = typer.Option(None, "--k", min=1, help="Number of qualities for every property (overrides the config's per-property k)."),
+    robot: str = typer.Option(None, "--robot", help="Only this robot's observations (a profile name such as xtion_iiwa, or 'youBot + Xtion' for the real dataset); default: all."),
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
@@ -63,7 +64,7 @@ def build_kb_command(
     if k is not None and k > cfg.limits.max_k:
         raise RocsError(f"--k {k} is above limits.max_k = {cfg.limits.max_k}; give a smaller k or raise the limit in the configuration")
     with Store(store_location(run_dir, store_url, cfg)) as store:
-        kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest())
+        kb = build_kb(store, cfg.knowledge, k=k, config_json=cfg.model_dump(mode="json"), config_hash=cfg.digest(), robot=robot)
         counts = store.counts()
     report = {
         "run_id": kb.provenance.get("run_id"),

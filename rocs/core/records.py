@@ -25,7 +25,9 @@ class ObservationRecord:
     """One experiment on one instance and repetition, as it goes into the store.
 
     ``values`` maps ``(property, dimension)`` to its :class:`MeasuredValue`; a failed
-    measurement has value ``None``.
+    measurement has value ``None``. ``robot`` and ``robot_hash`` say which robot measured
+    it (a profile's name and hash, :func:`rocs.config.load_robot`; the real dataset's is
+    ``"youBot + Xtion"`` with no hash; empty when unknown).
     """
 
     instance: str
@@ -37,3 +39,5 @@ class ObservationRecord:
     status: str
     reason: str = ""
     values: dict[tuple[str, str], MeasuredValue] = field(default_factory=dict)
+    robot: str = ""
+    robot_hash: str = ""

@@ -36,8 +36,9 @@ class PropertyTable:
     values: np.ndarray
 
 
-def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, str], dict[str, PropertyTable]]:
-    """Aggregate every instance's repetitions into one value per property.
+def instance_values(store: Store, aggregation: str = "mean", robot: str | None = None) -> tuple[dict[str, str], dict[str, PropertyTable]]:
+    """Aggregate every instance's repetitions (``robot``'s observations only, when given)
+    into one value per property.
 
     Failed measurements are left out of the aggregate. Functional properties take the
     source's functional values where they were stored (an import of functional files),
@@ -56,7 +57,7 @@ def instance_values(store: Store, aggregation: str = "mean") -> tuple[dict[str, 
     values: list[float] = []
     # One pass of plain tuples, then arrays: at 10^6 instances a nested dict of lists per
     # instance, property and dimension cost more than the clustering.
-    for instance, class_name, prop, dim, value in store.measured_values():
+    for instance, class_name, prop, dim, value in store.measured_values(robot=robot):
         code = instance_code.get(instance)
         if code is None:
             code = instance_code[instance] = len(instance_code)
@@ -153,19 +154,24 @@ def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: 
 
 
 def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
-             values: tuple[dict[str, str], dict[str, PropertyTable]] | None = None) -> KnowledgeBase:
+             values: tuple[dict[str, str], dict[str, PropertyTable]] | None = None, robot: str | None = None) -> KnowledgeBase:
     """Generate the knowledge base from the store's measurements and store it.
 
     The previous knowledge is replaced in the same transaction that records the run, so
     an interrupted build leaves the previous knowledge intact. ``values`` is
     :func:`instance_values` of the store for ``config.aggregation`` when the caller has
-    it already (the main job hands the same values to the report).
+    it already (the main job hands the same values to the report). With ``robot``, only
+    that robot's observations are used (knowledge is in one robot's terms).
     """
-    classes, tables = values if values is not None else instance_values(store, config.aggregation)
+    classes, tables = values if values is not None else instance_values(store, config.aggregation, robot)
     if not tables:
+        if robot is not None:
+            raise RocsError(f"{store.location}: no measured values of robot {robot!r} (robots here: {', '.join(repr(r) for r in store.robots()) or 'none'})")
         raise RocsError(f"{store.location}: no measured values to build knowledge from")
     qualities, holds, memberships, fits = generate_with_fits(classes, tables, config, k)
     parameters = {**config.recorded(), "k_override": k}
+    if robot is not None:  # recorded only when chosen: the paper's builds record what they did
+        parameters["robot"] = robot
     with store.transaction() as conn:
         run_id = store.begin_run(conn, "build-kb", config=config_json or {}, config_hash=config_hash, seeds={"kmeans": config.seed}, details={"parameters": parameters})
         store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships, fits=fits)

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from rocs.cli import app
 from rocs.core.errors import RocsError
-from rocs.store import Store
+from rocs.store import SCHEMA_VERSION, Store
 from scale_postgres import pg_url, postgres_server  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,7 +94,7 @@ def test_scale_empty_postgres_database_is_not_a_store_without_create(pg_url):
     with pytest.raises(RocsError, match="empty database"):
         Store(pg_url)
     with Store(pg_url, create=True) as store:
-        assert store.schema_version == 1
+        assert store.schema_version == SCHEMA_VERSION
     # Opening it again finds the schema the first opening made.
     with Store(pg_url, create=True) as store:
         assert store.counts()["runs"] == 0
