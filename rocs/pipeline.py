@@ -39,6 +39,18 @@ def plan(done: set[tuple[str, int, str]], selection: list[tuple[str, str]], repe
     return units
 
 
+def with_robot(cfg: RocsConfig, backend: str) -> RocsConfig:
+    """The configuration the twin runs with: a profile other than the default one replaces
+    the cameras and the experiments' effort limit, press speed and tilt rate
+    (:meth:`rocs.config.Robot.apply`); the default profile's values are the configuration's
+    own (``config/rocs.yaml``), so it leaves the configuration as it is."""
+    from rocs.config import DEFAULT_ROBOT, load_robot
+
+    if backend != "twin" or cfg.acquisition.robot == DEFAULT_ROBOT:
+        return cfg
+    return load_robot(cfg.acquisition.robot).apply(cfg)
+
+
 def robot_of(cfg: RocsConfig, backend: str) -> tuple[str, str]:
     """Which robot a backend's observations are of: ``(name, profile hash)``.
 
@@ -126,6 +138,7 @@ def acquire(
     if repetitions < 1:
         raise RocsError(f"--repetitions must be at least 1, got {repetitions}")
     backend_type = BACKENDS.get(backend)
+    cfg = with_robot(cfg, backend)
     if backend_type.select is not None:  # recordings say what was measured; a bad one stops here, before the store opens
         selection, repetitions = backend_type.select(cfg, classes, instances, repetitions, list(EXPERIMENTS))
     else:
@@ -202,9 +215,12 @@ def reextract(cfg: RocsConfig, run_dir: Path, out_dir: Path | None = None) -> di
         groups.setdefault((f.parent.name, int(rep_text[1:])), {})[experiment] = f
     target = Path(out_dir) if out_dir is not None else run_dir
     truth = []
-    if target.resolve() != run_dir.resolve() and (run_dir / STORE_FILE).exists():
+    robots: dict[tuple[str, int, str], tuple[str, str]] = {}  # who measured each raw observation
+    if (run_dir / STORE_FILE).exists():
         with Store(run_dir) as source:
-            truth = source.ground_truth()
+            robots = {(o.instance, o.repetition, o.experiment): (o.robot, o.robot_hash) for o in source.observations()}
+            if target.resolve() != run_dir.resolve():
+                truth = source.ground_truth()
     inserted = skipped = 0
     with Store(target, create=True) as store:
         with store.transaction() as conn:
@@ -220,7 +236,8 @@ def reextract(cfg: RocsConfig, run_dir: Path, out_dir: Path | None = None) -> di
                 obs = load_raw(by_exp[spec.name])
                 result = extract(obs, cfg.extraction, inputs_for(spec, contexts))
                 contexts[spec.name] = dict(result.context)
-                records.append(result.record(obs))
+                robot, robot_hash = robots.get((instance, rep, spec.name), ("", ""))
+                records.append(dataclasses.replace(result.record(obs), robot=robot, robot_hash=robot_hash))
             with store.transaction() as conn:
                 i, s = store.add_observations(records, run_id=run_id, conn=conn)
             inserted, skipped = inserted + i, skipped + s

@@ -62,8 +62,9 @@ def acquire_command(
     cfg = config(config_file)
     if robot is not None and backend != "twin":
         raise RocsError(f"--robot {robot} is for the twin; a ROS robot is named by the robot key of its topic map ({cfg.acquisition.ros.topics})")
-    if backend == "twin":
-        cfg = load_robot(robot or cfg.acquisition.robot).apply(cfg)
+    if robot is not None:
+        load_robot(robot)  # a bad profile stops here, before the store opens
+        cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"robot": robot})})
     if catalog is not None:
         cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
     ros_options = {k: v for k, v in {"bags": bags, "record_bags": record_bags, "bag_format": bag_format, "topics": topics}.items() if v is not None}

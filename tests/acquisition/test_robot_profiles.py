@@ -40,7 +40,8 @@ def two_robots(base_cfg, tmp_path_factory) -> dict[str, Path]:
     runs = {}
     shared = tmp_path_factory.mktemp("shared")
     for name in ("xtion_iiwa", "d435_panda"):
-        cfg = load_robot(ROBOTS / f"{name}.yaml").apply(base_cfg)
+        # Naming the robot is enough: acquisition applies its profile.
+        cfg = base_cfg.model_copy(update={"acquisition": base_cfg.acquisition.model_copy(update={"robot": name})})
         runs[name] = tmp_path_factory.mktemp(name)
         acquire(cfg, runs[name], classes=["cup"], instances=1, repetitions=1)
     acquire(load_robot("xtion_iiwa").apply(base_cfg), shared, classes=["cup"], instances=1, repetitions=1)
