@@ -11,8 +11,8 @@ from rocs.cli.common import ConfigOption, JsonOption, config, emit
 from rocs.cli.evaluate import evaluate_app
 from rocs.core.errors import RocsError
 
-SourceRobotOption = typer.Option(None, "--source-robot", help="Name of the source robot in reports and exports (default: its store's backends).")
-TargetRobotOption = typer.Option(None, "--target-robot", help="Name of the target robot in reports and exports (default: its store's backends).")
+SourceRobotOption = typer.Option(None, "--source-robot", help="Name of the source robot in reports and exports (default: the robot its observations record).")
+TargetRobotOption = typer.Option(None, "--target-robot", help="Name of the target robot in reports and exports (default: the robot its observations record).")
 
 
 def _names(text: str | None) -> list[str] | None:

@@ -216,13 +216,15 @@ class Robot:
 
 
 def robot_name(store: Store) -> str:
-    """A default name for the robot behind a store: its observations' backends.
-
-    Stores do not record a robot yet; the backend (``twin``, ``import``, ``rosbag``, ``ros``)
-    is the closest they say. Name robots explicitly where it matters (``--source-robot``).
+    """A default name for the robot behind a store: the robots its observations record
+    (``xtion_iiwa``, ``youBot + Xtion``, ...), else their backends (``twin``, ``rosbag``, ...)
+    where no robot was recorded. Name robots explicitly where it matters (``--source-robot``).
     """
-    backends = sorted({o.backend for o in store.observations()})
-    return "+".join(backends) or "unknown"
+    observations = store.observations()
+    robots = sorted({o.robot for o in observations if o.robot})
+    if robots:
+        return "+".join(robots)
+    return "+".join(sorted({o.backend for o in observations})) or "unknown"
 
 
 def load_robot(store: Store, name: str | None = None) -> Robot:
@@ -239,7 +241,8 @@ def load_robot(store: Store, name: str | None = None) -> Robot:
     if kb.provenance.get("kind", "build-kb") != "build-kb":
         raise RocsError(f"{store.location}: its knowledge base was not built from its own measurements by `rocs build-kb`; "
                         "a transfer needs a robot's own knowledge base")
-    classes, tables = instance_values(store, parameters.get("aggregation", "mean"))
+    # The values of the robot the KB was built for (rocs build-kb --robot), as it built them.
+    classes, tables = instance_values(store, parameters.get("aggregation", "mean"), parameters.get("robot"))
     models = stored_models(store, kb)
     attributors = {prop: Attributor(tuple(q.label for q in kb.qualities_of(prop)), models[prop]) for prop in kb.properties}
     return Robot(store.location, name or robot_name(store), kb, classes, tables, attributors, list(kb.provenance.get("source_runs", [])))

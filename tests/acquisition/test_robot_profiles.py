@@ -19,6 +19,8 @@ from rocs.cli import app
 from rocs.config import load_config, load_robot
 from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb
+from rocs.knowledge.transfer import load_robot as transfer_robot
+from rocs.knowledge.transfer import robot_name
 from rocs.pipeline import acquire
 from rocs.store import REAL_ROBOT, SCHEMA_VERSION, Store, meta_table
 
@@ -105,7 +107,11 @@ def test_build_kb_uses_only_that_robots_observations(base_cfg, two_robots, tmp_p
     result = CliRunner().invoke(app, ["build-kb", str(two_robots["shared"]), "--robot", "xtion_iiwa", "--config", str(DEFAULT_CONFIG)])
     assert result.exit_code == 0, result.output
     with Store(two_robots["shared"]) as store:
-        assert {h.instance for h in store.holds()} == {n for n, c in store.instances().items() if c == "cup"}
+        cups = {n for n, c in store.instances().items() if c == "cup"}
+        assert {h.instance for h in store.holds()} == cups
+        # A transfer reads the robot's values the way its KB was built: that robot's only.
+        assert set(transfer_robot(store).classes) == cups
+        assert robot_name(store) == "d435_panda+xtion_iiwa"
 
 
 def test_another_robot_cannot_reacquire_an_instance_into_the_same_store(base_cfg, two_robots):
