@@ -393,6 +393,9 @@ class Store:
         ``xtion_iiwa``); a ROS one is unknown (empty). The hash is unknown (empty)."""
         from rocs.config import DEFAULT_ROBOT
 
+        if self.read_only:
+            raise RocsError(f"{self.location}: store schema version 1 needs a migration to {SCHEMA_VERSION} (the observations' robot), "
+                            "and the store is read-only for this user; open it once with write access")
         with self._write_transaction() as conn:
             take_write_lock(conn)
             version = conn.execute(sa.select(meta_table.c.value).where(meta_table.c.key == "schema_version")).scalar_one()
