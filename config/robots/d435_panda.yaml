@@ -18,11 +18,13 @@ arm:
   model: Franka Emika Panda (pybullet_data), press plate on the flange instead of the hand
   urdf: franka_panda/panda.urdf
   flange_link: panda_link8
-  plate_offset: 0.0
+  plate_offset: 0.0        # m: the plate sits on the flange face (the hand is left in, hidden, fingers locked)
   # N m: the Panda's wrist joints (5-7) take 12 N m at most, against 87 N m at joints 1-4;
   # the press stops well below the wrist's rating.
   effort_limit: 5.0
   press_speed: 0.015       # m/s
+  # N m, the simulated position motors (not the Panda's 87 N m rating: with that, PyBullet's
+  # position control lets the arm sag out of its ready pose under gravity).
   motor_force: 300.0
   ik_rest: [0.0, 0.3, 0.0, -2.0, 0.0, 2.3, 0.785]
   ik_lower: [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973]

@@ -97,6 +97,16 @@ def test_the_profiles_measure_differently_and_the_store_says_who_measured(two_ro
             assert {o.robot_hash for o in store.observations()} == {load_robot(name).hash}
 
 
+def test_the_difference_table_pairs_the_robots_instances(two_robots):
+    from rocs.evaluation.robot_difference import compare
+
+    rows = {(r["property"], r["dimension"]): r for r in compare(two_robots["xtion_iiwa"], two_robots["d435_panda"])}
+    xtion, d435 = _values(two_robots["xtion_iiwa"]), _values(two_robots["d435_panda"])
+    rigidity = rows[("rigidity", "rigidity")]
+    assert rigidity["pairs"] == 1
+    assert rigidity["median_ratio_b_a"] == pytest.approx(d435[("rigidity", "rigidity")] / xtion[("rigidity", "rigidity")])
+
+
 def test_build_kb_uses_only_that_robots_observations(base_cfg, two_robots, tmp_path):
     with Store(two_robots["shared"]) as store:
         assert store.robots() == {"d435_panda": 4, "xtion_iiwa": 4}
