@@ -284,6 +284,9 @@ def store_url(run_dir_or_url: Path | str) -> str:
     return f"sqlite:///{Path(text) / STORE_FILE}"
 
 
+_MADE_ON_FIRST_USE = (ground_truth_table, quality_fits_table)
+
+
 class Store:
     """The attribute-value store of one run directory (or one database URL).
 
@@ -381,8 +384,9 @@ class Store:
             self._migrate_from_1()
         elif version < SCHEMA_VERSION:
             raise RocsError(f"{self.location}: store schema version {version} is older than {SCHEMA_VERSION} and has no migration")
-        # ground_truth is made on first use; every other table belongs to every store.
-        missing = sorted(t.name for t in metadata_obj.sorted_tables if t.name not in tables and t is not ground_truth_table)
+        # ground_truth and quality_fits are made on first use (stores written before them
+        # lack them and are whole); every other table belongs to every store.
+        missing = sorted(t.name for t in metadata_obj.sorted_tables if t.name not in tables and t not in _MADE_ON_FIRST_USE)
         if missing:
             raise RocsError(f"{self.location}: damaged store: table(s) {', '.join(missing)} missing; {RECOVERY}")
 
