@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import pwd
 import shutil
 import subprocess
 import sys
@@ -38,26 +37,29 @@ def assert_refused(result, *fragments: str) -> str:
     return output
 
 
-def rocs_process(*args, timeout: float = 120, user: str | None = None, **kwargs) -> subprocess.CompletedProcess:
-    """``python -m rocs ARGS`` as a child process (as ``user`` when given, via setpriv)."""
+# Root ignores file permissions through these capabilities; without them it is held to the
+# permission bits like any user. Dropping them (rather than running as another user) keeps
+# the checkout and its virtualenv usable wherever they are, e.g. under a 0700 temp folder.
+UNPRIVILEGED = ["setpriv", "--inh-caps=-all", "--bounding-set=-dac_override,-dac_read_search,-fowner", "--"]
+
+
+def rocs_process(*args, timeout: float = 120, unprivileged: bool = False, **kwargs) -> subprocess.CompletedProcess:
+    """``python -m rocs ARGS`` as a child process (without the capabilities that bypass
+    file permissions when ``unprivileged``)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     command = [sys.executable, "-m", "rocs", *map(str, args)]
-    if user is not None:
-        uid = pwd.getpwnam(user).pw_uid
-        command = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", *command]
-        env["HOME"] = "/tmp"
+    if unprivileged:
+        command = [*UNPRIVILEGED, *command]
     return subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT, **kwargs)
 
 
-def rocs_batch(commands: list[list], *, timeout: float = 120, user: str | None = None) -> list[dict]:
-    """Several commands in one child process (``batch_cli.py``), as ``user`` when given;
-    a traceback anywhere fails the test."""
+def rocs_batch(commands: list[list], *, timeout: float = 120, unprivileged: bool = False) -> list[dict]:
+    """Several commands in one child process (``batch_cli.py``), without the capabilities
+    that bypass file permissions when ``unprivileged``; a traceback anywhere fails the test."""
     env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{Path(__file__).parent}"}
     command = [sys.executable, str(Path(__file__).parent / "batch_cli.py"), json.dumps([[str(a) for a in c] for c in commands])]
-    if user is not None:
-        uid = pwd.getpwnam(user).pw_uid
-        command = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", *command]
-        env["HOME"] = "/tmp"
+    if unprivileged:
+        command = [*UNPRIVILEGED, *command]
     proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=env, cwd=ROOT)
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr[-3000:]
     return json.loads(proc.stdout.splitlines()[-1])
@@ -100,8 +102,8 @@ def run_copy(small_run, tmp_path) -> Path:
 
 @pytest.fixture(scope="session")
 def world_dir():
-    """A directory every user can enter, for the tests that run as ``nobody`` (root
-    ignores file permissions, so they are the only honest test of them)."""
+    """A directory of the tests that run without the capabilities that let root ignore
+    file permissions (the only honest test of them)."""
     base = Path("/tmp") / f"rocs-harden-{os.getpid()}"
     base.mkdir(mode=0o755, exist_ok=True)
     base.chmod(0o755)

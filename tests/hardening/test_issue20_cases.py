@@ -220,32 +220,32 @@ def test_case_6_a_directory_as_a_dataset_file_is_an_error(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def as_nobody(world_dir, small_run):
-    """Cases 6 (an unreadable file) and 8 (a read-only store) as the user nobody, in one
-    child process: root ignores file permissions, so only another user tests them."""
+def held_to_permissions(world_dir, small_run):
+    """Cases 6 (an unreadable file) and 8 (a read-only store) in one child process held to
+    file permissions (root without the capabilities that bypass them)."""
     src = world_dir / "unreadable_src"
     shutil.rmtree(src, ignore_errors=True)
     src.mkdir(mode=0o755)
     (src / "size.csv").write_text(SIZE)
     (src / "weight.csv").write_text(WEIGHT)
-    (src / "weight.csv").chmod(0o600)  # root's, unreadable for nobody
+    (src / "weight.csv").chmod(0o000)  # unreadable, even for its owner without the capabilities
     out = world_dir / "unreadable_out"
     out.mkdir(mode=0o777, exist_ok=True)
     out.chmod(0o777)
     run = world_dir / "readonly_run"
     shutil.rmtree(run, ignore_errors=True)
     shutil.copytree(small_run, run)
-    run.chmod(0o755)
     for f in run.iterdir():
-        f.chmod(0o644)
+        f.chmod(0o444)
+    run.chmod(0o555)
     before = {f.name: f.read_bytes() for f in run.iterdir()}
-    results = rocs_batch([["import-rocs", src, out / "run"], ["info", run, "--json"], ["build-kb", run]], user="nobody")
+    results = rocs_batch([["import-rocs", src, out / "run"], ["info", run, "--json"], ["build-kb", run]], unprivileged=True)
     return {"out": out, "run": run, "before": before, "results": results}
 
 
-def test_case_6_an_unreadable_dataset_file_is_an_error_as_a_non_root_user(as_nobody):
-    assert_batch_refused(as_nobody["results"][0], "weight.csv: dataset file is not readable (permission denied)")
-    assert not (as_nobody["out"] / "run").exists()
+def test_case_6_an_unreadable_dataset_file_is_an_error_without_roots_privileges(held_to_permissions):
+    assert_batch_refused(held_to_permissions["results"][0], "weight.csv: dataset file is not readable (permission denied)")
+    assert not (held_to_permissions["out"] / "run").exists()
 
 
 @pytest.mark.parametrize("command", ["import-rocs", "acquire"])
@@ -322,13 +322,13 @@ def test_case_7_an_import_into_a_corrupted_store_is_refused_and_writes_nothing(r
 # -- 8. read-only stores ---------------------------------------------------------------------------
 
 
-def test_case_8_a_read_only_store_opens_for_reading_and_refuses_writes(as_nobody):
-    info, build = as_nobody["results"][1:]
+def test_case_8_a_read_only_store_opens_for_reading_and_refuses_writes(held_to_permissions):
+    info, build = held_to_permissions["results"][1:]
     assert info["exit_code"] == 0, info
     assert json.loads(info["output"])["counts"]["instances"] == 6
     assert_batch_refused(build, "the store is read-only for this user")
-    run = as_nobody["run"]
-    assert {f.name: f.read_bytes() for f in run.iterdir()} == as_nobody["before"]
+    run = held_to_permissions["run"]
+    assert {f.name: f.read_bytes() for f in run.iterdir()} == held_to_permissions["before"]
 
 
 # -- 9. failed and no-op commands change no files ---------------------------------------------------
