@@ -18,9 +18,7 @@ from pathlib import Path
 import owlready2
 from rdflib import OWL, RDF, RDFS, Graph, URIRef
 
-# The real KB with all its measurements: 2 GB (owlready2's default) ran out; 14 GB took
-# 195 s on this machine, of its 24 GiB.
-HERMIT_MEMORY_MB = 14000
+HERMIT_MEMORY_MB = 6000  # the real KB with measurements needs more than owlready2's 2000
 
 
 def run_hermit(ontology: Path, *actions: str) -> subprocess.CompletedProcess:

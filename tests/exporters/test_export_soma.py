@@ -225,15 +225,19 @@ class Reasoned:
 
 @pytest.fixture(scope="module")
 def reasoned(real_run, tmp_path_factory) -> Reasoned:
-    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with all its
-    measurements (the --measurements export: about 23,000 measurement nodes, of which the
-    weights and roughnesses are SOMA attributes); one classification of SOMA + the export's
-    TBox; one satisfiability test in SOMA alone of each class found unsatisfiable.
+    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with the
+    measurements SOMA has attributes for; one classification of SOMA + the export's TBox; one
+    satisfiability test in SOMA alone of each class found unsatisfiable.
+
+    The ontology checked is a superset of the plain aligned export: the aligned
+    --measurements export without the measurements of properties SOMA has no attribute for.
+    Those nodes are written in RoCS terms only, which no SOMA axiom mentions, and HermiT
+    needs more than 2 GB and several minutes for the 23,000 of them.
     """
     root = tmp_path_factory.mktemp("soma_real")
     with Store(real_run) as store:
         kb = ExportSource(store).kb
-        rows = store.measurements(include_failed=True)
+        rows = [r for r in store.measurements(include_failed=True) if (r.property, r.dimension) in MEASURED]
     out = root / "kb.owl"
     out.write_bytes(serialize(build_graph(kb, BASE, measurements=rows, align="soma"), "owl"))
     write_offline_imports(root)
