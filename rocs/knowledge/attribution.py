@@ -9,17 +9,22 @@ the build aggregates) goes through the property's stored sub-categorizer fit
 ``holds`` rows are added and the qualities and class memberships stay as they are, so the
 new object can be a candidate at once while the KB's classes are unchanged until the next
 ``rocs build-kb``.
+
+A knowledge base written by ``rocs transfer`` is in robot A's terms with robot B's objects:
+B's new objects are mapped into A's space with the stored map first, A's own objects are
+attributed as they are, and a third robot's are refused (there is no map for it).
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Iterable
 from dataclasses import dataclass
-
-import numpy as np
 
 from rocs.core.errors import RocsError
 from rocs.knowledge.generation import instance_values
 from rocs.knowledge.kb import KnowledgeBase, load_kb
+from rocs.knowledge.mapping import Mapping, stored_mapping
 from rocs.knowledge.subcategorization import SubCategorizer
 from rocs.store import ObservationRecord, Store
 
@@ -68,6 +73,38 @@ def stored_models(store: Store, kb: KnowledgeBase) -> dict[str, SubCategorizer]:
     return models
 
 
+def robot_of(observations: Iterable) -> str:
+    """The robot behind observations (rows or records with ``robot`` and ``backend``): the
+    robot profiles they record (``xtion_iiwa``, ``youBot + Xtion``, ...), else their
+    backends (``twin``, ``rosbag``, ...) where no robot was recorded."""
+    observations = list(observations)
+    robots = sorted({o.robot for o in observations if o.robot})
+    if robots:
+        return "+".join(robots)
+    return "+".join(sorted({o.backend for o in observations})) or "unknown"
+
+
+def transfer_map_for(store: Store, kb: KnowledgeBase, robot: str) -> Mapping | None:
+    """The map ``robot``'s values need before a transferred KB's fit attributes them: the
+    stored map for the robot that measured the KB's objects, none for the robot whose terms
+    it is in (and none for a KB that is not a transfer).
+
+    Raises:
+        RocsError: ``robot`` is neither of the two.
+    """
+    if kb.provenance.get("kind") != "transfer":
+        return None
+    # What the observations record, not the names given on the command line (``--source-robot``);
+    # transfers written before that was kept have the names only.
+    terms, measured_by = (kb.provenance[side].get("observed_as", kb.provenance[side]["robot"]) for side in ("terms", "measured_by"))
+    if robot == measured_by:
+        return stored_mapping(store)
+    if robot == terms:
+        return None
+    raise RocsError(f"{store.location}: its knowledge base is {measured_by}'s objects in {terms}'s terms; the objects to attribute were "
+                    f"measured by {robot}, for which no map is stored (run `rocs transfer` from {terms} to {robot})")
+
+
 def attribute(store: Store, *, source: Store | None = None, instances: list[str] | None = None, prefix: str = "",
               config_json: dict | None = None, config_hash: str = "", aggregation: str = "mean") -> Attribution:
     """Attribute objects the KB was not built from to its stored qualities.
@@ -105,6 +142,9 @@ def attribute(store: Store, *, source: Store | None = None, instances: list[str]
         raise RocsError(f"instance {already[0]!r} is in the knowledge base already; attribution is for objects it was not built from")
     if not names:
         raise RocsError(f"{store.location}: no instance to attribute (every stored instance is in the knowledge base)")
+    wanted_names = set(names)
+    observed = records if source is not None else [o for o in store.observations() if o.instance in wanted_names]
+    mapping = transfer_map_for(store, kb, robot_of(observed))
     # Aggregated exactly as a build would, from the store the observations are in now.
     _, tables = instance_values(source if source is not None else store, aggregation)
     holds: dict[str, dict[str, str]] = {n: {} for n in names}
@@ -115,11 +155,12 @@ def attribute(store: Store, *, source: Store | None = None, instances: list[str]
         picked = [n for n in names if n in rows_of]
         if not picked:
             continue
-        if prop not in models:
+        if prop not in models or (mapping is not None and prop not in mapping.maps):
             for n in picked:
                 skipped.setdefault(n, []).append(prop)
             continue
-        labels = models[prop].transform(table.values[[rows_of[n] for n in picked]])
+        values = table.values[[rows_of[n] for n in picked]]
+        labels = models[prop].transform(mapping.apply(prop, values) if mapping is not None else values)
         for n, idx in zip(picked, labels):
             label = f"{prop}_{int(idx)}"
             holds[n][prop] = label
@@ -137,12 +178,8 @@ def attribute(store: Store, *, source: Store | None = None, instances: list[str]
 
 
 def _renamed(record: ObservationRecord, prefix: str) -> ObservationRecord:
-    if not prefix:
-        return record
-    return ObservationRecord(
-        instance=prefix + record.instance, class_name=record.class_name, repetition=record.repetition, experiment=record.experiment,
-        backend=record.backend, seed=record.seed, status=record.status, reason=record.reason, values=dict(record.values),
-    )
+    # replace() keeps every field, the robot that measured it included.
+    return dataclasses.replace(record, instance=prefix + record.instance) if prefix else record
 
 
-__all__ = ["Attribution", "attribute", "stored_models"]
+__all__ = ["Attribution", "attribute", "robot_of", "stored_models", "transfer_map_for"]

@@ -33,136 +33,13 @@ import numpy as np
 
 from rocs.core.errors import RocsError
 from rocs.dataset import instance_sort_key
-from rocs.knowledge.attribution import stored_models
+from rocs.knowledge.attribution import robot_of, stored_models
 from rocs.knowledge.generation import PropertyTable, instance_values
 from rocs.knowledge.kb import KnowledgeBase, load_kb
+from rocs.knowledge.mapping import AUTO, IDENTITY, ISOTONIC, LINEAR, METHODS, DimensionMap, Mapping, fit_dimension, stored_mapping
 from rocs.knowledge.subcategorization import SubCategorizer
 from rocs.properties import KNOWLEDGE
 from rocs.store import Store
-
-ISOTONIC = "isotonic"
-LINEAR = "linear"
-IDENTITY = "identity"
-# Per dimension, the one of identity, line and isotonic map that predicts the shared objects
-# best when each is left out in turn (leave-one-out squared error in the source's units).
-AUTO = "auto"
-METHODS = (ISOTONIC, LINEAR, AUTO)
-
-
-@dataclass(frozen=True)
-class DimensionMap:
-    """A monotone map of one dimension from the target robot's values into the source's.
-
-    Attributes:
-        property: the property.
-        dimension: the dimension of the property's value vector.
-        method: ``"isotonic"`` (knots, linear between them, clipped outside),
-            ``"linear"`` (``knots_y = (intercept, slope)``, no clipping) or ``"identity"``
-            (the values as they are).
-        knots_x: for isotonic, the target robot's values at the knots, increasing.
-        knots_y: for isotonic, the source robot's values there (non-decreasing); for
-            linear, ``(intercept, slope)``.
-        n: the number of shared objects it was fitted on.
-    """
-
-    property: str
-    dimension: str
-    method: str
-    knots_x: tuple[float, ...]
-    knots_y: tuple[float, ...]
-    n: int
-
-    def apply(self, values: np.ndarray) -> np.ndarray:
-        """The source robot's value for each target value, shape as ``values``."""
-        values = np.asarray(values, dtype=float)
-        if self.method == IDENTITY:
-            return values.copy()
-        if self.method == LINEAR:
-            intercept, slope = self.knots_y
-            return intercept + slope * values
-        return np.interp(values, self.knots_x, self.knots_y)
-
-    def to_json(self) -> dict:
-        return {"property": self.property, "dimension": self.dimension, "method": self.method,
-                "knots_x": list(self.knots_x), "knots_y": list(self.knots_y), "n": self.n}
-
-    @classmethod
-    def from_json(cls, data: dict) -> "DimensionMap":
-        return cls(data["property"], data["dimension"], data["method"], tuple(data["knots_x"]), tuple(data["knots_y"]), int(data["n"]))
-
-
-def fit_dimension(prop: str, dimension: str, x: np.ndarray, y: np.ndarray, method: str = ISOTONIC) -> DimensionMap:
-    """Fit one dimension's map on paired values.
-
-    Args:
-        x: the target robot's per-instance values of the shared objects, shape (n,).
-        y: the source robot's values of the same objects, shape (n,).
-        method: ``"isotonic"``, ``"linear"`` or ``"auto"`` (the best of identity, line and
-            isotonic map by leave-one-out squared error; with fewer than three objects the
-            isotonic map).
-    """
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    if method == AUTO:
-        return _chosen_by_leave_one_out(prop, dimension, x, y)
-    if method == LINEAR:
-        if len(np.unique(x)) < 2:
-            # One distinct value has no slope: map it to the mean of what A measured there.
-            return DimensionMap(prop, dimension, LINEAR, (), (float(y.mean()), 0.0), len(x))
-        slope, intercept = np.polyfit(x, y, 1)
-        return DimensionMap(prop, dimension, LINEAR, (), (float(intercept), float(slope)), len(x))
-    if method != ISOTONIC:
-        raise RocsError(f"unknown mapping method {method!r}; expected one of {', '.join(METHODS)}")
-    from sklearn.isotonic import IsotonicRegression
-
-    model = IsotonicRegression(increasing=True, out_of_bounds="clip").fit(x, y)
-    return DimensionMap(prop, dimension, ISOTONIC, tuple(float(v) for v in model.X_thresholds_), tuple(float(v) for v in model.y_thresholds_), len(x))
-
-
-def _chosen_by_leave_one_out(prop: str, dimension: str, x: np.ndarray, y: np.ndarray) -> DimensionMap:
-    if len(x) < 3:
-        return fit_dimension(prop, dimension, x, y, ISOTONIC)
-    errors = {IDENTITY: float(np.mean((x - y) ** 2))}
-    for method in (LINEAR, ISOTONIC):
-        keep = np.ones(len(x), dtype=bool)
-        squared = []
-        for k in range(len(x)):
-            keep[k] = False
-            squared.append((fit_dimension(prop, dimension, x[keep], y[keep], method).apply(x[k : k + 1])[0] - y[k]) ** 2)
-            keep[k] = True
-        errors[method] = float(np.mean(squared))
-    # Ties go to the simpler map: identity, then the line.
-    best = min((IDENTITY, LINEAR, ISOTONIC), key=lambda m: errors[m])
-    if best == IDENTITY:
-        return DimensionMap(prop, dimension, IDENTITY, (), (), len(x))
-    return fit_dimension(prop, dimension, x, y, best)
-
-
-@dataclass(frozen=True)
-class Mapping:
-    """Per property, one :class:`DimensionMap` per dimension, in the property's order.
-
-    Attributes:
-        method: how the maps were fitted.
-        shared: the shared objects the maps were fitted on, sorted.
-        maps: ``{property: (DimensionMap, ...)}``.
-    """
-
-    method: str
-    shared: tuple[str, ...]
-    maps: dict[str, tuple[DimensionMap, ...]]
-
-    def apply(self, prop: str, values: np.ndarray) -> np.ndarray:
-        """Map rows of the target's values of ``prop`` (shape (n, d)) into the source's space."""
-        values = np.asarray(values, dtype=float)
-        return np.column_stack([m.apply(values[:, j]) for j, m in enumerate(self.maps[prop])])
-
-    def to_json(self) -> dict:
-        return {"method": self.method, "shared": list(self.shared),
-                "maps": {p: [m.to_json() for m in ms] for p, ms in self.maps.items()}}
-
-    @classmethod
-    def from_json(cls, data: dict) -> "Mapping":
-        return cls(data["method"], tuple(data["shared"]), {p: tuple(DimensionMap.from_json(m) for m in ms) for p, ms in data["maps"].items()})
 
 
 @dataclass(frozen=True)
@@ -195,6 +72,8 @@ class Robot:
         tables: per-instance values per property, aggregated as the KB's build did.
         attributors: ``{property: Attributor}``, the KB's qualities as attribution rules.
         source_runs: ids of the runs that acquired or imported the measurements.
+        observed_as: the robot its observations record (:func:`robot_of`), whatever
+            ``name`` it was given.
     """
 
     location: str
@@ -204,6 +83,7 @@ class Robot:
     tables: dict[str, PropertyTable]
     attributors: dict[str, Attributor] = field(default_factory=dict)
     source_runs: list[str] = field(default_factory=list)
+    observed_as: str = ""
 
     def values_of(self, prop: str, instances: list[str]) -> np.ndarray:
         """Rows of ``prop`` for ``instances`` (each must have a value), shape (n, d)."""
@@ -220,11 +100,7 @@ def robot_name(store: Store) -> str:
     (``xtion_iiwa``, ``youBot + Xtion``, ...), else their backends (``twin``, ``rosbag``, ...)
     where no robot was recorded. Name robots explicitly where it matters (``--source-robot``).
     """
-    observations = store.observations()
-    robots = sorted({o.robot for o in observations if o.robot})
-    if robots:
-        return "+".join(robots)
-    return "+".join(sorted({o.backend for o in observations})) or "unknown"
+    return robot_of(store.observations())
 
 
 def load_robot(store: Store, name: str | None = None) -> Robot:
@@ -245,7 +121,8 @@ def load_robot(store: Store, name: str | None = None) -> Robot:
     classes, tables = instance_values(store, parameters.get("aggregation", "mean"), parameters.get("robot"))
     models = stored_models(store, kb)
     attributors = {prop: Attributor(tuple(q.label for q in kb.qualities_of(prop)), models[prop]) for prop in kb.properties}
-    return Robot(store.location, name or robot_name(store), kb, classes, tables, attributors, list(kb.provenance.get("source_runs", [])))
+    observed_as = robot_name(store)
+    return Robot(store.location, name or observed_as, kb, classes, tables, attributors, list(kb.provenance.get("source_runs", [])), observed_as)
 
 
 def common_instances(source: Robot, target: Robot) -> list[str]:
@@ -341,19 +218,24 @@ class Transfer:
         kb: a knowledge base of the source's qualities and class memberships (every class the
             source knows) with the target's instances and ``holds``; its provenance says whose
             terms it is in (``terms``) and who measured (``measured_by``).
+        fits: ``{property: fit record}``, the source's sub-categorizer fits
+            (:meth:`SubCategorizer.fit_record`): stored with the KB, so that objects met
+            later are attributed with the source's clustering, scaled or not.
     """
 
     mapping: Mapping
     holds: dict[str, dict[str, str]]
     kb: KnowledgeBase
+    fits: dict[str, dict] = field(default_factory=dict)
 
 
 def terms_provenance(source: Robot, target: Robot, mapping: Mapping, seed: int | None) -> dict:
     """The provenance of a transferred KB: whose terms, who measured, how it was mapped."""
     return {
         "kind": "transfer",
-        "terms": {"robot": source.name, "store": source.location, "knowledge_run": source.kb.provenance.get("run_id")},
-        "measured_by": {"robot": target.name, "store": target.location, "knowledge_run": target.kb.provenance.get("run_id")},
+        "terms": {"robot": source.name, "observed_as": source.observed_as, "store": source.location, "knowledge_run": source.kb.provenance.get("run_id")},
+        "measured_by": {"robot": target.name, "observed_as": target.observed_as, "store": target.location,
+                        "knowledge_run": target.kb.provenance.get("run_id")},
         "parameters": {"method": mapping.method, "shared": list(mapping.shared), "shared_seed": seed},
         "source_runs": list(source.source_runs) + [r for r in target.source_runs if r not in source.source_runs],
     }
@@ -381,7 +263,8 @@ def transfer(source: Robot, target: Robot, shared: list[str], method: str = ISOT
         memberships={c: dict(ms) for c, ms in source.kb.memberships.items()},
         provenance=provenance,
     )
-    return Transfer(mapping, holds, kb)
+    fits = {prop: attributor.model.fit_record() for prop, attributor in source.attributors.items()}
+    return Transfer(mapping, holds, kb, fits)
 
 
 def write_transfer(result: Transfer, store: Store, *, config_json: dict | None = None, config_hash: str = "") -> str:
@@ -404,20 +287,9 @@ def write_transfer(result: Transfer, store: Store, *, config_json: dict | None =
     with store.transaction() as conn:
         run_id = store.begin_run(conn, "transfer", config=config_json or {}, config_hash=config_hash, seeds=seeds, details=details)
         store.add_instances(conn, kb.instances)
-        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships)
+        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships,
+                                fits=[{"property": prop, **record} for prop, record in result.fits.items()])
     return run_id
-
-
-def stored_mapping(store: Store) -> Mapping:
-    """The map of the last transfer written into ``store``.
-
-    Raises:
-        RocsError: when no transfer was written there.
-    """
-    runs = store.runs("transfer")
-    if not runs:
-        raise RocsError(f"{store.location}: no transfer stored here (run `rocs transfer` first)")
-    return Mapping.from_json(runs[-1].details["mapping"])
 
 
 __all__ = [

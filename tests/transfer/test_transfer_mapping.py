@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.knowledge import build_kb, load_kb
+from rocs.knowledge.attribution import attribute as attribute_later
 from rocs.knowledge.transfer import (DimensionMap, Mapping, attribute, check_shared, common_instances, draw_shared, fit_dimension, fit_mapping,
-                                     load_robot, stored_mapping, transfer, write_transfer)
+                                     load_robot, robot_name, stored_mapping, transfer, write_transfer)
 from rocs.store import Store
 from reasoning.substitution import substitute
 
@@ -94,7 +97,8 @@ def test_stored_transfer_keeps_its_map_and_says_whose_terms(robot_a, robot_b, tm
         assert stored_mapping(store) == result.mapping
     assert kb.holds == result.holds and kb.memberships.keys() == a.kb.memberships.keys()
     assert kb.provenance["kind"] == "transfer"
-    assert kb.provenance["terms"] == {"robot": "A", "store": a.location, "knowledge_run": a.kb.provenance["run_id"]}
+    assert kb.provenance["terms"] == {"robot": "A", "observed_as": robot_name(Store(robot_a)), "store": a.location,
+                                      "knowledge_run": a.kb.provenance["run_id"]}
     assert kb.provenance["measured_by"]["store"] == b.location
     assert Mapping.from_json(result.mapping.to_json()) == result.mapping
     # A robot's own KB carries none of it.
@@ -121,3 +125,44 @@ def test_auto_keeps_the_identity_where_the_robots_agree_and_maps_where_they_do_n
     mapped = fit_mapping(a, b, draw_shared(a, b, 2, seed=0), "auto")
     assert mapped.maps["rigidity"][0].method != "identity" and mapped.maps["hollowness"][0].method == "identity"
     assert Mapping.from_json(mapped.to_json()) == mapped
+
+
+def _differences(holds, truth):
+    return sum(holds[i][p] != truth[i][p] for i in truth for p in truth[i])
+
+
+def test_objects_met_later_are_attributed_through_the_stored_map(robot_a, robot_b, robot_b_without_trays, tmp_path):
+    """B meets trays after the transfer: `rocs attribute` maps them with the stored map,
+    exactly as the transfer would have had B measured them before."""
+    a, b = _robots(robot_a, robot_b_without_trays)
+    trays = [f"tray_{n}" for n in range(1, 7)]
+    shared = common_instances(a, b)
+    with Store(robot_b) as full:
+        b_with_trays = load_robot(full)
+    expected = {t: transfer(a, b_with_trays, shared).holds[t] for t in trays}
+    raw = attribute(a, b_with_trays, None)
+    assert _differences(raw, expected) >= 6, "without the map the toy distortion must matter for trays"
+    with Store(tmp_path / "t", create=True) as store:
+        write_transfer(transfer(a, b, shared), store)
+        with Store(robot_b) as later:
+            mapped = attribute_later(store, source=later, instances=trays, prefix="b_")
+        with Store(robot_a) as own:
+            as_a = attribute_later(store, source=own, instances=trays, prefix="a_")
+    assert {n.removeprefix("b_"): h for n, h in mapped.holds.items()} == expected
+    # A's own trays need no map: A's fit on A's values gives A's qualities exactly.
+    assert {n.removeprefix("a_"): h for n, h in as_a.holds.items()} == {t: a.kb.holds[t] for t in trays}
+
+
+def test_attribution_into_a_transfer_refuses_a_third_robot(robot_a, robot_b, tmp_path):
+    a, b = _robots(robot_a, robot_b)
+    third = tmp_path / "third"
+    with Store(robot_a) as src, Store(third, create=True) as out, out.transaction() as conn:
+        run_id = out.begin_run(conn, "import-rocs", config={}, config_hash="third", seeds={})
+        records = [dataclasses.replace(r, robot="third_robot") for r in src.observation_records(["cup_1"])]
+        out.add_observations(records, run_id=run_id, conn=conn)
+    with Store(tmp_path / "t", create=True) as store:
+        write_transfer(transfer(a, b, common_instances(a, b)), store)
+        with Store(third) as later, pytest.raises(RocsError, match="measured by third_robot, for which no map is stored"):
+            attribute_later(store, source=later, instances=["cup_1"], prefix="c_")
+        # Nothing was written: the KB holds what the transfer wrote.
+        assert not any(i.startswith("c_") for i in load_kb(store).holds)
