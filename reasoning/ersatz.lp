@@ -13,7 +13,9 @@
 %                        what makes a candidate adequate (the score then only ranks)
 %   weight(physical,W), weight(functional,W), weight(task,W)   integer weights
 %   adequacy(A)          per mille of the missing tool's self-similarity a substitute must reach
-% Output:
+% Output (pair_shared/5, pair_contribution/4, pair_score/3, tool_self_score/2 hold the same
+% per pair (T,X) of the missing tool and a candidate: they depend on the KB alone, which is
+% what lets reasoning/prepared.py ground them once for every pair):
 %   score(X,S)           S = sum over P of weight(P) * sum over qualities Q of P of
 %                        min(m_T(Q), m_X(Q))
 %   contribution(X,P,C)  the part of score(X,_) that property P carried (weighted)
@@ -27,9 +29,15 @@
 %   declined             no adequate substitute
 %   none_eligible        every candidate misses a requirement (so none is chosen)
 
-% --- fuzzy memberships: a class has its proportions, an observed instance 1000 for what it holds
+% --- the pairs to score: (missing tool, candidate). One question scores its own pairs;
+%     a server that grounds the KB once (reasoning/prepared.py) adds every pair, so that
+%     everything up to the selection is fixed by the KB alone and grounded as facts
+tool(T) :- missing(T).
 object(T) :- missing(T).
 object(X) :- available(X).
+pair(T,X) :- missing(T), available(X).
+
+% --- fuzzy memberships: a class has its proportions, an observed instance 1000 for what it holds
 m(X,Q,M) :- object(X), class(X), membership(X,Q,M), M > 0.
 m(X,Q,1000) :- object(X), instance(X), holds(X,Q).
 
@@ -48,13 +56,17 @@ weight_of(P,W) :- needed(P), not preferred(P), weight(task,W).
 weight_of(P,W) :- prefer(P,W), property(P).
 
 % --- overlap quality by quality: min of the two memberships, weighted by its property
-shared(X,Q,M1,M1*W) :- available(X), missing(T), m(T,Q,M1), m(X,Q,M2), M1 <= M2,
-                       quality(Q,P), weight_of(P,W), W > 0.
-shared(X,Q,M2,M2*W) :- available(X), missing(T), m(T,Q,M1), m(X,Q,M2), M2 < M1,
-                       quality(Q,P), weight_of(P,W), W > 0.
-contribution(X,P,C) :- available(X), property(P), C = #sum { V,Q : shared(X,Q,_,V), quality(Q,P) }.
-score(X,S) :- available(X), S = #sum { C,P : contribution(X,P,C) }.
-self_score(S) :- S = #sum { M*W,Q : missing(T), m(T,Q,M), quality(Q,P), weight_of(P,W) }.
+pair_shared(T,X,Q,M1,M1*W) :- pair(T,X), m(T,Q,M1), m(X,Q,M2), M1 <= M2, quality(Q,P), weight_of(P,W), W > 0.
+pair_shared(T,X,Q,M2,M2*W) :- pair(T,X), m(T,Q,M1), m(X,Q,M2), M2 < M1, quality(Q,P), weight_of(P,W), W > 0.
+pair_contribution(T,X,P,C) :- pair(T,X), property(P), C = #sum { V,Q : pair_shared(T,X,Q,_,V), quality(Q,P) }.
+pair_score(T,X,S) :- pair(T,X), S = #sum { C,P : pair_contribution(T,X,P,C) }.
+tool_self_score(T,S) :- tool(T), S = #sum { M*W,Q : m(T,Q,M), quality(Q,P), weight_of(P,W) }.
+
+% --- the question's scores
+shared(X,Q,O,C) :- missing(T), available(X), pair_shared(T,X,Q,O,C).
+contribution(X,P,C) :- missing(T), available(X), pair_contribution(T,X,P,C).
+score(X,S) :- missing(T), available(X), pair_score(T,X,S).
+self_score(S) :- missing(T), tool_self_score(T,S).
 
 % --- selection: exactly one eligible candidate, the best; a tie leaves several optimal
 %     answer sets; none when every candidate misses a requirement

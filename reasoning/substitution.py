@@ -221,11 +221,12 @@ def kind_of(kb: KnowledgeBase, name: str, what: str) -> str:
 
 
 def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = None, config: SubstitutionConfig | None = None,
-                 tasks: dict[str, TaskSpec] | None = None) -> Request:
+                 tasks: dict[str, TaskSpec] | None = None, *, candidates_required: bool = True) -> Request:
     """Validate a substitution question against the knowledge base and the configuration.
 
     ``task`` is looked up in ``tasks`` (the vocabulary, ``RocsConfig.tasks``) and then in
-    ``config.tasks`` (the weighting-only tasks).
+    ``config.tasks`` (the weighting-only tasks). ``candidates_required=False`` accepts no
+    candidates: the question's setting alone, as :mod:`reasoning.prepared` grounds it.
 
     Raises:
         RocsError: unknown missing tool, candidate or task; an empty candidate list; the
@@ -239,7 +240,7 @@ def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = 
         # list("plate") would be five one-letter candidates
         raise RocsError(f"available: expected a list of names, got the string {available!r}")
     names = list(available)
-    if not names:
+    if not names and candidates_required:
         raise RocsError("available: the candidate list is empty; name at least one available class or instance")
     candidates = []
     seen = set()
@@ -281,6 +282,13 @@ def request_facts(request: Request) -> str:
     """The query part of ``ersatz.lp``'s input as ASP facts."""
     lines = [f"missing({term(request.missing)})."]
     lines += [f"available({term(name)})." for name, _ in request.candidates]
+    return "\n".join(lines) + "\n" + setting_facts(request)
+
+
+def setting_facts(request: Request) -> str:
+    """The facts of a question that hold for every question with its task: the task, its
+    needs, preferences and requirements, the weights and the adequacy."""
+    lines = []
     if request.task is not None:
         lines.append(f"task({term(request.task)}).")
         lines += [f"needs({term(request.task)},{p})." for p in request.needs]

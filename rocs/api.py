@@ -207,7 +207,7 @@ class KBHandle:
             without one).
     """
 
-    def __init__(self, location: Path | str, config: RocsConfig | Path | str | None = None):
+    def __init__(self, location: Path | str, config: RocsConfig | Path | str | None = None, *, prepare_after: int = 2):
         self.location = location
         self.config = _config(config)
         self._store = Store(location)
@@ -222,6 +222,9 @@ class KBHandle:
         self._sparql = None
         self._sparql_lock = threading.Lock()
         self._exports: dict[str, Export] = {}
+        self._prepare_after = prepare_after
+        self._substitution = None
+        self._substitution_lock = threading.Lock()
 
     # -- lifetime ---------------------------------------------------------------------
 
@@ -321,6 +324,21 @@ class KBHandle:
 
     # -- reasoning --------------------------------------------------------------------
 
+    @property
+    def substitution(self):
+        """The :class:`reasoning.prepared.PreparedSubstitution` of this KB (made on first
+        use: clingo is imported only by what reasons)."""
+        if self._substitution is not None:
+            return self._substitution
+        with self._substitution_lock:
+            if self._substitution is None:
+                from reasoning.prepared import PreparedSubstitution
+
+                self._substitution = PreparedSubstitution(
+                    self.kb, self.config.substitution, self.config.tasks, time_limit=self.config.limits.query_seconds, prepare_after=self._prepare_after
+                )
+            return self._substitution
+
     def substitute(self, missing: str, available, task: str | None = None):
         """Rank the available objects as substitutes for the missing tool (clingo).
 
@@ -330,13 +348,15 @@ class KBHandle:
             task: a task of the configuration's ``tasks`` or ``substitution.tasks``, or
                 ``None``.
 
+        The first questions on a missing tool and task are answered one-shot; from the
+        ``prepare_after``-th on (:func:`open`), by one solve on a program ground once
+        (:mod:`reasoning.prepared`), with the same answer.
+
         Returns:
             :class:`reasoning.substitution.Substitution`; ``to_json()`` is what
             ``rocs substitute --json`` prints.
         """
-        from reasoning.substitution import substitute
-
-        return substitute(self.kb, missing, available, task=task, config=self.config.substitution, tasks=self.config.tasks)
+        return self.substitution.substitute(missing, available, task=task)
 
     def query(self, program: Path | str, *, available=(), consts: dict[str, str] | None = None, max_models: int = 0, time_limit: float | None = None, name: str = "<query>"):
         """Run an ASP program with the KB facts (see :func:`reasoning.query.run_query`).
@@ -402,7 +422,7 @@ def _zip(files: list[Path], root: Path) -> bytes:
     return buffer.getvalue()
 
 
-def open(location: Path | str, *, config: RocsConfig | Path | str | None = None) -> KBHandle:  # noqa: A001 - rocs.api.open reads as intended
+def open(location: Path | str, *, config: RocsConfig | Path | str | None = None, prepare_after: int = 2) -> KBHandle:  # noqa: A001 - rocs.api.open reads as intended
     """Open the knowledge base of a run directory or a store URL.
 
     Args:
@@ -410,11 +430,14 @@ def open(location: Path | str, *, config: RocsConfig | Path | str | None = None)
         config: the configuration (a :class:`~rocs.config.RocsConfig` or a YAML path);
             when ``None``, ``config/rocs.yaml`` of the working directory if there is one,
             else the built-in defaults.
+        prepare_after: substitution questions on one missing tool and task answered
+            one-shot before its program is ground once for all the later ones (1: at
+            once; a single question is cheaper one-shot, a planner's loop prepared).
 
     Raises:
         RocsError: no store there, or no knowledge base built yet.
     """
-    return KBHandle(location, config)
+    return KBHandle(location, config, prepare_after=prepare_after)
 
 
 __all__ = [

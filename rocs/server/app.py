@@ -158,10 +158,19 @@ reasoning_router = APIRouter(tags=["reasoning"])
 
 
 @reasoning_router.post("/substitute", summary="Rank substitutes for a missing tool (the JSON of rocs substitute --json)")
-def substitute(body: SubstituteBody, state: State):
-    if state.substitution_pool is None:
-        return _json(state.handle.substitute(body.missing, body.available, task=body.task).to_json())
-    return _json(state.substitution_pool.call("substitute", {"missing": body.missing, "available": list(body.available), "task": body.task}))
+async def substitute(body: SubstituteBody, state: State):
+    handle = state.handle
+    if handle.substitution.is_prepared(body.missing, body.task):
+        # One solve of well under a millisecond: answered on the event loop, since a hop
+        # to a thread or a worker process would cost more than the answer.
+        return _json(handle.substitute(body.missing, body.available, task=body.task).to_json())
+    from starlette.concurrency import run_in_threadpool
+
+    if state.substitution_pool is not None and not handle.substitution.applies:
+        args = {"missing": body.missing, "available": list(body.available), "task": body.task}
+        return _json(await run_in_threadpool(state.substitution_pool.call, "substitute", args))
+    # grounds the (tool, task) program at its first question, off the event loop
+    return _json((await run_in_threadpool(handle.substitute, body.missing, body.available, task=body.task)).to_json())
 
 
 @reasoning_router.post("/query", summary="Run an ASP program with the KB facts (as rocs query --json), bounded in time and memory")

@@ -26,8 +26,10 @@ class ServeSettings:
         limits: bounds of ASP and SPARQL queries.
         workers: ASP and SPARQL worker processes (0: queries run in the server process
             with the search time limit only, for tests that need no worker).
-        substitution_workers: processes answering substitutions (0: in the server
-            process).
+        substitution_workers: processes answering substitutions on a KB too large to
+            prepare (:data:`reasoning.prepared.MAX_OBJECTS`; 0: in the server process).
+            A smaller KB's substitutions are answered in the server process, one solve
+            each on programs ground at start, without the hop to another process.
         reload_interval: seconds between checks for a rebuilt KB.
         max_body_bytes: the largest request body accepted.
     """
@@ -51,9 +53,7 @@ class ServerState:
 
     def __init__(self, settings: ServeSettings):
         self.settings = settings
-        self.handle: api.KBHandle = api.open(settings.location, config=settings.config)
-        # the KB's objects live as long as the server: kept out of the collector's walks
-        gc.freeze()
+        self.handle: api.KBHandle = self._open()
         self.pool: WorkerPool | None = None
         self.substitution_pool: WorkerPool | None = None
         if settings.workers:
@@ -62,18 +62,50 @@ class ServerState:
             self.substitution_pool = WorkerPool(str(settings.location), settings.config, settings.substitution_workers, settings.limits, ops=("substitute",))
         for pool in self.pools:
             pool.start()
+        self._warmed = threading.Event()
+        self._warm(self.handle)
         self._stop = threading.Event()
         self._reload_lock = threading.Lock()
         self._poller: threading.Thread | None = None
         self.reload_errors: list[str] = []
 
+    def _open(self) -> api.KBHandle:
+        # prepare_after=1: a server is asked again and again, so every (tool, task) it is
+        # asked about is ground at its first question.
+        handle = api.open(self.settings.location, config=self.settings.config, prepare_after=1)
+        handle.substitution  # noqa: B018 - made now, so that a request never waits for clingo's import
+        # the KB's objects live as long as the server: kept out of the collector's walks
+        gc.freeze()
+        return handle
+
+    def _warm(self, handle: api.KBHandle) -> None:
+        """Ground the task-less program of every class in the background; :attr:`ready`
+        waits for it."""
+        self._warmed.clear()
+
+        def warm() -> None:
+            try:
+                if handle.substitution.applies:
+                    for cls in handle.kb.classes:
+                        handle.substitution.prepare(cls)
+            except RocsError as exc:
+                # the questions are then ground at first use, and say what fails
+                print(f"rocs serve: preparing substitutions failed: {exc}", file=sys.stderr)
+            finally:
+                if handle is self.handle:
+                    self._warmed.set()
+
+        threading.Thread(target=warm, daemon=True, name="rocs-substitution-warm").start()
+
     @property
     def pools(self) -> list[WorkerPool]:
-        return [p for p in (self.pool, self.substitution_pool) if p is not None]
+        """The worker pools this KB uses: the substitution workers only when its
+        substitutions cannot be prepared."""
+        return [p for p in (self.pool, self.substitution_pool) if p is not None and (p is not self.substitution_pool or not self.handle.substitution.applies)]
 
     @property
     def ready(self) -> bool:
-        return all(p.ready for p in self.pools)
+        return self._warmed.is_set() and all(p.ready for p in self.pools)
 
     def start_polling(self) -> None:
         if self.settings.reload_interval > 0 and self._poller is None:
@@ -95,9 +127,9 @@ class ServerState:
             current = self.handle
             if current.current_build_id() == current.build_id:
                 return False
-            fresh = api.open(self.settings.location, config=self.settings.config)
-            gc.freeze()
+            fresh = self._open()
             self.handle = fresh
+            self._warm(fresh)
             for pool in self.pools:
                 pool.start()
         # Requests already holding the old handle finish on it; its store connections
@@ -107,6 +139,7 @@ class ServerState:
 
     def close(self) -> None:
         self._stop.set()
-        for pool in self.pools:
-            pool.close()
+        for pool in (self.pool, self.substitution_pool):
+            if pool is not None:
+                pool.close()
         self.handle.close()
