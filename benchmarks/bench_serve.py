@@ -7,24 +7,26 @@ For each KB:
 * server start-up: ``rocs serve`` as a subprocess until ``/health`` answers 200 (the KB is
   loaded) and until ``/ready`` does (the query workers have loaded it too); the memory of
   the server and its workers (RSS summed over the process tree);
-* ``POST /substitute`` with 32 concurrent clients (httpx, asyncio), every request a
-  different question: closed loop (each client sends its next request when the answer
+* ``POST /substitute`` with 32 concurrent clients (``--client``: raw asyncio HTTP/1.1
+  connections, or httpx), every request a different question: closed loop (each client sends its next request when the answer
   arrives: the throughput, with latency = 32 / throughput by Little's law) and open loop
-  at ``--rate`` requests/s spread over the 32 clients (latency measured from the scheduled
-  send time, so queueing counts);
+  at each ``--rate`` requests/s spread over the 32 clients (latency measured from the
+  scheduled send time, so queueing counts), with the load average when each began; the
+  CPU time of the server (its process tree) and of the load generator per request;
 * the README's two SPARQL queries through ``GET /sparql``, one at a time: p50.
 
 And the SPARQL engines themselves on both KBs: rdflib's evaluator on an rdflib graph
 against Oxigraph's (``pyoxigraph``), the README's queries, p50 of repeated runs.
 
 The load generator runs on the same 2 cores as the server; all traffic is to 127.0.0.1.
-Run: ``.venv/bin/python benchmarks/bench_serve.py [--seconds 10] [--rate 200] [--big 100000]``.
+Run: ``.venv/bin/python benchmarks/bench_serve.py [--seconds 10] [--rate 200 [400 ...]] [--client raw httpx] [--big 100000]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import asyncio
+import json
 import os
 import socket
 import statistics
@@ -197,12 +199,72 @@ def start_server(location: Path) -> tuple[subprocess.Popen, str, float, float]:
     return proc, base, health, time.perf_counter() - start
 
 
-async def _closed_loop(base: str, asked: list[dict], seconds: float) -> tuple[list[float], int, float]:
+class RawConnection:
+    """One keep-alive HTTP/1.1 connection on asyncio streams, sending pre-encoded POSTs.
+
+    The load generator shares the server's 2 cores: httpx spends about as much CPU on a
+    request as the server does, so the figures would say as much about the client as about
+    the server. This client does only what a POST of JSON and its answer need.
+    """
+
+    def __init__(self, host: str, port: int):
+        self.host, self.port = host, port
+        self.reader: asyncio.StreamReader | None = None
+        self.writer: asyncio.StreamWriter | None = None
+
+    async def post(self, path: str, body: bytes) -> int:
+        """POST ``body`` as JSON; the status code (the answer is read in full)."""
+        if self.writer is None:
+            self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
+        head = f"POST {path} HTTP/1.1\r\nHost: {self.host}\r\nContent-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n"
+        self.writer.write(head.encode("ascii") + body)
+        header = await self.reader.readuntil(b"\r\n\r\n")
+        status = int(header[9:12])
+        length = 0
+        for line in header.split(b"\r\n")[1:]:
+            if line[:15].lower() == b"content-length:":
+                length = int(line[15:])
+        await self.reader.readexactly(length)
+        return status
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+class Clients:
+    """``CLIENTS`` concurrent clients of one kind: ``raw`` (:class:`RawConnection`, one
+    connection each) or ``httpx`` (one AsyncClient with a pool of ``CLIENTS``)."""
+
+    def __init__(self, base: str, kind: str):
+        self.base, self.kind = base, kind
+        host, port = base.removeprefix("http://").split(":")
+        self.connections = [RawConnection(host, int(port)) for _ in range(CLIENTS)]
+        self.httpx: httpx.AsyncClient | None = None
+
+    async def __aenter__(self) -> "Clients":
+        if self.kind == "httpx":
+            limits = httpx.Limits(max_connections=CLIENTS, max_keepalive_connections=CLIENTS)
+            self.httpx = await httpx.AsyncClient(base_url=self.base, limits=limits, timeout=30).__aenter__()
+        return self
+
+    async def __aexit__(self, *exc) -> None:
+        for c in self.connections:
+            c.close()
+        if self.httpx is not None:
+            await self.httpx.__aexit__(*exc)
+
+    async def post(self, k: int, body: bytes) -> int:
+        if self.httpx is not None:
+            return (await self.httpx.post("/substitute", content=body, headers={"Content-Type": "application/json"})).status_code
+        return await asyncio.wait_for(self.connections[k].post("/substitute", body), 30)
+
+
+async def _closed_loop(base: str, bodies: list[bytes], seconds: float, kind: str) -> tuple[list[float], int, float]:
     latencies: list[float] = []
     errors = 0
     stop = time.perf_counter() + seconds
-    limits = httpx.Limits(max_connections=CLIENTS, max_keepalive_connections=CLIENTS)
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=30) as client:
+    async with Clients(base, kind) as clients:
 
         async def one(k: int):
             nonlocal errors
@@ -210,9 +272,8 @@ async def _closed_loop(base: str, asked: list[dict], seconds: float) -> tuple[li
             while time.perf_counter() < stop:
                 t0 = time.perf_counter()
                 try:
-                    r = await client.post("/substitute", json=asked[i % len(asked)])
-                    errors += r.status_code != 200
-                except httpx.HTTPError:
+                    errors += await clients.post(k, bodies[i % len(bodies)]) != 200
+                except (httpx.HTTPError, OSError, asyncio.TimeoutError, asyncio.IncompleteReadError):
                     errors += 1
                 latencies.append(time.perf_counter() - t0)
                 i += CLIENTS
@@ -222,13 +283,12 @@ async def _closed_loop(base: str, asked: list[dict], seconds: float) -> tuple[li
         return latencies, errors, time.perf_counter() - start
 
 
-async def _open_loop(base: str, asked: list[dict], seconds: float, rate: float) -> tuple[list[float], int, float]:
+async def _open_loop(base: str, bodies: list[bytes], seconds: float, rate: float, kind: str) -> tuple[list[float], int, float]:
     latencies: list[float] = []
     errors = 0
     interval = CLIENTS / rate  # each client's period
     count = int(seconds * rate / CLIENTS)
-    limits = httpx.Limits(max_connections=CLIENTS, max_keepalive_connections=CLIENTS)
-    async with httpx.AsyncClient(base_url=base, limits=limits, timeout=30) as client:
+    async with Clients(base, kind) as clients:
         origin = time.perf_counter() + 0.2
 
         async def one(k: int):
@@ -239,9 +299,8 @@ async def _open_loop(base: str, asked: list[dict], seconds: float, rate: float) 
                 if delay > 0:
                     await asyncio.sleep(delay)
                 try:
-                    r = await client.post("/substitute", json=asked[(n * CLIENTS + k) % len(asked)])
-                    errors += r.status_code != 200
-                except httpx.HTTPError:
+                    errors += await clients.post(k, bodies[(n * CLIENTS + k) % len(bodies)]) != 200
+                except (httpx.HTTPError, OSError, asyncio.TimeoutError, asyncio.IncompleteReadError):
                     errors += 1
                 latencies.append(time.perf_counter() - scheduled)
 
@@ -249,7 +308,7 @@ async def _open_loop(base: str, asked: list[dict], seconds: float, rate: float) 
         return latencies, errors, time.perf_counter() - origin
 
 
-def bench_server(label: str, location: Path, asked: list[dict], seconds: float, rate: float) -> None:
+def bench_server(label: str, location: Path, asked: list[dict], seconds: float, rates: list[float], clients: list[str]) -> None:
     from kb_exporters.sparql import CLASSES_WITH_QUALITY, INSTANCE_QUALITIES, with_value
 
     proc, base, health, ready = start_server(location)
@@ -260,26 +319,33 @@ def bench_server(label: str, location: Path, asked: list[dict], seconds: float, 
         print(f"{label}_serve_memory: {_tree_rss(proc.pid) / 2**20:.0f} MiB")
         for q in asked[:CLIENTS]:  # warm the connections and the code paths
             httpx.post(f"{base}/substitute", json=q).raise_for_status()
-        cpu0 = _tree_cpu(proc.pid)
-        latencies, errors, elapsed = asyncio.run(_closed_loop(base, asked, seconds))
-        cpu_per_request = (_tree_cpu(proc.pid) - cpu0) / len(latencies)
-        print(f"{label}_substitute_closed_loop_rps: {len(latencies) / elapsed:.0f} req/s")
-        print(f"{label}_substitute_server_cpu_per_request: {cpu_per_request * 1e3:.2f} ms")
-        # what 2 idle cores would sustain at that cost per request (the load generator aside)
-        print(f"{label}_substitute_capacity_2_cores: {2 / cpu_per_request:.0f} req/s")
-        print(f"{label}_substitute_closed_loop_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
-        print(f"{label}_substitute_closed_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
-        print(f"{label}_substitute_closed_loop_errors: {errors} responses")
-        saturation = len(latencies) / elapsed
-        # At the offered rate, and at half of what this machine sustained just now: past
-        # saturation the queue only grows, below it latency is service time plus queueing.
-        for name, offered in (("open_loop", rate), ("open_loop_half_saturation", saturation / 2)):
-            latencies, errors, elapsed = asyncio.run(_open_loop(base, asked, seconds, offered))
-            print(f"{label}_substitute_{name}_offered: {offered:.0f} req/s")
-            print(f"{label}_substitute_{name}_achieved: {len(latencies) / elapsed:.0f} req/s")
-            print(f"{label}_substitute_{name}_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
-            print(f"{label}_substitute_{name}_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
-            print(f"{label}_substitute_{name}_errors: {errors} responses")
+        bodies = [json.dumps(q).encode() for q in asked]
+        for kind in clients:
+            tag = f"{label}_substitute" + ("" if kind == "raw" else f"_{kind}")
+            cpu0, own0 = _tree_cpu(proc.pid), time.process_time()
+            latencies, errors, elapsed = asyncio.run(_closed_loop(base, bodies, seconds, kind))
+            cpu_per_request = (_tree_cpu(proc.pid) - cpu0) / len(latencies)
+            print(f"{tag}_closed_loop_rps: {len(latencies) / elapsed:.0f} req/s")
+            print(f"{tag}_server_cpu_per_request: {cpu_per_request * 1e3:.2f} ms")
+            print(f"{tag}_client_cpu_per_request: {(time.process_time() - own0) / len(latencies) * 1e3:.2f} ms")
+            # what 2 idle cores would sustain at that cost per request (the load generator aside)
+            print(f"{tag}_capacity_2_cores: {2 / cpu_per_request:.0f} req/s")
+            print(f"{tag}_closed_loop_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
+            print(f"{tag}_closed_loop_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
+            print(f"{tag}_closed_loop_errors: {errors} responses")
+            saturation = len(latencies) / elapsed
+            # At the offered rates, and at half of what this machine sustained just now: past
+            # saturation the queue only grows, below it latency is service time plus queueing.
+            offered_rates = [(f"open_loop_{r:g}" if len(rates) > 1 else "open_loop", r) for r in rates]
+            for name, offered in offered_rates + [("open_loop_half_saturation", saturation / 2)]:
+                load = os.getloadavg()[0]
+                latencies, errors, elapsed = asyncio.run(_open_loop(base, bodies, seconds, offered, kind))
+                print(f"{tag}_{name}_offered: {offered:.0f} req/s")
+                print(f"{tag}_{name}_achieved: {len(latencies) / elapsed:.0f} req/s")
+                print(f"{tag}_{name}_p50: {_percentile(latencies, 50) * 1e3:.1f} ms")
+                print(f"{tag}_{name}_p99: {_percentile(latencies, 99) * 1e3:.1f} ms")
+                print(f"{tag}_{name}_errors: {errors} responses")
+                print(f"{tag}_{name}_load_average: {load:.2f}")
         instance = httpx.get(f"{base}/api/instances").json()[0]
         with httpx.Client(base_url=base) as client:
             for name, query in (("classes_with_quality", CLASSES_WITH_QUALITY), ("instance_qualities", with_value(INSTANCE_QUALITIES, "instanceLabel", instance))):
@@ -335,7 +401,9 @@ def bench_engines(label: str, location: Path, repeats: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=10.0, help="duration of each load phase")
-    parser.add_argument("--rate", type=float, default=200.0, help="offered load of the open-loop phase, requests/s")
+    parser.add_argument("--rate", type=float, nargs="+", default=[200.0], help="offered loads of the open-loop phases, requests/s (several: a sweep)")
+    parser.add_argument("--client", choices=["raw", "httpx"], nargs="+", default=["raw"],
+                        help="load generator: raw asyncio HTTP/1.1 (cheap: the server's cost shows) and/or httpx (as a planner would use)")
     parser.add_argument("--big", type=int, default=100_000, help="instances of the generated KB (0: skip it)")
     parser.add_argument("--questions", type=int, default=2000, help="different substitution questions")
     parser.add_argument("--generated-run", type=Path, default=None, help="a generated run directory to reuse instead of building one")
@@ -348,7 +416,7 @@ def main() -> None:
         bench_api("real", real, 300)
         with api.open(real, config=CONFIG) as kb:
             asked = questions(kb.kb, args.questions)
-        bench_server("real", real, asked, args.seconds, args.rate)
+        bench_server("real", real, asked, args.seconds, args.rate, args.client)
         bench_engines("real", real, 50)
         if args.big:
             if args.generated_run is not None:
@@ -361,7 +429,7 @@ def main() -> None:
             with api.open(big, config=CONFIG) as kb:
                 print(f"generated_kb_instances: {len(kb.kb.holds)} instances")
                 asked = questions(kb.kb, args.questions)
-            bench_server("generated", big, asked, args.seconds, args.rate)
+            bench_server("generated", big, asked, args.seconds, args.rate, args.client)
             bench_engines("generated", big, 20)
 
 

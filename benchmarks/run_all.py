@@ -14,7 +14,7 @@ from pathlib import Path
 
 # The full protocol with 2 workers runs for real (about 5 minutes); with 1 worker it is
 # estimated from a tenth of it (bench_twin.py), to keep `make bench` under 15 minutes.
-ARGUMENTS = {"bench_twin.py": ["--full", "--workers", "2"], "bench_serve.py": ["--seconds", "10"]}
+ARGUMENTS = {"bench_twin.py": ["--full", "--workers", "2"], "bench_serve.py": ["--seconds", "10", "--client", "raw", "httpx"]}
 FIGURE = re.compile(r"^[A-Za-z0-9_.\-]+: -?[0-9.]+(e[-+]?\d+)? ?\S*.*$")
 
 

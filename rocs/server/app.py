@@ -101,11 +101,13 @@ def _json(payload, status: int = 200) -> Response:
     return Response(json.dumps(payload, ensure_ascii=False), status_code=status, media_type="application/json")
 
 
-def state_of(request: Request) -> ServerState:
+# async: FastAPI runs a plain function dependency in its thread pool, a hop per
+# dependency per request that costs more than a substitution's solve.
+async def state_of(request: Request) -> ServerState:
     return request.app.state.rocs
 
 
-def handle_of(request: Request) -> api.KBHandle:
+async def handle_of(request: Request) -> api.KBHandle:
     return request.app.state.rocs.handle
 
 
