@@ -26,8 +26,10 @@ compares them on random questions on the real KB).
 
 from __future__ import annotations
 
+import re
 import threading
 from collections import OrderedDict
+from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cache
 
@@ -95,6 +97,24 @@ def prepared_program() -> tuple[clingo.ast.AST, ...]:
     if sorted(dropped) != sorted(COPIES):
         raise RocsError(f"reasoning/ersatz.lp: expected one rule each for {sorted(COPIES)}, found {sorted(dropped)}; reasoning/prepared.py must follow the program")
     return tuple(kept)
+
+
+# A term as clingo writes it: a quoted string (with \\ and \" escaped) or anything up to
+# the next comma (the names of kb_exporters.asp.term are constants or strings, the rest
+# integers).
+_ARGUMENT = re.compile(r'"(?:[^"\\]|\\.)*"|[^,]+')
+
+
+def _arguments(atoms: clingo.SymbolicAtoms, name: str, arity: int) -> Iterator[list[str]]:
+    """The arguments of every atom of ``name/arity`` as Python text: names as given to
+    :func:`~kb_exporters.asp.term`, integers as digits."""
+    for atom in atoms.by_signature(name, arity):
+        text = str(atom.symbol)
+        parts = _ARGUMENT.findall(text, len(name) + 1, len(text) - 1)
+        if len(parts) != arity:
+            raise RocsError(f"reasoning/prepared.py: cannot read the atom {text!r}")
+        # a quoted name is rare: clingo itself undoes its escapes
+        yield [clingo.parse_term(p).string if p.startswith('"') else p for p in parts]
 
 
 @dataclass
@@ -220,26 +240,18 @@ class PreparedSubstitution:
             symbols[name] = atom.symbol.arguments[0]
             positions[name] = len(negatives)
             negatives.append(-atom.literal)
-        names: dict[clingo.Symbol, str] = {}
-
-        def name_of(symbol: clingo.Symbol) -> str:
-            if symbol not in names:
-                names[symbol] = symbol_name(symbol)
-            return names[symbol]
-
-        scores = {name_of(a.symbol.arguments[1]): a.symbol.arguments[2].number for a in atoms.by_signature("pair_score", 3) if a.is_fact}
+        if not all(atom.is_fact for atom in atoms.by_signature("pair_score", 3)):
+            raise RocsError("the prepared substitution program did not ground the pair scores to facts; this is a bug in reasoning/prepared.py or ersatz.lp")
+        # A pair atom derives from KB facts only, so all of them are facts (checked on the
+        # scores above); read as text, one C call each instead of one per argument.
+        scores = {x: int(s) for _, x, s in _arguments(atoms, "pair_score", 3)}
         contributions: dict[str, dict[str, int]] = {}
-        for a in atoms.by_signature("pair_contribution", 4):
-            if a.is_fact:
-                _, x, p, c = a.symbol.arguments
-                contributions.setdefault(name_of(x), {})[name_of(p)] = c.number
+        for _, x, p, c in _arguments(atoms, "pair_contribution", 4):
+            contributions.setdefault(x, {})[p] = int(c)
         shared: dict[str, list[SharedQuality]] = {}
-        for a in atoms.by_signature("pair_shared", 5):
-            if a.is_fact:
-                _, x, q, overlap, c = a.symbol.arguments
-                label = name_of(q)
-                shared.setdefault(name_of(x), []).append(SharedQuality(label, self.kb.qualities[label].property, overlap.number, c.number))
-        self_scores = [a.symbol.arguments[1].number for a in atoms.by_signature("tool_self_score", 2) if a.is_fact]
+        for _, x, label, overlap, c in _arguments(atoms, "pair_shared", 5):
+            shared.setdefault(x, []).append(SharedQuality(label, self.kb.qualities[label].property, int(overlap), int(c)))
+        self_scores = [int(s) for _, s in _arguments(atoms, "tool_self_score", 2)]
         if len(self_scores) != 1 or set(scores) != set(positions):
             raise RocsError("the prepared substitution program did not ground to facts (one score per object, one self-score); this is a bug in reasoning/prepared.py or ersatz.lp")
         return _Ground(control, threading.Lock(), positions, negatives, symbols, scores, contributions, shared, self_scores[0])

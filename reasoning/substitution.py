@@ -23,6 +23,7 @@ Without requirements, the best candidate is declined when its score is below
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -269,7 +270,8 @@ def make_request(kb: KnowledgeBase, missing: str, available, task: str | None = 
         adequacy=config.adequacy,
         compiled=compiled,
     )
-    bound = 1000 * sum(request.weight_of(p) * (1000 + len(kb.qualities_of(p))) for p in kb.properties)
+    qualities_per_property = Counter(q.property for q in kb.qualities.values())
+    bound = 1000 * sum(request.weight_of(p) * (1000 + n) for p, n in qualities_per_property.items())
     if bound > _CLINGO_INT_MAX:
         raise RocsError(
             "substitution weights (physical_weight, functional_weight, task_weight) are too large: "
@@ -406,12 +408,13 @@ def assemble(request: Request, kb: KnowledgeBase, scores, contributions, shared,
     kinds = dict(request.candidates)
     names = [r.name for r in request.requirements]  # the task's order, not the solver's
     order = sorted(scores, key=lambda name: (name in misses, -scores[name], name))
+    properties = kb.properties  # recomputed from every quality on each access
     ranking = tuple(
         RankedCandidate(
             candidate=name,
             kind=kinds[name],
             score=scores[name],
-            contributions={p: contributions.get(name, {}).get(p, 0) for p in kb.properties},
+            contributions={p: contributions.get(name, {}).get(p, 0) for p in properties},
             shared=tuple(sorted(shared.get(name, []), key=lambda s: (-s.contribution, s.quality))),
             meets=tuple(r for r in names if r in meets.get(name, ())),
             misses=tuple(r for r in names if r in misses.get(name, ())),

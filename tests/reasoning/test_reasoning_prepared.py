@@ -106,3 +106,18 @@ def test_a_solve_past_its_time_limit_is_stopped(real_kb, rocs_config):
     # the interrupted program answers the next question within a limit
     prepared.time_limit = 10.0
     assert prepared.substitute("tray", ["plate", "book", "ball"]).substitute == "book"
+
+
+def test_names_that_are_not_clingo_constants_are_read_back():
+    # the pair facts are read from clingo's text of each atom: quoted names with commas,
+    # quotes, backslashes and newlines must come back as given
+    tray = {"size": 0, "flatness": 1, "support": 1, "containment": 0}
+    ball = {"size": 1, "flatness": 0, "support": 0, "containment": 1}
+    evil = 'Box "A", b\\c\nevil :- x.'
+    kb = kb_from_instances({"Red Tray": [tray, ball], evil: [tray], "ball": [ball]})
+    prepared = PreparedSubstitution(kb, prepare_after=1)
+    for missing, available in (("Red Tray", [evil, "ball", f"{evil}_1"]), (evil, ["Red Tray_2", "ball", "Red Tray"])):
+        answer = prepared.substitute(missing, available)
+        assert prepared.is_prepared(missing)
+        assert answer == substitute(kb, missing, available)
+    assert answer.ranking[0].candidate == "Red Tray"
