@@ -155,14 +155,15 @@ class PreparedSubstitution:
         time_limit: seconds one solve may search before it is interrupted.
         prepare_after: questions on a (tool, task) answered one-shot before its program
             is ground (grounding costs about ten one-shot questions on the real KB).
-        max_objects: above this many classes and instances every question is one-shot.
+        max_objects: above this many classes and instances every question is one-shot
+            (:data:`MAX_OBJECTS` when ``None``).
     """
 
     def __init__(self, kb: KnowledgeBase, config: SubstitutionConfig | None = None, tasks: dict[str, TaskSpec] | None = None, *,
-                 time_limit: float = 60.0, prepare_after: int = 2, max_objects: int = MAX_OBJECTS):
+                 time_limit: float = 60.0, prepare_after: int = 2, max_objects: int | None = None):
         self.kb, self.config, self.tasks = kb, config or SubstitutionConfig(), tasks or {}
         self.time_limit, self.prepare_after = time_limit, prepare_after
-        self.applies = len(kb.memberships) + len(kb.holds) <= max_objects
+        self.applies = len(kb.memberships) + len(kb.holds) <= (MAX_OBJECTS if max_objects is None else max_objects)
         self._ground: OrderedDict[tuple[str, str | None], _Ground] = OrderedDict()
         self._asked: dict[tuple[str, str | None], int] = {}
         self._lock = threading.Lock()

@@ -56,6 +56,31 @@ def test_substitute_answers_the_cli_json(client, real_run, missing, available, t
     assert response.json() == _cli_substitute(real_run, missing, available, task)
 
 
+def test_substitutions_are_prepared_in_the_server_process(client):
+    state = client.app.state.rocs
+    # /ready waited for every class's task-less program; no worker process answers them
+    assert all(state.handle.substitution.is_prepared(c) for c in state.handle.kb.classes)
+    assert state.substitution_pool is None or state.substitution_pool not in state.pools
+    assert not state.handle.substitution.is_prepared("cup", "hold_liquid")
+    body = {"missing": "cup", "available": ["bowl", "plate", "to_go_cup"], "task": "hold_liquid"}
+    first = client.post("/substitute", json=body)
+    assert state.handle.substitution.is_prepared("cup", "hold_liquid")  # ground at its first question
+    assert first.json() == client.post("/substitute", json=body).json() == _cli_substitute(state.handle.location, "cup", body["available"], "hold_liquid")
+
+
+def test_a_kb_too_large_to_prepare_is_answered_by_the_substitution_workers(real_run, monkeypatch):
+    monkeypatch.setattr("reasoning.prepared.MAX_OBJECTS", 10)
+    settings = ServeSettings(real_run, load_config(DEFAULT_CONFIG), workers=0, substitution_workers=1, reload_interval=0)
+    with TestClient(create_app(settings), raise_server_exceptions=False) as c:
+        _wait_ready(c)
+        state = c.app.state.rocs
+        assert not state.handle.substitution.applies and state.substitution_pool in state.pools
+        response = c.post("/substitute", json={"missing": "tray", "available": ["plate", "book", "ball_1"]})
+        assert response.status_code == 200
+        assert response.json() == _cli_substitute(real_run, "tray", ["plate", "book", "ball_1"])
+        assert not state.handle.substitution.is_prepared("tray")
+
+
 def test_health_ready_and_read_endpoints(client):
     assert client.get("/health").json()["status"] == "ok"
     assert client.get("/ready").json()["build_id"] == client.get("/api/kb").json()["build_id"]

@@ -23,7 +23,7 @@ def test_substitute_over_http_is_the_cli_json(served_real, real_run):
     assert "server" not in response.headers  # no software banner
 
 
-def test_a_vocabulary_task_reaches_the_substitution_workers(served_real, real_run):
+def test_a_vocabulary_task_over_http_is_the_cli_json(served_real, real_run):
     _, base = served_real
     body = {"missing": "cup", "available": ["bowl", "plate", "to_go_cup"], "task": "hold_liquid"}
     response = httpx.post(f"{base}/substitute", json=body)
