@@ -26,12 +26,13 @@ import io
 import tempfile
 import threading
 import zipfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import ClassVar
 
 from rocs.config import DEFAULT_CONFIG, RocsConfig, load_config
 from rocs.core.errors import RocsError
-from rocs.knowledge import KnowledgeBase, load_kb
+from rocs.knowledge import KnowledgeBase, Membership, Quality, load_kb
 from rocs.properties import ALL
 from rocs.store import Store
 
@@ -59,7 +60,10 @@ class NotFound(RocsError):
 
 
 def _plain(value):
-    """Dataclass fields as JSON values: tuples as lists, recursively."""
+    """Dataclass fields as JSON values: rows by their own ``to_json``, tuples as lists,
+    recursively."""
+    if isinstance(value, _Json):
+        return value.to_json()
     if isinstance(value, dict):
         return {k: _plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
@@ -68,39 +72,52 @@ def _plain(value):
 
 
 class _Json:
+    # JSON keys in this order when set (an extended knowledge row adds its field last, and
+    # the server's clients read the keys in the order they have always had)
+    json_order: ClassVar[tuple[str, ...]] = ()
+
     def to_json(self) -> dict:
-        return _plain(asdict(self))
+        names = self.json_order or tuple(f.name for f in fields(self))
+        return {name: _plain(getattr(self, name)) for name in names}
+
+
+def _fields_of(row) -> dict:
+    """A dataclass row's fields by name: what an extending row is made from."""
+    return {f.name: getattr(row, f.name) for f in fields(row)}
 
 
 @dataclass(frozen=True)
-class QualityInfo(_Json):
-    """A quality of the KB.
+class QualityInfo(Quality, _Json):
+    """A :class:`~rocs.knowledge.Quality` of the KB with its property's dimensions.
 
     Attributes:
         label: ``<property>_<index>``.
         property: the property it is a quality of.
         index: rank among the property's qualities (0 = lowest centroid).
-        dimensions: the property's dimensions, in order.
         centroid: the cluster centre, one value per dimension, in the property's units.
+        dimensions: the property's dimensions, in order.
     """
 
-    label: str
-    property: str
-    index: int
     dimensions: tuple[str, ...]
-    centroid: tuple[float, ...]
+    json_order: ClassVar[tuple[str, ...]] = ("label", "property", "index", "dimensions", "centroid")
+
+    @classmethod
+    def of(cls, quality: Quality) -> "QualityInfo":
+        row = _fields_of(quality) | {"centroid": tuple(quality.centroid)}
+        return cls(**row, dimensions=tuple(ALL[quality.property].dimensions))
 
 
 @dataclass(frozen=True)
-class MembershipInfo(_Json):
-    """``proportion = count / class_size`` of a class's instances that hold ``quality``."""
+class MembershipInfo(Membership, _Json):
+    """A :class:`~rocs.knowledge.Membership` (``proportion = count / class_size`` of a
+    class's instances that hold ``quality``) with the property of the quality."""
 
-    class_name: str
-    quality: str
     property: str
-    proportion: float
-    count: int
-    class_size: int
+    json_order: ClassVar[tuple[str, ...]] = ("class_name", "quality", "property", "proportion", "count", "class_size")
+
+    @classmethod
+    def of(cls, membership: Membership, prop: str) -> "MembershipInfo":
+        return cls(**_fields_of(membership), property=prop)
 
 
 @dataclass(frozen=True)
@@ -259,7 +276,7 @@ class KBHandle:
         if prop is not None and prop not in self.kb.properties:
             raise NotFound(f"unknown property {prop!r}; properties of this KB: {', '.join(self.kb.properties)}")
         props = [prop] if prop is not None else self.kb.properties
-        return [QualityInfo(q.label, q.property, q.index, tuple(ALL[q.property].dimensions), tuple(q.centroid)) for p in props for q in self.kb.qualities_of(p)]
+        return [QualityInfo.of(q) for p in props for q in self.kb.qualities_of(p)]
 
     def memberships(self, class_name: str | None = None) -> list[MembershipInfo]:
         """Memberships (of one class when given), by class, property and quality index."""
@@ -270,7 +287,7 @@ class KBHandle:
         out = []
         for cls in names:
             for label, m in sorted(self.kb.memberships[cls].items(), key=lambda kv: order.get(kv[0], len(order))):
-                out.append(MembershipInfo(cls, label, self.kb.qualities[label].property, m.proportion, m.count, m.class_size))
+                out.append(MembershipInfo.of(m, self.kb.qualities[label].property))
         return out
 
     def class_info(self, name: str) -> ClassInfo:

@@ -11,7 +11,9 @@ from typer.testing import CliRunner
 from kb_exporters.sparql import CLASSES_WITH_QUALITY, INSTANCE_QUALITIES
 from rocs import api
 from rocs.cli import app
+from rocs.api import MembershipInfo, QualityInfo
 from rocs.core.errors import RocsError
+from rocs.knowledge import Membership, Quality
 from rocs.sparql_engine import check_read_only
 
 from rocs_testing import DEFAULT_CONFIG, ROOT
@@ -70,6 +72,18 @@ def test_reading_classes_qualities_memberships_instances(kb):
     hollowness = kb.qualities("hollowness")
     assert [q.label for q in hollowness] == [f"hollowness_{i}" for i in range(4)] and hollowness[0].dimensions == ("hollowness",)
     assert cup.to_json()["memberships"][0]["class_name"] == "cup"
+
+
+def test_quality_and_membership_rows_are_the_kbs_own_extended(kb):
+    quality = kb.qualities("size")[0]
+    assert isinstance(quality, Quality) and quality == QualityInfo.of(kb.kb.qualities["size_0"])
+    assert list(quality.to_json()) == ["label", "property", "index", "dimensions", "centroid"]
+    membership = kb.memberships("cup")[0]
+    assert isinstance(membership, Membership)
+    assert membership == MembershipInfo.of(kb.kb.memberships["cup"][membership.quality], membership.property)
+    assert list(membership.to_json()) == ["class_name", "quality", "property", "proportion", "count", "class_size"]
+    # nested rows keep their order too
+    assert list(kb.class_info("cup").to_json()["memberships"][0]) == list(membership.to_json())
 
 
 def test_instance_has_measurements_per_repetition_and_provenance(kb):
