@@ -126,6 +126,7 @@ class _Ground:
         positions: ``{object: index}`` into ``negatives``.
         negatives: the assumption "not available" for every object, in one order.
         symbols: ``{object: its clingo symbol}``.
+        chooses: ``{object: the atom choose(object)}``.
         scores, contributions, shared: the pair facts of each object with the tool.
         self_score: the tool's score against itself.
     """
@@ -135,6 +136,7 @@ class _Ground:
     positions: dict[str, int]
     negatives: list[int]
     symbols: dict[str, clingo.Symbol]
+    chooses: dict[str, clingo.Symbol]
     scores: dict[str, int]
     contributions: dict[str, dict[str, int]]
     shared: dict[str, list[SharedQuality]]
@@ -255,40 +257,43 @@ class PreparedSubstitution:
         self_scores = [int(s) for _, s in _arguments(atoms, "tool_self_score", 2)]
         if len(self_scores) != 1 or set(scores) != set(positions):
             raise RocsError("the prepared substitution program did not ground to facts (one score per object, one self-score); this is a bug in reasoning/prepared.py or ersatz.lp")
-        return _Ground(control, threading.Lock(), positions, negatives, symbols, scores, contributions, shared, self_scores[0])
+        chooses = {name: clingo.Function("choose", [symbol]) for name, symbol in symbols.items()}
+        return _Ground(control, threading.Lock(), positions, negatives, symbols, chooses, scores, contributions, shared, self_scores[0])
 
     def _solve(self, ground: _Ground, request) -> Substitution:
         assumptions = list(ground.negatives)
         for name, _ in request.candidates:
             assumptions[ground.positions[name]] = -assumptions[ground.positions[name]]
-        candidates = [(name, ground.symbols[name]) for name, _ in request.candidates]
+        candidates = [(name, ground.symbols[name], ground.chooses[name]) for name, _ in request.candidates]
         requirements = [(r.name, clingo.String(r.name)) for r in request.requirements]
         chosen: set[str] = set()
         meets: dict[str, list[str]] = {}
         misses: dict[str, list[str]] = {}
-        adequate, optimal = False, 0
-        with ground.lock, ground.control.solve(assumptions=assumptions, yield_=True, async_=True) as handle:
-            while True:
-                handle.resume()
-                # wait() returns False when the time passed first; cancel() interrupts
-                # clingo's search and waits for it to stop.
-                if not handle.wait(self.time_limit):
-                    handle.cancel()
-                    raise RocsError(f"substitution: solving took longer than {self.time_limit:g} s and was stopped (limits.query_seconds)")
-                model = handle.model()
-                if model is None:
-                    break
-                if model.cost and not model.optimality_proven:
-                    continue
-                optimal += 1
-                chosen.update(name for name, symbol in candidates if model.contains(clingo.Function("choose", [symbol])))
-                if optimal > 1:
-                    continue  # every optimal answer set has the same scores and requirements
-                adequate = model.contains(ADEQUATE)
-                for name, symbol in candidates:
-                    for requirement, r in requirements:
-                        which = meets if model.contains(clingo.Function("meets", [symbol, r])) else misses
-                        which.setdefault(name, []).append(requirement)
+        found = {"adequate": False, "optimal": 0}
+
+        # Called in clingo's solving thread, once per answer set; a callback instead of a
+        # yielding handle saves the hand-over between the two threads at every model.
+        def on_model(model: clingo.Model) -> None:
+            if model.cost and not model.optimality_proven:
+                return
+            found["optimal"] += 1
+            chosen.update(name for name, _, choose in candidates if model.contains(choose))
+            if found["optimal"] > 1:
+                return  # every optimal answer set has the same scores and requirements
+            found["adequate"] = model.contains(ADEQUATE)
+            for name, symbol, _ in candidates:
+                for requirement, r in requirements:
+                    which = meets if model.contains(clingo.Function("meets", [symbol, r])) else misses
+                    which.setdefault(name, []).append(requirement)
+
+        with ground.lock, ground.control.solve(assumptions=assumptions, on_model=on_model, async_=True) as handle:
+            # wait() returns False when the time passed first; cancel() interrupts clingo's
+            # search and waits for it to stop.
+            if not handle.wait(self.time_limit):
+                handle.cancel()
+                raise RocsError(f"substitution: solving took longer than {self.time_limit:g} s and was stopped (limits.query_seconds)")
+            handle.get()  # raises what the callback raised
+        adequate, optimal = found["adequate"], found["optimal"]
         if not optimal:
             raise RocsError("reasoning/ersatz.lp has no answer set for this request (unsatisfiable); this is a bug in the program or its input facts")
         names = [name for name, _ in request.candidates]

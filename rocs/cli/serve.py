@@ -42,7 +42,7 @@ def serve_command(
     port: int = typer.Option(8000, "--port", min=0, max=65535, help="TCP port."),
     token_file: Path = typer.Option(None, "--token-file", help=f"File holding the token that enables POST /rebuild (or set ${TOKEN_ENV}); without one the server is read-only."),
     query_workers: int = typer.Option(1, "--query-workers", min=1, max=16, help="Processes that run ASP and SPARQL queries, each bounded in time and memory."),
-    substitution_workers: int = typer.Option(2, "--substitution-workers", min=0, max=16, help="Processes that answer POST /substitute (0: the server process); one per core uses them all."),
+    substitution_workers: int = typer.Option(2, "--substitution-workers", min=0, max=16, help="Processes that answer POST /substitute on a KB too large to prepare (over 2000 classes and instances; 0: the server process); one per core uses them all. A smaller KB is answered in the server process, one solve per question."),
     time_limit: float = typer.Option(10.0, "--time-limit", min=0.1, max=600, help="Seconds an ASP or SPARQL query may run before it is stopped."),
     reload_interval: float = typer.Option(2.0, "--reload-interval", min=0, help="Seconds between checks whether the store's knowledge was rebuilt (0: never)."),
     config_file: Path = ConfigOption,
