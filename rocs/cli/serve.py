@@ -63,7 +63,9 @@ def serve_command(
     if not _loopback(host):
         typer.echo(f"warning: listening on {host}: other machines can read this knowledge base", err=True)
     typer.echo(f"rocs serve: {application.state.rocs.handle.build_id} at http://{host}:{port}/ (API docs at /docs)", err=True)
-    uvicorn.run(application, host=host, port=port, log_level="warning", access_log=False, server_header=False)
+    # httptools and uvloop named, not left to "auto": without them uvicorn silently falls
+    # back to its pure-Python parser and loop, several times the CPU per request.
+    uvicorn.run(application, host=host, port=port, http="httptools", loop="uvloop", log_level="warning", access_log=False, server_header=False)
 
 
 def _loopback(host: str) -> bool:
