@@ -99,13 +99,23 @@ def test_bad_questions_get_the_one_shot_errors(real_kb, rocs_config):
 
 
 def test_a_solve_past_its_time_limit_is_stopped(real_kb, rocs_config):
+    question = ("tray", ["plate", "book", "ball", "cup", "bowl"])
+    expected = substitute(real_kb, *question, config=rocs_config.substitution, tasks=rocs_config.tasks)
     prepared = PreparedSubstitution(real_kb, rocs_config.substitution, rocs_config.tasks, prepare_after=1, time_limit=0.0)
     prepared.prepare("tray")
-    with pytest.raises(RocsError, match=r"longer than 0 s and was stopped \(limits.query_seconds\)"):
-        prepared.substitute("tray", ["plate", "book", "ball", "cup", "bowl"])
-    # the interrupted program answers the next question within a limit
+    # A solve takes a fraction of a millisecond: with no time at all most are stopped, and
+    # the few that end before the first check must still be right.
+    stopped = 0
+    for _ in range(30):
+        try:
+            assert prepared.substitute(*question) == expected
+        except RocsError as exc:
+            assert "longer than 0 s and was stopped (limits.query_seconds)" in str(exc)
+            stopped += 1
+    assert stopped > 0
+    # an interrupted program answers the next question within a limit
     prepared.time_limit = 10.0
-    assert prepared.substitute("tray", ["plate", "book", "ball"]).substitute == "book"
+    assert prepared.substitute(*question) == expected
 
 
 def test_names_that_are_not_clingo_constants_are_read_back():
