@@ -88,6 +88,9 @@ class ServerState:
                 if handle.substitution.applies:
                     for cls in handle.kb.classes:
                         handle.substitution.prepare(cls)
+                    # the programs' pair facts live as long as the KB: out of the
+                    # collector's walks too (a full collection would stall the loop)
+                    gc.freeze()
             except RocsError as exc:
                 # the questions are then ground at first use, and say what fails
                 print(f"rocs serve: preparing substitutions failed: {exc}", file=sys.stderr)
