@@ -14,7 +14,7 @@ candidates available, every other object not), which only chooses among the cand
 requirements: about 0.3 ms on the real KB.
 
 Bounds: the ground programs come from the KB alone, their size is fixed when they are
-built (one per tool and task, at most :data:`MAX_CONTROLS` kept); a question only sets
+built (one per tool and task, as many kept as :data:`GROUND_OBJECT_BUDGET` allows); a question only sets
 assumptions, so it cannot grow them. Each solve runs under a time limit, past which
 clingo's search is interrupted. A KB with more than ``max_objects`` classes and instances
 is not prepared (the solver's work per question grows with the objects grounded): its
@@ -65,9 +65,11 @@ pair(T,X) :- missing(T), object(X).
 # the prepared answer reads the pair facts instead (once, when grounded), and leaving the
 # copies out halves the solver's work per question.
 COPIES = {("shared", 4), ("contribution", 3)}
-# Ground programs kept at once (one per missing tool and task; the real KB with its tasks
-# has about a hundred, 1-2 MiB each); the least recently asked is dropped past this.
-MAX_CONTROLS = 256
+# Ground programs kept at once, as classes and instances summed over the programs (one
+# per missing tool and task): a program takes about 17 KiB per object (the real KB's 121
+# objects, 2 MiB; its 11 tools x 10 tasks, 200 MiB), so this keeps about 500 MiB. The
+# least recently asked program is dropped past it.
+GROUND_OBJECT_BUDGET = 30_000
 # Classes and instances above which a KB is answered one-shot: a solve's work grows with
 # the objects grounded (about 0.3 ms at 121, 1 ms at 1000), a one-shot question's does not.
 MAX_OBJECTS = 2000
@@ -165,7 +167,9 @@ class PreparedSubstitution:
                  time_limit: float = 60.0, prepare_after: int = 2, max_objects: int | None = None):
         self.kb, self.config, self.tasks = kb, config or SubstitutionConfig(), tasks or {}
         self.time_limit, self.prepare_after = time_limit, prepare_after
-        self.applies = len(kb.memberships) + len(kb.holds) <= (MAX_OBJECTS if max_objects is None else max_objects)
+        objects = len(kb.memberships) + len(kb.holds)
+        self.applies = objects <= (MAX_OBJECTS if max_objects is None else max_objects)
+        self.max_programs = max(4, GROUND_OBJECT_BUDGET // max(objects, 1))
         self._ground: OrderedDict[tuple[str, str | None], _Ground] = OrderedDict()
         self._asked: dict[tuple[str, str | None], int] = {}
         self._lock = threading.Lock()
@@ -215,7 +219,7 @@ class PreparedSubstitution:
                 ground = self._build(request)
                 with self._lock:
                     self._ground[key] = ground
-                    while len(self._ground) > MAX_CONTROLS:
+                    while len(self._ground) > self.max_programs:
                         self._ground.popitem(last=False)
             return ground
 

@@ -131,3 +131,14 @@ def test_names_that_are_not_clingo_constants_are_read_back():
         assert prepared.is_prepared(missing)
         assert answer == substitute(kb, missing, available)
     assert answer.ranking[0].candidate == "Red Tray"
+
+
+def test_the_least_recently_asked_program_is_dropped_past_the_budget(real_kb, rocs_config):
+    prepared = PreparedSubstitution(real_kb, rocs_config.substitution, rocs_config.tasks, prepare_after=1)
+    prepared.max_programs = 2
+    prepared.substitute("tray", ["plate", "book"])
+    prepared.substitute("cup", ["bowl", "plate"])
+    prepared.substitute("tray", ["plate", "ball"])  # tray asked last: cup is the oldest
+    answer = prepared.substitute("bowl", ["plate", "cup"])
+    assert [prepared.is_prepared(c) for c in ("tray", "cup", "bowl")] == [True, False, True]
+    assert answer == substitute(real_kb, "bowl", ["plate", "cup"], config=rocs_config.substitution)
