@@ -10,7 +10,9 @@ Two settings, as the reasoning issue asks:
 Each question is answered ``--repeats`` times; the median per question is reported, and the
 median over questions. Both paths include validation and result assembly, so the ratio is
 what a caller of ``substitute`` pays. Wall-clock and CPU time are both printed. ``clingo_full_facts`` answers the same question with
-every fact of the KB given to clingo instead of the part the question reads.
+every fact of the KB given to clingo instead of the part the question reads;
+``clingo_prepared`` by one solve on ``ersatz.lp`` ground once per missing tool
+(``reasoning/prepared.py``, on a KB of at most 2000 classes and instances).
 
 Usage: ``.venv/bin/python benchmarks/bench_substitution.py [--repeats N] [--seed S]``
 Prints ``name: value unit`` lines.
@@ -28,6 +30,7 @@ import numpy as np
 
 from kb_exporters.asp import facts
 from reasoning import baseline
+from reasoning.prepared import PreparedSubstitution
 from reasoning.substitution import make_request, solve, substitute
 from rocs.config import KnowledgeConfig, load_config
 from rocs.dataset import import_rocs
@@ -66,12 +69,18 @@ def _questions(classes: list[str], n_candidates: int, n_questions: int, rng: np.
 
 
 def _bench(label: str, kb, questions, config, repeats: int, full_facts: bool) -> None:
-    clingo_t, numpy_t, full_t = [], [], []
+    clingo_t, numpy_t, full_t, prepared_t = [], [], [], []
+    # ersatz.lp ground once per missing tool (reasoning/prepared.py), on a KB small enough
+    prepared = PreparedSubstitution(kb, config, prepare_after=1)
     for missing, available in questions:
         a = substitute(kb, missing, available, config=config)
         b = baseline.substitute(kb, missing, available, config=config)
         if a.to_json() != b.to_json():
             raise SystemExit(f"{label}: clingo and NumPy disagree on {missing} among {available}")
+        if prepared.applies:
+            if prepared.substitute(missing, available) != a:
+                raise SystemExit(f"{label}: prepared and one-shot clingo disagree on {missing} among {available}")
+            prepared_t.append(_median_seconds(lambda: prepared.substitute(missing, available), repeats))
         clingo_t.append(_median_seconds(lambda: substitute(kb, missing, available, config=config), repeats))
         numpy_t.append(_median_seconds(lambda: baseline.substitute(kb, missing, available, config=config), repeats))
         if full_facts:
@@ -86,6 +95,8 @@ def _bench(label: str, kb, questions, config, repeats: int, full_facts: bool) ->
         print(f"{label}_clingo_over_numpy_{clock}: {c / n:.1f} x")
         if full_t:
             print(f"{label}_clingo_full_facts_{clock}: {statistics.median(t[k] for t in full_t) * 1e3:.1f} ms")
+        if prepared_t:
+            print(f"{label}_clingo_prepared_{clock}: {statistics.median(t[k] for t in prepared_t) * 1e3:.2f} ms")
 
 
 def main() -> None:
