@@ -167,6 +167,8 @@ class PreparedSubstitution:
                  time_limit: float = 60.0, prepare_after: int = 2, max_objects: int | None = None):
         self.kb, self.config, self.tasks = kb, config or SubstitutionConfig(), tasks or {}
         self.time_limit, self.prepare_after = time_limit, prepare_after
+        # what sets the time limit, named in the error (rocs serve: --time-limit)
+        self.time_limit_key = "limits.query_seconds"
         objects = len(kb.memberships) + len(kb.holds)
         self.applies = objects <= (MAX_OBJECTS if max_objects is None else max_objects)
         self.max_programs = max(4, GROUND_OBJECT_BUDGET // max(objects, 1))
@@ -295,7 +297,7 @@ class PreparedSubstitution:
             # search and waits for it to stop.
             if not handle.wait(self.time_limit):
                 handle.cancel()
-                raise RocsError(f"substitution: solving took longer than {self.time_limit:g} s and was stopped (limits.query_seconds)")
+                raise RocsError(f"substitution: solving took longer than {self.time_limit:g} s and was stopped ({self.time_limit_key})")
             handle.get()  # raises what the callback raised
         adequate, optimal = found["adequate"], found["optimal"]
         if not optimal:

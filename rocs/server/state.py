@@ -73,7 +73,9 @@ class ServerState:
         # prepare_after=1: a server is asked again and again, so every (tool, task) it is
         # asked about is ground at its first question.
         handle = api.open(self.settings.location, config=self.settings.config, prepare_after=1)
-        handle.substitution  # noqa: B018 - made now, so that a request never waits for clingo's import
+        # made now, so that no request waits for clingo's import; a solve is bounded as a query is
+        handle.substitution.time_limit = self.settings.limits.time_limit
+        handle.substitution.time_limit_key = "--time-limit"
         # the KB's objects live as long as the server: kept out of the collector's walks
         gc.freeze()
         return handle

@@ -62,6 +62,7 @@ def test_substitutions_are_prepared_in_the_server_process(client):
     assert all(state.handle.substitution.is_prepared(c) for c in state.handle.kb.classes)
     assert state.substitution_pool is None or state.substitution_pool not in state.pools
     assert not state.handle.substitution.is_prepared("cup", "hold_liquid")
+    assert state.handle.substitution.time_limit == 2.0  # the server's --time-limit bounds each solve
     body = {"missing": "cup", "available": ["bowl", "plate", "to_go_cup"], "task": "hold_liquid"}
     first = client.post("/substitute", json=body)
     assert state.handle.substitution.is_prepared("cup", "hold_liquid")  # ground at its first question
