@@ -47,7 +47,7 @@ def fidelity_command(
     config_file: Path = ConfigOption,
     as_json: bool = JsonOption,
 ) -> None:
-    """Compare a twin run with real data: class means and spreads, correlation signs, KB agreement."""
+    """Compare a twin run with real data: the fidelity targets met or not, class means and spreads, correlation signs, KB agreement, stability."""
     from rocs.evaluation.fidelity import write_fidelity_report
 
     cfg = config(config_file)
@@ -56,9 +56,12 @@ def fidelity_command(
         "classes": report.classes,
         "sign_agreement": report.sign_agreement,
         "kb_agreement": report.kb_agreement,
+        "criteria": [{"name": c.name, "measured": c.measured, "target": c.target, "passed": c.passed, "detail": c.detail} for c in report.criteria],
         "files": [str(p) for p in report.paths],
     }
     lines = [f"classes compared: {len(report.classes)}", f"correlation signs agree: {report.sign_agreement:.0%}", "KB agreement on which classes share their dominant quality:"]
     lines += [f"  {prop:12s} {value:.0%}" for prop, value in report.kb_agreement.items()]
+    lines.append(f"targets met: {sum(c.passed for c in report.criteria)} of {len(report.criteria)}")
+    lines += [f"  {'pass' if c.passed else 'FAIL'}  {c.name:30s} {c.measured:8.3g}  {c.target}; {c.detail}" for c in report.criteria]
     lines.append("wrote " + ", ".join(str(p) for p in report.paths))
     emit(data, as_json, "\n".join(lines))

@@ -15,8 +15,9 @@ physical columns:
   the class-pair relation is.
 
 :func:`compare_runs` computes, :func:`fidelity_sections` describes the result as report
-sections, and :func:`write_fidelity_report` writes them as ``fidelity.html``,
-``fidelity.md`` and a CSV and Markdown copy of every table.
+sections (first the targets of :func:`rocs.evaluation.fidelity_criteria.fidelity_criteria`,
+pass or fail), and :func:`write_fidelity_report` writes them as ``fidelity.html``,
+``fidelity.md``, a CSV and Markdown copy of every table and the stability figure.
 """
 
 from __future__ import annotations
@@ -32,9 +33,11 @@ import numpy as np
 
 from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
+from rocs.evaluation import figures
 from rocs.evaluation.correlation import correlation_table
+from rocs.evaluation.fidelity_criteria import CELL_FACTOR, aligned_stability, fidelity_criteria, stability_ratios
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
-from rocs.evaluation.section import UNAVAILABLE, Page, Section, write_page
+from rocs.evaluation.section import UNAVAILABLE, Figure, Page, Section, write_page
 from rocs.evaluation.stability import stability_table
 from rocs.evaluation.table import RecordTable, Table, TextTable
 from rocs.knowledge.generation import generate, instance_values
@@ -123,9 +126,11 @@ class Fidelity:
 
 @dataclass(frozen=True)
 class FidelityReport(Fidelity):
-    """What :func:`write_fidelity_report` found, and the files it wrote."""
+    """What :func:`write_fidelity_report` found, the targets judged on it
+    (:func:`~rocs.evaluation.fidelity_criteria.fidelity_criteria`) and the files it wrote."""
 
     paths: list[Path] = field(default_factory=list)
+    criteria: list = field(default_factory=list)
 
 
 def _has_sign(r_twin: float, r_real: float) -> bool:
@@ -195,17 +200,35 @@ def compare_runs(twin: Path | str | Store, real: Path | str | Store, *, knowledg
     return Fidelity(locations[0], locations[1], common, mean_diff, spread_diff, sign_agreement, pairs, kb_agreement, kb_disagreements, stab)
 
 
-def fidelity_sections(result: Fidelity) -> list[Section]:
-    """The comparison as report sections: knowledge agreement, correlation signs, class
-    means and spreads, and stability side by side.
+def fidelity_sections(result: Fidelity, out_dir: Path | None = None) -> list[Section]:
+    """The comparison as report sections: the targets met or not, knowledge agreement,
+    correlation signs, class means and spreads, and stability side by side.
 
-    Tables (CSV columns): ``fidelity_kb_agreement`` (property, class_pairs_agreeing),
+    Args:
+        result: what :func:`compare_runs` found.
+        out_dir: where the stability figure is drawn (``figures/fidelity_stability.png``);
+            None draws none.
+
+    Tables (CSV columns): ``fidelity_criteria`` (criterion, measured, target, passed,
+    detail), ``fidelity_kb_agreement`` (property, class_pairs_agreeing),
     ``fidelity_kb_disagreements`` (property, class_a, class_b, twin_shares, real_shares),
     ``fidelity_correlation_signs`` (column_a, column_b, r_twin, r_real, signs_agree: True,
     False or "no sign"), ``fidelity_mean_diff`` and ``fidelity_spread_diff`` (class, then
     the physical columns, twin - real), ``fidelity_stability_twin`` and
-    ``fidelity_stability_real`` (the paper's Table 2 of each run).
+    ``fidelity_stability_real`` (the paper's Table 2 of each run), ``fidelity_stability_ratio``
+    (class and ``prop_mean`` rows, the physical columns, twin / real).
     """
+    criteria = fidelity_criteria(result)
+    passed = sum(c.passed for c in criteria)
+    targets = Section("criteria", "Targets", "Issue 17's fidelity targets, each measured on these two runs "
+                      "(rocs.evaluation.fidelity_criteria): stability per column and per cell, correlations of the per-instance means, "
+                      "KB agreement per property.")
+    targets.notes.append(f"{passed} of {len(criteria)} targets met.")
+    targets.tables.append(RecordTable(
+        "fidelity_criteria", "Fidelity targets, measured and met or not", ("criterion", "measured", "target", "passed", "detail"),
+        tuple((c.name, c.measured, c.target, "pass" if c.passed else "FAIL", c.detail) for c in criteria), {"measured": ".3g"},
+    ))
+    targets.summary = {c.name: c.passed for c in criteria}
     props = list(result.kb_agreement)
     knowledge = Section("knowledge", "Knowledge agreement", "A KB is built from each run with the same knowledge configuration; for every "
                         "property, the share of class pairs on which both KBs agree whether the two classes share their dominant quality. "
@@ -243,20 +266,29 @@ def fidelity_sections(result: Fidelity) -> list[Section]:
             stab.notes.append(f"The {label} run: {table}.")
         else:
             stab.tables.append(dataclasses.replace(table, name=f"fidelity_stability_{label}", title=f"{table.title}, {label} run"))
+    twin_table, real_table = result.stability.get("twin"), result.stability.get("real")
+    if isinstance(twin_table, Table) and isinstance(real_table, Table):
+        stab.tables.append(stability_ratios(twin_table, real_table))
+        if out_dir is not None:
+            classes, t, r = aligned_stability(twin_table, real_table)
+            path = figures.stability_ratio_figure(classes, COLUMNS, t, r, Path(out_dir) / "figures" / "fidelity_stability.png", band=CELL_FACTOR)
+            stab.figures.append(Figure(path.relative_to(out_dir).as_posix(), "Mean variance of repetitions, twin against real, log scale: "
+                                       "one point per class and column, prop_mean outlined; on the diagonal the twin varies as much as the real robot."))
     if not stab.tables:
         stab.status, stab.reason = UNAVAILABLE, " ".join(stab.notes)
-    return [knowledge, signs, means, stab]
+    return [targets, knowledge, signs, means, stab]
 
 
 def write_fidelity_report(twin: Path | str | Store, real: Path | str | Store, out_dir: Path | str, *, knowledge: KnowledgeConfig | None = None) -> FidelityReport:
-    """Compare a twin run with a real run and write ``fidelity.html``, ``fidelity.md`` and
-    the CSVs of :func:`fidelity_sections` into ``out_dir`` (created).
+    """Compare a twin run with a real run and write ``fidelity.html``, ``fidelity.md``, the
+    CSVs of :func:`fidelity_sections` and ``figures/fidelity_stability.png`` (when both runs
+    have repetitions) into ``out_dir`` (created).
 
     Raises:
         RocsError: when the runs share no class.
     """
     result = compare_runs(twin, real, knowledge=knowledge)
-    page = Page("fidelity", "Twin fidelity", [f"Twin run: `{result.twin}`; real run: `{result.real}`; classes compared: {len(result.classes)}."],
-                fidelity_sections(result))
-    paths = write_page(page, out_dir)
-    return FidelityReport(**{f.name: getattr(result, f.name) for f in dataclasses.fields(Fidelity)}, paths=paths)
+    sections = fidelity_sections(result, Path(out_dir))
+    page = Page("fidelity", "Twin fidelity", [f"Twin run: `{result.twin}`; real run: `{result.real}`; classes compared: {len(result.classes)}."], sections)
+    paths = write_page(page, out_dir) + [Path(out_dir) / f.file for s in sections for f in s.figures]
+    return FidelityReport(**{f.name: getattr(result, f.name) for f in dataclasses.fields(Fidelity)}, paths=paths, criteria=fidelity_criteria(result))

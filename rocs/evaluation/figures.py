@@ -186,3 +186,43 @@ def substitution_heatmap(missing: list[str], class_names: list[str], scores: np.
     fig.tight_layout()
     return _save(fig, path)
 
+
+
+def stability_ratio_figure(classes: list[str], columns: tuple[str, ...], twin: np.ndarray, real: np.ndarray, path: Path, *, band: float) -> Path:
+    """Twin against real mean variance of repetitions, log-log, one point per class and
+    column (colour = column), the ``prop_mean`` row as larger outlined points; the
+    diagonal and a factor-``band`` band around it. Cells where either value is 0 or NaN
+    have no logarithm and are counted in the title instead of drawn.
+
+    Args:
+        classes: the class rows of ``twin`` and ``real``; their last row is ``prop_mean``.
+        columns: the column labels.
+        twin, real: shape (len(classes) + 1, len(columns)), variances.
+    """
+    fig = Figure(figsize=(6.4, 5.4))
+    ax = fig.subplots()
+    palette = colormaps["tab10"].colors
+    drawable = (twin > 0) & (real > 0) & np.isfinite(twin) & np.isfinite(real)
+    left_out = int((~drawable[:-1]).sum())
+    for c, column in enumerate(columns):
+        rows = drawable[:-1, c]
+        ax.scatter(real[:-1, c][rows], twin[:-1, c][rows], s=16, color=palette[c % len(palette)], alpha=0.75, label=column)
+        if drawable[-1, c]:
+            ax.scatter([real[-1, c]], [twin[-1, c]], s=90, color=palette[c % len(palette)], edgecolor="black", linewidth=1.2, zorder=3)
+    shown = np.concatenate([twin[drawable], real[drawable]])
+    lo, hi = (float(shown.min()) / 3, float(shown.max()) * 3) if len(shown) else (1e-8, 1.0)
+    line = np.array([lo, hi])
+    ax.plot(line, line, color="black", linewidth=0.8)
+    ax.fill_between(line, line / band, line * band, color="#999999", alpha=0.2, linewidth=0)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    ax.set_xlabel("real: mean variance of repetitions", fontsize=9)
+    ax.set_ylabel("twin: mean variance of repetitions", fontsize=9)
+    ax.grid(alpha=0.3, which="both", linewidth=0.4)
+    ax.legend(fontsize=7, loc="upper left", frameon=False)
+    ax.set_title(f"Table 2, twin against real per class and column (large: prop_mean; band: x{band:g});\n"
+                 f"{left_out} cells with a 0 or missing variance not drawn", fontsize=9)
+    fig.tight_layout()
+    return _save(fig, path)

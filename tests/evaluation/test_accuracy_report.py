@@ -145,7 +145,7 @@ def test_fidelity_sees_a_known_shift_in_one_class(tmp_path):
     kb = {r["property"]: float(r["class_pairs_agreeing"]) for r in csv.DictReader((tmp_path / "fid" / "fidelity_kb_agreement.csv").open())}
     assert kb == report.kb_agreement
     page = (tmp_path / "fid" / "fidelity.html").read_text()
-    assert page.count("<section id=") == 4 and "Difference of class means (twin - real)" in page
+    assert page.count("<section id=") == 5 and "Difference of class means (twin - real)" in page
 
 
 def test_fidelity_with_one_repetition_notes_that_stability_needs_more(tmp_path):
