@@ -1,10 +1,13 @@
-"""Identify the twin's catalog from the real RoCS measurements, class by class.
+"""Identify the twin's catalog from the real RoCS measurements, instance by instance.
 
-Run ``python -m rocs.calibrate`` to rewrite ``config/catalog/household.yaml``
-from ``data/rocs-dataset``, and ``python -m rocs.calibrate --compare RUN_DIR``
-to compare a twin run's per-class means with the real ones. Instance ``<class>_<n>`` of the twin is a twin of the real
-instance of that name: its parameters come from that instance's median over its ten
-repetitions, through the physics of each experiment, never by copying a property value:
+Run ``python -m rocs.calibrate`` to rewrite ``config/catalog/household.yaml`` from
+``data/rocs-dataset``; ``python -m rocs.calibrate --compare RUN_DIR`` compares a twin run's
+per-class means with the real ones, and ``--residuals RUN_DIR`` prints, per class, how far
+the twin's instance means in a run landed from the values the catalog was identified from
+(the numbers the rig corrections below are measured with). Instance ``<class>_<n>`` of the
+twin is a twin of the real instance of that name: its parameters come from that instance's
+location over its ten repetitions (``--location``: the mean by default, see below), through
+the physics of each experiment, never by copying a property value:
 
 * size: the real normalised (length, width, height) times a class scale, the largest
   dimension of such objects in a household, spread over the class's range in the order
@@ -15,16 +18,42 @@ repetitions, through the physics of each experiment, never by copying a property
 * mass: the real weight (kg).
 * hollowness: a vessel's inner floor is put where the real cavity marker was,
   floor = h (1 - ho); a tray's at 6 mm below its rim (its real hollowness was sanitised
-  to 0, i.e. the floor lies less than 1 cm below the rim); closed objects were measured
-  closed and are closed.
+  to 0, i.e. the floor lies less than 1 cm below the rim). A closed vessel (a cup with a
+  lid, real hollowness 0) has its lid 9 mm below the rim, within the 1 cm under which
+  hollowness is sanitised, when its real top plane was rejected (real flatness below
+  ``REJECTED_FLATNESS``): the step from rim to lid breaks the top plane's normals as the
+  real lid did; a lid flush with the rim would make a flat top the real cup did not have.
+  Closed boxes were measured closed and are closed.
 * roughness: the static friction coefficient is tan(a) for the real onset angle
-  a = ro * pi / 2 less the twin rig's detection lag (see ``ROUGHNESS_LAG``); a ball's
-  rolling resistance is r tan(a) instead.
+  a = ro * pi / 2 less the twin rig's detection lag of the class (see ``ROUGHNESS_LAG``);
+  a ball's rolling resistance is r tan(a) instead.
 * rigidity: the real deformation ri * h under the force at which a joint of the twin's arm
-  reaches the effort limit (times the twin's ``STOP_FORCE_RATIO``), less the compression of
-  the plate's facing under that force and the twin rig's contact-detection travel
-  (``RIGIDITY_LAG``), gives the object's
-  stiffness F / def (at least 0.5 mm of the object's own, at most half its height).
+  reaches the effort limit (times the twin's stop-force ratio of the class,
+  ``STOP_FORCE_RATIO``), less the compression of the plate's facing under that force,
+  gives the object's stiffness F / def (at least 0.5 mm of the object's own, at most
+  ``MAX_STRAIN`` of its height).
+
+Why the mean: knowledge generation, the correlations and the fidelity report all work on
+per-instance means over repetitions, and the real repetitions have outliers (a metal box
+that slid at 0.57 once and at 0.21 nine times; a sponge pressed 1.13 deep of its height).
+The twin's repetitions vary about its parameters roughly symmetrically, so parameters
+identified from the real median put the twin's instance means at the real medians, up to
+0.06 from the real means, and the twin's KB then split the classes differently (roughness:
+67 % of class pairs agreed with the real KB; the real data itself aggregated by median
+agrees to 67 %). ``--location median`` is for a twin whose noise model reproduces the real
+outliers themselves.
+
+Identification steps (each a twin run compared with the real data, the corrections below
+measured on it):
+
+1. the physics above with no rig corrections;
+2. (14 Dec, first three instances of every class, two repetitions) the twin rig's marker
+   detection lag on the ramp and the press's contact travel;
+3. (14 Dec, whole catalog, one repetition) the press's stop force over the Jacobian's
+   estimate (1.16) and the strain cap;
+4. (16 Dec, the full protocol of main at db9f60a, ``--residuals``) per class: the lag and
+   the stop-force ratio, and the cap raised so that the softest sponges reach their real
+   deformation.
 """
 
 from __future__ import annotations
@@ -38,8 +67,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from rocs.config import AcquisitionConfig
+from rocs.config import AcquisitionConfig, ExtractionConfig
 from rocs.core.definitions import PHYSICAL
+from rocs.core.errors import RocsError
 from rocs.dataset import read_rocs_dir
 
 # Largest dimension of each class, metres (low, high), from common household objects.
@@ -83,13 +113,37 @@ MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on 
 # times that force (0.99-1.28: the stopping joint's effort includes the arm's dynamics and
 # the last control step's overshoot). The 1.7 mm of travel seen in the second step was that
 # force excess, which scales with the object's compliance rather than adding to it.
-ROUGHNESS_LAG = {"slide": 0.018, "roll": 0.041}  # in units of roughness (pi/2 rad)
+# Fourth step (16 Dec 12:22 UTC, the full protocol of main at db9f60a, 110 x 10, catalog from
+# medians, `--residuals RUN --location median --strain-cap 0.75`): per class, the twin's
+# instance means missed their targets by -0.002 to +0.007 in roughness (a tray slides
+# furthest before its marker shows) and by 0.94-1.07 times in rigidity (the stopping joint
+# and the arm's dynamics differ with the plate's height and the object's mass: thin heavy
+# books stop early, cups late). Each class's lag and stop-force ratio below cancels its
+# mean miss (the lag plus the bias; 1.16 times the ratio); rounded to 4 and 3 digits.
+# in units of roughness (pi/2 rad): "slide" and "roll" by shape, a class's own where measured
+ROUGHNESS_LAG = {
+    "slide": 0.018, "roll": 0.041,
+    "ball": 0.0395, "book": 0.0214, "bowl": 0.0195, "cup": 0.0173, "metal_box": 0.0199, "paper_box": 0.0211,
+    "plastic_box": 0.0202, "plate": 0.0214, "sponge": 0.0163, "to_go_cup": 0.0160, "tray": 0.0251,
+}
 RIGIDITY_LAG = 0.0  # m of plate travel
-STOP_FORCE_RATIO = 1.16  # the twin's press force at the stop over the Jacobian's estimate
+# the twin's press force at the stop over the Jacobian's estimate: "default", a class's own where measured
+STOP_FORCE_RATIO = {
+    "default": 1.16,
+    "ball": 1.090, "book": 1.087, "bowl": 1.205, "cup": 1.219, "metal_box": 1.194, "paper_box": 1.210,
+    "plastic_box": 1.211, "plate": 1.177, "sponge": 1.218, "to_go_cup": 1.237, "tray": 1.157,
+}
 # The most an object's height is compressed under the press. With the soft pad, 0.5 of the
 # object plus the pad let the tool travel up to ~0.8 h; with the stiff plate the object's
-# own 0.5 h capped 7 of 110 instances (sponges down to 0.48 against their real 0.57).
-MAX_STRAIN = 0.75
+# own 0.5 h capped 7 of 110 instances (sponges down to 0.48 against their real 0.57); 0.75
+# still capped the two softest sponges (real means 0.89 and 0.86, twin 0.77).
+MAX_STRAIN = 0.95
+# A closed vessel whose real top plane was rejected (real flatness below this) has a lid
+# LID_DEPTH below its rim: less than the 1 cm under which hollowness is sanitised, deep enough
+# that the rim-to-lid step breaks the top plane's normals.
+REJECTED_FLATNESS = 0.1
+LID_DEPTH = 0.009  # m
+CLOSED_LID_DEPTH = 0.004  # m: a closed vessel's lid under its rim when its real top was flat
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 
 
@@ -113,12 +167,24 @@ def _by_property(values: dict) -> dict[str, list[float]]:
     }
 
 
-def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
-    """``{instance: {property: per-dimension medians}}`` over the repetitions."""
+LOCATIONS = {"mean": statistics.fmean, "median": statistics.median}
+
+
+def _locations(dataset: Path, location: str = "mean") -> dict[str, dict[str, list[float]]]:
+    """``{instance: {property: per-dimension location}}`` over the repetitions, the location
+    one of :data:`LOCATIONS` (see the module's docstring for why the mean is the default)."""
+    if location not in LOCATIONS:
+        raise RocsError(f"location {location!r} is not one of {', '.join(LOCATIONS)}")
+    reduce = LOCATIONS[location]
     return {
-        inst: {prop: [statistics.median(col) for col in zip(*vectors)] for prop, vectors in props.items()}
+        inst: {prop: [reduce(col) for col in zip(*vectors)] for prop, vectors in props.items()}
         for inst, props in _physical_values(dataset).items()
     }
+
+
+def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
+    """``{instance: {property: per-dimension medians}}`` over the repetitions."""
+    return _locations(dataset, "median")
 
 
 def press_force_limit(height: float, effort_limit: float) -> float:
@@ -143,12 +209,22 @@ def press_force_limit(height: float, effort_limit: float) -> float:
 _RIG = None
 
 
-def calibrate(dataset: Path) -> dict:
-    """The catalog as a YAML-ready dict."""
+def _roughness_lag(cls: str) -> float:
+    return ROUGHNESS_LAG.get(cls, ROUGHNESS_LAG["roll" if SHAPE.get(cls) == "ball" else "slide"])
+
+
+def _stop_force_ratio(cls: str) -> float:
+    return STOP_FORCE_RATIO.get(cls, STOP_FORCE_RATIO["default"])
+
+
+def calibrate(dataset: Path, location: str = "mean") -> dict:
+    """The catalog as a YAML-ready dict, identified from each real instance's ``location``
+    (``mean`` or ``median``) over its repetitions."""
     cfg = AcquisitionConfig()
     k_pad = cfg.twin.pad_stiffness
     limit = cfg.experiments.effort_limit
-    med = _medians(dataset)
+    cfg_extraction = ExtractionConfig()
+    med = _locations(dataset, location)
     by_class: dict[str, list[str]] = defaultdict(list)
     for inst in med:
         by_class[inst.rsplit("_", 1)[0]].append(inst)
@@ -185,25 +261,28 @@ def calibrate(dataset: Path) -> dict:
             l, w, h = size
             entry["size"] = [round(v, 4) for v in size]
             entry["mass"] = round(m["heaviness"][0], 4)
-            lag = ROUGHNESS_LAG["roll" if shape == "ball" else "slide"]
+            lag = _roughness_lag(cls)
             angle = max(m["roughness"][0] - lag, 0.01) * math.pi / 2
             if shape == "ball":
                 entry["friction"] = 0.9
                 entry["rolling_friction"] = round(h / 2 * math.tan(angle), 5)
             else:
                 entry["friction"] = round(min(1.5, max(0.05, math.tan(angle))), 4)
-            force = STOP_FORCE_RATIO * press_force_limit(h, limit)
+            force = _stop_force_ratio(cls) * press_force_limit(h, limit)
             # A real object compresses to a fraction of its height; larger real values are
             # contact-detection noise of the real arm, not deformation.
             own = min(max(m["rigidity"][0] * h - force / k_pad - RIGIDITY_LAG, 0.0005), MAX_STRAIN * h)
             entry["stiffness"] = round(force / own, 1)
             if shape in ("round_vessel", "rect_vessel"):
                 entry["wall"] = WALL[cls]
+                closed = m["hollowness"][0] * h < cfg_extraction.hollowness_min_depth
                 if cls == "tray":
                     floor = h - TRAY_RIM
+                elif closed and m["flatness"][0] < REJECTED_FLATNESS:
+                    floor = h - LID_DEPTH
                 else:
-                    floor = h * (1.0 - m["hollowness"][0])
-                entry["floor"] = round(min(max(floor, 0.003), h - 0.004), 4)
+                    floor = min(h * (1.0 - m["hollowness"][0]), h - CLOSED_LID_DEPTH)
+                entry["floor"] = round(max(floor, 0.003), 4)
             if shape == "round_vessel":
                 entry["bottom_ratio"] = BOTTOM_RATIO[cls]
                 entry["handle"] = cls == "cup"
@@ -242,18 +321,71 @@ def compare(run_dir: Path, dataset: Path) -> list[tuple[str, str, float, float, 
     ]
 
 
+def residuals(run_dir: Path, dataset: Path, location: str = "mean", strain_cap: float | None = None) -> dict[str, dict[str, float]]:
+    """How far a twin run's instance means landed from the targets its catalog was
+    identified from, per class: the measurement the rig corrections are taken from.
+
+    Args:
+        run_dir: a twin run made with a catalog from :func:`calibrate`.
+        dataset: the real dataset the catalog was identified from.
+        location: the location that catalog used (``mean`` or ``median``).
+        strain_cap: the ``MAX_STRAIN`` that catalog used (default: this module's); the
+            instances whose target rigidity reached it are left out of the ratio, the cap
+            and not the rig having set their deformation.
+
+    Returns:
+        ``{class: {"n": instances, "roughness_bias": mean of twin - target (roughness
+        units), "rigidity_ratio": mean of twin / target, "roughness_lag": the lag that
+        would cancel the bias, "stop_force_ratio": the ratio that would cancel the ratio}}``.
+    """
+    from rocs.evaluation.samples import physical_samples
+    from rocs.store import Store
+
+    cap = MAX_STRAIN if strain_cap is None else strain_cap
+    target = _locations(dataset, location)
+    with Store(run_dir) as store:
+        samples = physical_samples(store)
+    bias: dict[str, list[float]] = defaultdict(list)
+    ratio: dict[str, list[float]] = defaultdict(list)
+    for inst, cls in samples.classes.items():
+        if inst not in target:
+            continue
+        values = samples.values[inst]
+        if values.get("roughness"):
+            bias[cls].append(statistics.fmean(values["roughness"]) - target[inst]["roughness"][0])
+        ri = target[inst]["rigidity"][0]
+        if values.get("rigidity") and 0 < ri < cap:
+            ratio[cls].append(statistics.fmean(values["rigidity"]) / ri)
+    out = {}
+    for cls in sorted(set(bias) | set(ratio)):
+        b = statistics.fmean(bias[cls]) if bias[cls] else 0.0
+        r = statistics.fmean(ratio[cls]) if ratio[cls] else 1.0
+        out[cls] = {"n": len(bias[cls]), "roughness_bias": b, "rigidity_ratio": r,
+                    "roughness_lag": _roughness_lag(cls) + b, "stop_force_ratio": _stop_force_ratio(cls) * r}
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dataset", type=Path, default=Path("data/rocs-dataset"))
     parser.add_argument("--out", type=Path, default=Path("config/catalog/household.yaml"))
     parser.add_argument("--compare", type=Path, default=None, metavar="RUN_DIR", help="instead, compare a twin run's class means with the real ones")
+    parser.add_argument("--residuals", type=Path, default=None, metavar="RUN_DIR",
+                        help="instead, print per class how far a twin run landed from its catalog's targets and the rig corrections that would cancel it")
+    parser.add_argument("--location", choices=sorted(LOCATIONS), default="mean", help="the real instances' location over repetitions the parameters come from")
+    parser.add_argument("--strain-cap", type=float, default=None, help="--residuals: the MAX_STRAIN of the run's catalog (default: the current one)")
     args = parser.parse_args(argv)
+    if args.residuals is not None:
+        print(f"{'class':12s} {'n':>3s} {'ro bias':>8s} {'ri ratio':>8s} {'-> lag':>7s} {'-> stop force':>13s}")
+        for cls, r in residuals(args.residuals, args.dataset, args.location, args.strain_cap).items():
+            print(f"{cls:12s} {r['n']:3d} {r['roughness_bias']:+8.4f} {r['rigidity_ratio']:8.3f} {r['roughness_lag']:7.4f} {r['stop_force_ratio']:13.3f}")
+        return
     if args.compare is not None:
         print(f"{'class':12s} {'property':22s} {'twin':>8s} {'real':>8s}  n")
         for cls, key, t, r, n in compare(args.compare, args.dataset):
             print(f"{cls:12s} {key:22s} {t:8.3f} {r:8.3f}  {n}")
         return
-    catalog = calibrate(args.dataset)
+    catalog = calibrate(args.dataset, args.location)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     header = "# Generated by `python -m rocs.calibrate`; edit the calibration, not this file.\n"
     args.out.write_text(header + yaml.safe_dump(catalog, sort_keys=False, default_flow_style=None, width=120))

@@ -7,6 +7,11 @@ observation, measurement and ground-truth row. ``tests/data/twin_reference.json`
 made this way at commit ab8af25 and ``twin_reference_54fc479.json`` at 54fc479 (before
 the acquisition layers were reorganised); ``test_acq_reference.py`` acquires again and
 compares, so a refactoring that changes one stored number fails.
+
+The objects are those of ``tests/data/twin_reference_catalog.yaml``, the household catalog
+as it was identified when the references were made (from real medians, before the
+per-class rig corrections of rocs.calibrate's fourth step): the references pin the twin's
+code, and a new identification of the catalog is not a refactoring.
 """
 
 from __future__ import annotations
@@ -47,7 +52,7 @@ def acquire_reference(run_dir: Path) -> dict:
     from rocs.pipeline import acquire
 
     cfg = load_config(ROOT / "config" / "rocs.yaml")
-    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": ROOT / "config" / "catalog" / "household.yaml"})})
+    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": ROOT / "tests" / "data" / "twin_reference_catalog.yaml"})})
     acquire(cfg, run_dir, classes=REFERENCE_CLASSES, instances=1, repetitions=1)
     return stored_values(run_dir)
 
