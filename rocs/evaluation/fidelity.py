@@ -35,7 +35,7 @@ from rocs.config import KnowledgeConfig
 from rocs.core.errors import RocsError
 from rocs.evaluation import figures
 from rocs.evaluation.correlation import correlation_table
-from rocs.evaluation.fidelity_criteria import CELL_FACTOR, aligned_stability, fidelity_criteria, stability_ratios
+from rocs.evaluation.fidelity_criteria import CELL_FACTOR, Criterion, aligned_stability, fidelity_criteria, stability_ratios
 from rocs.evaluation.samples import COLUMNS, PhysicalSamples, physical_samples
 from rocs.evaluation.section import UNAVAILABLE, Figure, Page, Section, write_page
 from rocs.evaluation.stability import stability_table
@@ -130,7 +130,7 @@ class FidelityReport(Fidelity):
     (:func:`~rocs.evaluation.fidelity_criteria.fidelity_criteria`) and the files it wrote."""
 
     paths: list[Path] = field(default_factory=list)
-    criteria: list = field(default_factory=list)
+    criteria: list[Criterion] = field(default_factory=list)
 
 
 def _has_sign(r_twin: float, r_real: float) -> bool:

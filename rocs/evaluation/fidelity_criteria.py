@@ -32,12 +32,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rocs.evaluation.samples import COLUMNS
 from rocs.evaluation.stability import MEAN_ROW
 from rocs.evaluation.table import Table
+
+if TYPE_CHECKING:  # fidelity imports this module
+    from rocs.evaluation.fidelity import Fidelity
 
 PROP_MEAN_FACTOR = 2.0
 CELL_FACTOR = 3.0
@@ -160,7 +164,7 @@ def _correlation_criterion(pairs: list[tuple[str, str, float, float]]) -> Criter
                      bool(pairs) and close >= need, detail)
 
 
-def fidelity_criteria(result) -> list[Criterion]:
+def fidelity_criteria(result: Fidelity) -> list[Criterion]:
     """Issue 17's targets evaluated on a fidelity result, in the order of the module's list.
 
     Args:
