@@ -31,7 +31,7 @@ from rocs.cli import app
 from rocs.properties import ALL
 from rocs.store import Store
 
-from soma_hermit import hermit, merged_ntriples, run_hermit, subclass_axioms, tbox_of, unsatisfiable
+from soma_hermit import REUSE, hermit, merged_ntriples, run_hermit, subclass_axioms, tbox_of, unsatisfiable
 
 pytestmark = pytest.mark.filterwarnings("ignore:ConjunctiveGraph is deprecated:DeprecationWarning")
 
@@ -225,30 +225,45 @@ class Reasoned:
 
 @pytest.fixture(scope="module")
 def reasoned(real_run, tmp_path_factory) -> Reasoned:
-    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with the
-    measurements SOMA has attributes for; one classification of SOMA + the export's TBox; one
-    satisfiability test in SOMA alone of each class found unsatisfiable.
+    """One consistency check of SOMA + SOMA-OBJ + DUL + the aligned real KB with all its
+    measurements; one classification of SOMA + the export's TBox; one satisfiability test in
+    SOMA alone of each class found unsatisfiable.
 
-    The ontology checked is a superset of the plain aligned export: the aligned
-    --measurements export without the measurements of properties SOMA has no attribute for.
-    Those nodes are written in RoCS terms only, which no SOMA axiom mentions, and HermiT
-    needs more than 2 GB and several minutes for the 23,000 of them.
+    The ontology checked is what ``rocs export owl --align soma --measurements
+    --offline-imports`` writes, its imports resolved through the catalog it writes: 24,672
+    individuals, 23,100 of them measurements (weights and roughnesses as SOMA attributes, the
+    rest in RoCS terms). DUL makes parthood reflexive, so HermiT gives every individual, a
+    measurement too, its own part-of loop and what DUL's parthood axioms derive from it; this
+    is what takes the memory (2 GB runs out) and most of the time.
+
+    The consistency check uses HermiT's individual reuse (soma_hermit.REUSE): a
+    "satisfiable" answer is a clash-free model whichever way HermiT expands existentials, and
+    test_hermit_with_soma_does_find_a_flaw_in_dul_terms shows the same configuration finds
+    an inconsistency. Satisfiability of classes is checked on the TBox alone: SOMA, DUL and
+    the export have no nominals (no ObjectOneOf or ObjectHasValue), so the individuals of a
+    consistent ontology change no class's satisfiability (a model of the TBox with the class
+    non-empty, side by side with a model of the whole, is a model of the whole; DUL's one key,
+    on dul:Parthood, binds named individuals only).
     """
     root = tmp_path_factory.mktemp("soma_real")
+    out = root / "kb.owl"
+    result = runner.invoke(app, ["export", "owl", str(real_run), "-o", str(out), "--align", "soma", "--measurements", "--offline-imports"])
+    assert result.exit_code == 0, result.output
     with Store(real_run) as store:
         kb = ExportSource(store).kb
-        rows = [r for r in store.measurements(include_failed=True) if (r.property, r.dimension) in MEASURED]
-    out = root / "kb.owl"
-    out.write_bytes(serialize(build_graph(kb, BASE, measurements=rows, align="soma"), "owl"))
-    write_offline_imports(root)
+        measured = len(store.measurements(include_failed=True))
     seconds = {}
-    merged_ntriples(out, root / "soma", root / "merged.nt")
-    consistency = hermit(root / "merged.nt", "-k", seconds=seconds, step="consistency")
+    merged = merged_ntriples(out, root / "merged.nt")
+    assert len(set(merged.subjects(RDF.type, ROCS.Measurement))) == measured
+    consistency = hermit(root / "merged.nt", REUSE, "-k", seconds=seconds, step="consistency")
     export_graph = Graph().parse(out, format="xml")
     soma = Graph()
     for iri in ONTOLOGY_FILES:
         soma.parse(ontology_file(iri), format="xml")
     soma.remove((None, OWL.imports, None))
+    # what the docstring's argument needs: no nominal and no universal role anywhere
+    assert not set(merged.predicates()) & {OWL.oneOf, OWL.hasValue}
+    assert OWL.topObjectProperty not in set(merged.all_nodes())
     tbox = soma + tbox_of(export_graph)
     tbox.remove((None, OWL.imports, None))
     tbox.serialize(root / "tbox.nt", format="nt", encoding="utf-8")
@@ -297,13 +312,30 @@ def test_hermit_with_soma_does_find_a_flaw_in_dul_terms(generated_run, tmp_path)
     out = tmp_path / "kb.owl"
     out.write_bytes(serialize(g, "owl"))
     write_offline_imports(tmp_path)
-    merged_ntriples(out, tmp_path / "soma", tmp_path / "sound.nt")
-    assert "owl#Thing is satisfiable" in hermit(tmp_path / "sound.nt", "-k")
+    merged_ntriples(out, tmp_path / "sound.nt")
+    assert "owl#Thing is satisfiable" in hermit(tmp_path / "sound.nt", REUSE, "-k")
     g.add((DataNamespace(BASE).quality(sorted(kb.qualities)[0]), RDF.type, DUL.Quality))
     out.write_bytes(serialize(g, "owl"))
-    merged_ntriples(out, tmp_path / "soma", tmp_path / "flawed.nt")
-    result = run_hermit(tmp_path / "flawed.nt", "-k")
+    merged_ntriples(out, tmp_path / "flawed.nt")
+    result = run_hermit(tmp_path / "flawed.nt", REUSE, "-k")
     assert "owl#Thing is not satisfiable" in result.stdout or "Inconsistent" in result.stdout + result.stderr
+
+
+def test_hermit_answers_are_read_or_refused_never_dropped(tmp_path):
+    # HermiT's command line exits 0 on a file it cannot load; a class the -U answer names
+    # other than by its IRI would drop out of the set without a word.
+    with pytest.raises(AssertionError, match="pear-shaped"):
+        hermit(tmp_path / "missing.nt", "-k")
+    with pytest.raises(AssertionError, match="unreadable class"):
+        unsatisfiable(f"Classes equivalent to '{OWL.Nothing}':\n\tsoma:Color\n")
+    a, b = URIRef("https://rocs.example.org/t#A"), URIRef("https://rocs.example.org/t#B")
+    g = Graph()
+    for c in (a, b):
+        g.add((c, RDF.type, OWL.Class))
+    g.add((a, RDFS.subClassOf, b))
+    g.add((a, OWL.disjointWith, b))
+    g.serialize(tmp_path / "small.nt", format="nt", encoding="utf-8")
+    assert unsatisfiable(hermit(tmp_path / "small.nt", "-U")) == {str(a)}
 
 
 def membership_answer(g: Graph, label: str) -> dict[str, float]:
