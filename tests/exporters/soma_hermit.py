@@ -98,16 +98,18 @@ def subclass_axioms(output: str) -> list[tuple[URIRef, URIRef]]:
     return [(URIRef(a), URIRef(b)) for a, b in pattern.findall(output)]
 
 
-def merged_ntriples(export_path: Path, out: Path) -> Graph:
+def merged_ntriples(export_path: Path, out: Path, export: Graph | None = None) -> Graph:
     """The export (RDF/XML) and the ontologies it imports, transitively, as one N-Triples
-    file without the owl:imports HermiT would try to fetch.
+    file without the owl:imports HermiT would try to fetch; the merged graph.
 
     Each import is resolved through ``catalog-v001.xml`` beside the export (what
     ``rocs export --offline-imports`` writes); an import the catalog does not map fails.
+    ``export``: the export already parsed, if it is (it is not changed).
     """
     catalog_file = export_path.parent / "catalog-v001.xml"
     catalog = {e.get("name"): (catalog_file.parent / e.get("uri")) for e in ET.parse(catalog_file).getroot()}
-    merged = Graph().parse(export_path, format="xml")
+    merged = Graph()
+    merged += export if export is not None else Graph().parse(export_path, format="xml")
     pending, loaded = deque(merged.objects(None, OWL.imports)), set()
     while pending:
         iri = str(pending.popleft())

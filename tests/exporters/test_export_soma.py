@@ -253,10 +253,10 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
         kb = ExportSource(store).kb
         measured = len(store.measurements(include_failed=True))
     seconds = {}
-    merged = merged_ntriples(out, root / "merged.nt")
+    export_graph = Graph().parse(out, format="xml")
+    merged = merged_ntriples(out, root / "merged.nt", export_graph)
     assert len(set(merged.subjects(RDF.type, ROCS.Measurement))) == measured
     consistency = hermit(root / "merged.nt", REUSE, "-k", seconds=seconds, step="consistency")
-    export_graph = Graph().parse(out, format="xml")
     soma = Graph()
     for iri in ONTOLOGY_FILES:
         soma.parse(ontology_file(iri), format="xml")
