@@ -232,9 +232,10 @@ def reasoned(real_run, tmp_path_factory) -> Reasoned:
     The ontology checked is what ``rocs export owl --align soma --measurements
     --offline-imports`` writes, its imports resolved through the catalog it writes: 24,672
     individuals, 23,100 of them measurements (weights and roughnesses as SOMA attributes, the
-    rest in RoCS terms). DUL makes parthood reflexive, so HermiT gives every individual, a
-    measurement too, its own part-of loop and what DUL's parthood axioms derive from it; this
-    is what takes the memory (2 GB runs out) and most of the time.
+    rest in RoCS terms). 86 of the DL-clauses HermiT makes of SOMA + DUL apply to every
+    individual, a measurement too (DUL's parthood is reflexive: a part-of loop on each, and
+    what DUL's parthood axioms derive from it): the export alone takes HermiT 0.8 GB, with
+    SOMA 2 GB runs out.
 
     The consistency check uses HermiT's individual reuse (soma_hermit.REUSE): a
     "satisfiable" answer is a clash-free model whichever way HermiT expands existentials, and
