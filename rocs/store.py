@@ -22,16 +22,18 @@ Tables:
 from __future__ import annotations
 
 import datetime as _dt
+import itertools
 import json
 import os
 import platform
 import sqlite3
 import urllib.parse
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import sqlalchemy as sa
 from sqlalchemy.exc import DatabaseError
@@ -41,6 +43,9 @@ from rocs.core.records import MeasuredValue, ObservationRecord
 from rocs.core.status import Status
 from rocs.store_postgres import create_engine as _server_engine
 from rocs.store_postgres import display_url, name_type, take_write_lock
+
+if TYPE_CHECKING:
+    import numpy as np
 
 SCHEMA_VERSION = 2
 # Schema 2 added observations.robot and robot_hash; a schema-1 store is migrated on open.
@@ -193,6 +198,30 @@ class MeasurementRow:
     value: float | None
     status: str
     reason: str
+
+
+@dataclass(frozen=True)
+class MeasuredColumns:
+    """Measured values as parallel arrays of length n, from :meth:`Store.measured_columns`.
+
+    Attributes:
+        instances: the instances with at least one value, sorted by name (byte order), shape (m,).
+        classes: the class of each of ``instances``, shape (m,).
+        instance: each value's instance, an index into ``instances``; int64, shape (n,).
+        repetition: each value's repetition; int64, shape (n,).
+        observation: each value's observation id; int64, shape (n,).
+        column: each value's (property, dimension), an index into the columns asked for,
+            -1 for another pair; int64, shape (n,).
+        value: the value in the property's units; float64, shape (n,).
+    """
+
+    instances: list[str]
+    classes: list[str]
+    instance: np.ndarray
+    repetition: np.ndarray
+    observation: np.ndarray
+    column: np.ndarray
+    value: np.ndarray
 
 
 @dataclass(frozen=True, slots=True)
@@ -421,18 +450,25 @@ class Store:
             return int(conn.execute(sa.select(meta_table.c.value).where(meta_table.c.key == "schema_version")).scalar_one())
 
     @contextmanager
-    def transaction(self) -> Iterator[sa.Connection]:
+    def transaction(self, *, bulk: bool = False) -> Iterator[sa.Connection]:
         """One transaction: everything inside commits together or not at all.
 
         On a shared server store the transaction holds the database's write lock, so
         concurrent writers commit one after another, each seeing all that came before.
+
+        Args:
+            bulk: for a transaction that writes the knowledge (:meth:`replace_knowledge`,
+                10^7 holds rows at 10^6 instances): on SQLite the database's foreign-key
+                check per row is off (it was half the cost of writing them), and
+                :meth:`replace_knowledge` checks every reference it writes itself.
+                Other writes do not belong in such a transaction.
         """
         if self.read_only:
             raise RocsError(
                 f"{self.location}: the store is read-only for this user (it was opened for reading); "
                 "copy the run directory somewhere you can write, or ask its owner, to change it"
             )
-        with self._write_transaction() as conn:
+        with self._write_transaction(bulk=bulk) as conn:
             take_write_lock(conn)
             if not self._integrity_checked:
                 self._check_integrity(conn)
@@ -448,14 +484,19 @@ class Store:
         self._integrity_checked = True
 
     @contextmanager
-    def _write_transaction(self) -> Iterator[sa.Connection]:
+    def _write_transaction(self, *, bulk: bool = False) -> Iterator[sa.Connection]:
         # Marked as a writer, an SQLite transaction begins IMMEDIATE: it holds the write
         # lock before it reads, so concurrent writers queue (busy timeout) instead of one
         # failing with "database is locked" when another committed after it read.
         with self.engine.connect() as conn:
-            conn.execution_options(rocs_writer=True)
-            with conn.begin():
-                yield conn
+            bulk = bulk and conn.dialect.name == "sqlite"
+            conn.execution_options(rocs_writer=True, rocs_bulk=bulk)
+            try:
+                with conn.begin():
+                    yield conn
+            finally:
+                if bulk:  # the connection goes back to the pool as every other one is
+                    conn.connection.dbapi_connection.execute("PRAGMA foreign_keys=ON")
 
     def close(self) -> None:
         self.engine.dispose()
@@ -672,25 +713,58 @@ class Store:
         with self.engine.connect() as conn:
             return [MeasurementRow(*r) for r in conn.execute(query)]
 
-    def measured_values(self, robot: str | None = None) -> Iterator[tuple[str, str, str, str, float]]:
-        """``(instance, class_name, property, dimension, value)`` of every measurement with a
-        value that did not fail (of ``robot``'s observations, when given), in
-        :meth:`measurements`' order.
+    def measured_columns(self, columns: list[tuple[str, str]], robot: str | None = None) -> MeasuredColumns:
+        """Every measured value with a value that did not fail (of ``robot``'s observations,
+        when given), column-wise: what knowledge generation reads.
 
-        Tuples, streamed: the knowledge generator reads 10^7 of them at 10^6 instances,
-        and a dict per row cost more than clustering them.
+        Three reads of one snapshot (instances, observations, measurements) through the
+        driver's cursor, with the (property, dimension) pair numbered by the database: at
+        10^6 instances a row object and a tuple of strings per measurement cost more than
+        clustering them.
+
+        Args:
+            columns: the ``(property, dimension)`` pairs to number; a value of any other
+                pair gets column -1.
         """
+        import numpy as np  # here, not at the top: opening a store for a listing needs no numpy
+
+        if not columns:
+            raise ValueError("measured_columns needs at least one (property, dimension) column")
         o, m, i = observations_table.c, measurements_table.c, instances_table.c
-        query = (
-            sa.select(o.instance, i.class_name, m.property, m.dimension, m.value)
-            .select_from(measurements_table.join(observations_table, m.observation_id == o.id).join(instances_table, i.name == o.instance))
-            .where(m.status != Status.FAILED, m.value.is_not(None))
-            .order_by(o.instance, o.repetition, m.property, m.dimension)
-        )
-        if robot is not None:
-            query = query.where(o.robot == robot)
+        column = sa.case(*[((m.property == prop) & (m.dimension == dim), n) for n, (prop, dim) in enumerate(columns)], else_=-1)
         with self.engine.connect() as conn:
-            yield from conn.execute(query.execution_options(yield_per=50_000))
+            if conn.dialect.name == "postgresql":  # one snapshot for the three reads, as SQLite's transaction is
+                conn = conn.execution_options(isolation_level="REPEATABLE READ")
+            with conn.begin():
+                with _driver_rows(conn, sa.select(i.name, i.class_name).order_by(i.name)) as rows:
+                    names, classes = map(list, zip(*rows)) if (rows := list(rows)) else ([], [])
+                code = {name: n for n, name in enumerate(names)}
+                observations = sa.select(o.id, o.instance, o.repetition)
+                if robot is not None:
+                    observations = observations.where(o.robot == robot)
+                with _driver_rows(conn, observations) as rows:
+                    obs = np.fromiter(((obs_id, code[name], rep) for obs_id, name, rep in rows),
+                                      dtype=[("id", np.int64), ("instance", np.int64), ("repetition", np.int64)])
+                values = sa.select(m.observation_id, column, m.value).where(m.status != str(Status.FAILED), m.value.is_not(None))
+                with _driver_rows(conn, values) as rows:
+                    measured = np.fromiter(rows, dtype=[("observation", np.int64), ("column", np.int64), ("value", np.float64)])
+        obs = obs[np.argsort(obs["id"], kind="stable")]
+        at = np.searchsorted(obs["id"], measured["observation"])
+        # A measurement of an observation not read (another robot's) is left out.
+        found = at < len(obs)
+        found[found] = obs["id"][at[found]] == measured["observation"][found]
+        measured, at = measured[found], at[found]
+        instance = obs["instance"][at]
+        present, instance = np.unique(instance, return_inverse=True)
+        return MeasuredColumns(
+            instances=[names[n] for n in present.tolist()],
+            classes=[classes[n] for n in present.tolist()],
+            instance=instance.astype(np.int64, copy=False).reshape(-1),
+            repetition=obs["repetition"][at],
+            observation=measured["observation"],
+            column=measured["column"],
+            value=measured["value"],
+        )
 
     def counts(self) -> dict[str, int]:
         """Row counts of every table, for reports."""
@@ -703,15 +777,20 @@ class Store:
 
     # -- knowledge -----------------------------------------------------------------------
 
-    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: list[tuple[str, str, str]], memberships: list[dict],
+    def replace_knowledge(self, conn: sa.Connection, *, run_id: str, qualities: list[dict], holds: Mapping[str, Mapping[str, str]], memberships: list[dict],
                           fits: list[dict] | None = None) -> None:
-        """Replace the generated knowledge (inside the caller's transaction).
+        """Replace the generated knowledge (inside the caller's transaction, best a
+        :meth:`transaction` with ``bulk=True``).
 
         ``qualities`` rows: label, property, idx, centroid (list of floats);
-        ``holds`` rows: ``(instance, property, quality)`` tuples;
+        ``holds``: ``{instance: {property: quality}}`` (written fastest in name order);
         ``memberships`` rows: class_name, quality, proportion, count, class_size;
         ``fits`` rows: property, scaling, offset, scale, centers (lists of floats; centers
         of shape (k, d) in the scaled space, in label order).
+
+        Raises:
+            RocsError: a row that refers to an instance or a quality not stored, or a
+                quality of another property; the caller's transaction then stores nothing.
         """
         take_write_lock(conn)
         quality_fits_table.create(conn, checkfirst=True)
@@ -727,10 +806,30 @@ class Store:
             )
         if qualities:
             conn.execute(qualities_table.insert(), [{**q, "centroid": json.dumps(list(q["centroid"])), "run_id": run_id} for q in qualities])
-        if holds:
-            _insert_many(conn, holds_table, holds)
+        self._insert_holds(conn, holds)
         if memberships:
             conn.execute(memberships_table.insert(), memberships)
+        if conn.dialect.name == "sqlite":
+            # In a bulk transaction nothing checked these references on insert (holds are
+            # checked as they are written); the tables are small.
+            for table in (qualities_table, memberships_table):
+                broken = conn.exec_driver_sql(f"PRAGMA foreign_key_check({table.name})").all()
+                if broken:
+                    raise RocsError(f"{self.location}: the knowledge base was not stored, the previous one is kept: "
+                                    f"{len(broken)} {table.name} row(s) refer to rows not stored (in {broken[0][2]})")
+
+    def _insert_holds(self, conn: sa.Connection, holds: Mapping[str, Mapping[str, str]]) -> None:
+        expected = sum(map(len, holds.values()))
+        try:
+            if conn.dialect.name == "sqlite":
+                inserted = _insert_holds_sqlite(conn, holds)
+            else:
+                _insert_many(conn, holds_table, ((i, p, q) for i, by_property in holds.items() for p, q in by_property.items()))
+                inserted = expected
+        except conn.dialect.loaded_dbapi.Error as exc:
+            raise RocsError(f"{self.location}: the knowledge base was not stored, the previous one is kept: a holds row was refused ({exc})") from None
+        if inserted != expected:
+            raise RocsError(f"{self.location}: the knowledge base was not stored, the previous one is kept: {_refused_holds(conn, holds)}")
 
     def qualities(self) -> list[QualityRow]:
         q = qualities_table.c
@@ -786,12 +885,11 @@ class Store:
         return [HoldsRow(*row) for row in self.holds_tuples()]
 
     def holds_tuples(self) -> Iterator[tuple[str, str, str]]:
-        """``(instance, property, quality)`` of every holds row, sorted, streamed (10^7 rows
-        at 10^6 instances, where a row object each cost seconds)."""
+        """``(instance, property, quality)`` of every holds row, sorted, streamed as the
+        driver's tuples (10^7 rows at 10^6 instances, where a row object each cost seconds)."""
         h = holds_table.c
-        with self.engine.connect() as conn:
-            query = sa.select(h.instance, h.property, h.quality).order_by(h.instance, h.property)
-            yield from conn.execute(query.execution_options(yield_per=50_000))
+        with self.engine.connect() as conn, _driver_rows(conn, sa.select(h.instance, h.property, h.quality).order_by(h.instance, h.property)) as rows:
+            yield from rows
 
     def memberships(self) -> list[MembershipRow]:
         m = memberships_table.c
@@ -834,21 +932,99 @@ class Store:
             return [GroundTruthRow(**r._mapping) for r in rows]
 
 
-def _insert_many(conn: sa.Connection, table: sa.Table, rows: list[tuple]) -> None:
-    """Insert ``rows`` (tuples in the table's column order) with one driver executemany.
+# Each instance's holds as one JSON object, unpacked by SQLite: the instance is looked up
+# once for all its properties and the quality once per row, where binding three strings per
+# row and the per-row foreign-key checks took most of the time of writing 10^7 rows. A row
+# whose instance or quality (of that property) is not stored is not inserted: the caller
+# compares the count.
+_HOLDS_FROM_JSON = """
+INSERT INTO holds (instance, property, quality)
+SELECT i.name, q.property, q.label
+FROM json_each(?) AS r CROSS JOIN instances AS i CROSS JOIN json_each(r.value) AS c CROSS JOIN qualities AS q
+WHERE i.name = r.key AND q.label = c.value AND q.property = c.key
+"""
+_HOLDS_PER_STATEMENT = 20_000  # instances: one JSON text of a few megabytes
 
-    SQLAlchemy's executemany builds and processes a parameter dict per row, which doubled
-    the time of writing 10^7 holds rows; the statement is still compiled by SQLAlchemy for
-    the connection's dialect, so the same code serves SQLite and PostgreSQL.
+
+def _insert_holds_sqlite(conn: sa.Connection, holds: Mapping[str, Mapping[str, str]]) -> int:
+    """Insert ``holds`` ({instance: {property: quality}}) on SQLite; returns the rows inserted."""
+    cursor = conn.connection.cursor()
+    inserted = 0
+    items = iter(holds.items())
+    try:
+        while chunk := dict(itertools.islice(items, _HOLDS_PER_STATEMENT)):
+            cursor.execute(_HOLDS_FROM_JSON, (json.dumps(chunk, ensure_ascii=False, check_circular=False),))
+            inserted += cursor.rowcount
+    finally:
+        cursor.close()
+    return inserted
+
+
+def _refused_holds(conn: sa.Connection, holds: Mapping[str, Mapping[str, str]]) -> str:
+    """What is wrong with ``holds`` whose rows were not all inserted: the first row that
+    refers to an instance or a quality not stored."""
+    i, q = instances_table.c, qualities_table.c
+    labels = dict(conn.execute(sa.select(q.label, q.property)).all())
+    names = sorted(holds)
+    stored: set[str] = set()
+    for chunk in _chunks(names):
+        stored.update(conn.execute(sa.select(i.name).where(i.name.in_(chunk))).scalars())
+    for instance in names:
+        for prop, quality in holds[instance].items():
+            if instance not in stored:
+                return f"holds row ({instance!r}, {prop!r}, {quality!r}) is of an instance not stored"
+            if labels.get(quality) != prop:
+                return f"holds row ({instance!r}, {prop!r}, {quality!r}) is of a quality not stored" + (f" (it is one of {labels[quality]})" if quality in labels else "")
+    return "holds rows were lost on insert"
+
+
+def _insert_many(conn: sa.Connection, table: sa.Table, rows: Iterable[tuple]) -> None:
+    """Insert ``rows`` (tuples in the table's column order, any iterable) with one driver
+    executemany, inside the connection's transaction.
+
+    SQLAlchemy's executemany builds and processes a parameter dict per row and needs a
+    list, which doubled the time of writing 10^7 holds rows and held them all in memory;
+    the driver's cursor takes the rows as they come. The statement is still compiled by
+    SQLAlchemy for the connection's dialect, so the same code serves SQLite and PostgreSQL.
     """
     names = [c.name for c in table.columns]
     compiled = table.insert().compile(dialect=conn.dialect, column_keys=names)
     if compiled.positional:
         order = [names.index(name) for name in compiled.positiontup]
-        params = rows if order == list(range(len(names))) else [tuple(r[i] for i in order) for r in rows]
+        params = rows if order == list(range(len(names))) else (tuple(r[i] for i in order) for r in rows)
     else:
-        params = [dict(zip(names, r)) for r in rows]
-    conn.exec_driver_sql(str(compiled), params)
+        params = (dict(zip(names, r)) for r in rows)
+    cursor = conn.connection.cursor()
+    try:
+        cursor.executemany(str(compiled), params)
+    finally:
+        cursor.close()
+
+
+@contextmanager
+def _driver_rows(conn: sa.Connection, query: sa.Select) -> Iterator[Iterator[tuple]]:
+    """The rows of ``query`` as the driver's cursor: an iterator of plain tuples.
+
+    For bulk reads of numbers and names (columns that need no result processing): a
+    SQLAlchemy Row per row cost more than the query at 10^7 rows, and numpy.fromiter
+    takes a cursor's rows without a Python loop. The query is compiled by SQLAlchemy for
+    the connection's dialect and runs in the connection's transaction; on PostgreSQL
+    through a server-side cursor, so that the client holds one batch at a time.
+    """
+    compiled = query.compile(dialect=conn.dialect)
+    params = compiled.params
+    if compiled.positional:
+        params = tuple(params[name] for name in compiled.positiontup)
+    if conn.dialect.name == "postgresql":
+        cursor = conn.connection.cursor(name="rocs_bulk_read")
+        cursor.itersize = 50_000
+    else:
+        cursor = conn.connection.cursor()
+    try:
+        cursor.execute(str(compiled), params)
+        yield cursor
+    finally:
+        cursor.close()
 
 
 def _chunks(items: list, size: int = 1000) -> Iterator[list]:
@@ -879,7 +1055,11 @@ def _same_values(a: dict, b: dict) -> bool:
 
 
 def _sqlite_begin(conn: sa.Connection) -> None:
-    conn.exec_driver_sql("BEGIN IMMEDIATE" if conn.get_execution_options().get("rocs_writer") else "BEGIN")
+    options = conn.get_execution_options()
+    if options.get("rocs_bulk"):
+        # Only outside a transaction does SQLite take this; Store.transaction(bulk=True) sets it back.
+        conn.exec_driver_sql("PRAGMA foreign_keys=OFF")
+    conn.exec_driver_sql("BEGIN IMMEDIATE" if options.get("rocs_writer") else "BEGIN")
 
 
 RECOVERY = (
@@ -919,6 +1099,7 @@ __all__ = [
     "STORE_FILE",
     "GroundTruthRow",
     "HoldsRow",
+    "MeasuredColumns",
     "MeasurementRow",
     "MembershipRow",
     "ObservationRecord",

@@ -8,17 +8,16 @@ memberships back in one transaction.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from itertools import repeat
 
 import numpy as np
 
 from rocs.config import KnowledgeConfig
 from rocs.dataset import instance_sort_key
 from rocs.core.errors import RocsError
-from rocs.knowledge.kb import KnowledgeBase, load_kb
+from rocs.knowledge.kb import KnowledgeBase, knowledge_base
 from rocs.knowledge.subcategorization import SubCategorizer
 from rocs.properties import KNOWLEDGE
-from rocs.store import Store
+from rocs.store import MembershipRow, QualityRow, Store
 
 
 @dataclass(frozen=True)
@@ -51,24 +50,20 @@ def instance_values(store: Store, aggregation: str = "mean", robot: str | None =
     reduce = {"mean": np.mean, "median": np.median}[aggregation]
     columns = [(p.name, d) for p in KNOWLEDGE.values() for d in p.dimensions]
     column_of = {pd: n for n, pd in enumerate(columns)}
-    classes: dict[str, str] = {}
-    instance_code: dict[str, int] = {}
-    keys: list[int] = []
-    values: list[float] = []
-    # One pass of plain tuples, then arrays: at 10^6 instances a nested dict of lists per
-    # instance, property and dimension cost more than the clustering.
-    for instance, class_name, prop, dim, value in store.measured_values(robot=robot):
-        code = instance_code.get(instance)
-        if code is None:
-            code = instance_code[instance] = len(instance_code)
-            classes[instance] = class_name
-        column = column_of.get((prop, dim))
-        if column is not None:  # a property this RoCS does not know has nothing to cluster
-            keys.append(code * len(columns) + column)
-            values.append(value)
-    instances = sorted(instance_code, key=instance_sort_key)
-    aggregated = _aggregate(np.asarray(keys, dtype=np.int64), np.asarray(values, dtype=float), len(instance_code), len(columns), reduce)
-    aggregated = aggregated[[instance_code[i] for i in instances]]  # rows in instance order
+    measured = store.measured_columns(columns, robot=robot)
+    # Rows in instance order; a property this RoCS does not know has nothing to cluster, but
+    # its instance is still one of the store's.
+    by_name = measured.instances
+    order = sorted(range(len(by_name)), key=lambda n: instance_sort_key(by_name[n]))
+    instances = [by_name[n] for n in order]
+    rank = np.empty(len(order), dtype=np.int64)  # an instance's row, from its index in by_name
+    rank[order] = np.arange(len(order))
+    known = measured.column >= 0
+    keys = rank[measured.instance[known]] * len(columns) + measured.column[known]
+    # Each key's values in repetition order (then observation, for two experiments that
+    # measured the same dimension in one repetition): the order the aggregate sums in.
+    order = np.lexsort((measured.observation[known], measured.repetition[known], keys))
+    aggregated = _aggregate(keys[order], measured.value[known][order], len(instances), len(columns), reduce)
     tables: dict[str, PropertyTable] = {}
     # The absolute extensions are measured like physical properties; a store without them
     # (the published dataset) gives the ten tables alone.
@@ -80,25 +75,28 @@ def instance_values(store: Store, aggregation: str = "mean", robot: str | None =
             vectors = np.where(np.isnan(vectors), composed, vectors)
         keep = ~np.isnan(vectors).any(axis=1)
         if keep.any():
-            tables[prop.name] = PropertyTable(prop.name, [i for i, k in zip(instances, keep) if k], vectors[keep])
-    return {i: classes[i] for i in instances}, tables
+            kept = instances if keep.all() else [i for i, k in zip(instances, keep) if k]  # shared: generate looks each list up once
+            tables[prop.name] = PropertyTable(prop.name, kept, vectors[keep])
+    class_of = dict(zip(measured.instances, measured.classes))
+    return {i: class_of[i] for i in instances}, tables
 
 
 def _aggregate(keys: np.ndarray, values: np.ndarray, n_instances: int, n_columns: int, reduce) -> np.ndarray:
     """Reduce the values of each ``instance * n_columns + column`` key, shape (n_instances, n_columns).
 
-    Values keep their order within a key (a stable sort), and the keys with the same number
-    of values are reduced together along a row, which sums the way ``reduce`` of each key's
-    list does: the same floats as aggregating one list at a time.
+    ``keys`` is sorted, and each key's values come in the order they are reduced in. The
+    keys with the same number of values are reduced together along a row, which sums the
+    way ``reduce`` of each key's list does: the same floats as one list at a time.
     """
     out = np.full(n_instances * n_columns, np.nan)
-    order = np.argsort(keys, kind="stable")
-    unique, starts, counts = np.unique(keys[order], return_index=True, return_counts=True)
-    ordered = values[order]
-    for count in np.unique(counts):
-        group = counts == count
-        rows = ordered[starts[group][:, None] + np.arange(count)]
-        out[unique[group]] = reduce(rows, axis=1)
+    if len(keys):
+        starts = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+        counts = np.diff(np.r_[starts, len(keys)])
+        unique = keys[starts]
+        for count in np.unique(counts):
+            group = counts == count
+            rows = values[starts[group][:, None] + np.arange(count)]
+            out[unique[group]] = reduce(rows, axis=1)
     return out.reshape(n_instances, n_columns)
 
 
@@ -118,16 +116,19 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         k: when given, the number of qualities for every property (overrides the config).
 
     Returns:
-        ``(qualities, holds, memberships, fits)``: lists of store rows, qualities, memberships
-        and fits as dicts, holds as ``(instance, property, quality)`` tuples (10^7 of them at
-        10^6 instances, where a dict each cost seconds and gigabytes).
+        ``(qualities, holds, memberships, fits)``: qualities, memberships and fits as lists
+        of store rows (dicts), holds as ``{instance: {property: quality}}`` (both in name
+        order; 10^7 of them at 10^6 instances, where a tuple each cost gigabytes).
     """
-    qualities, holds, memberships, fits = [], [], [], []
-    # Counted array-wise, with class codes looked up once per instance: at 10^6 instances a
-    # loop per instance and property took longer than the clustering.
+    qualities, memberships, fits = [], [], []
+    # Counted array-wise, with class codes looked up once per instance list (the tables
+    # share theirs when every instance has every property): at 10^6 instances a loop per
+    # instance and property took longer than the clustering.
     class_names = sorted(set(classes.values()))
     code = {c: n for n, c in enumerate(class_names)}
     class_code = {instance: code[c] for instance, c in classes.items()}
+    codes_of: dict[int, np.ndarray] = {}
+    labelled: list[tuple[str, list[str], np.ndarray, list[str]]] = []  # property, labels, label per row, its instances
     for prop_name in KNOWLEDGE:
         table = tables.get(prop_name)
         if table is None:
@@ -137,15 +138,39 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
         fits.append({"property": prop_name, **model.fit_record()})
         for idx, label in enumerate(labels):
             qualities.append({"label": label, "property": prop_name, "idx": idx, "centroid": [float(x) for x in model.centroids_[idx]]})
-        holds.extend(zip(table.instances, repeat(prop_name), np.array(labels, dtype=object)[model.labels_]))
-        class_of = np.fromiter(map(class_code.__getitem__, table.instances), dtype=np.int64, count=len(table.instances))
+        labelled.append((prop_name, labels, model.labels_, table.instances))
+        if id(table.instances) not in codes_of:
+            codes_of[id(table.instances)] = np.fromiter(map(class_code.__getitem__, table.instances), dtype=np.int64, count=len(table.instances))
+        class_of = codes_of[id(table.instances)]
         class_size = np.bincount(class_of, minlength=len(class_names))
         pairs, counts = np.unique(class_of * model.k_ + model.labels_, return_counts=True)
         rows = sorted((class_names[pair // model.k_], labels[pair % model.k_], int(count)) for pair, count in zip(pairs.tolist(), counts))
         for cls, label, count in rows:
             size = int(class_size[code[cls]])
             memberships.append({"class_name": cls, "quality": label, "proportion": count / size, "count": count, "class_size": size})
+    holds = _holds_by_instance(labelled)
     return qualities, holds, memberships, fits
+
+
+def _holds_by_instance(labelled: list[tuple[str, list[str], np.ndarray, list[str]]]) -> dict[str, dict[str, str]]:
+    """``{instance: {property: quality}}``, both sorted by name (as :func:`load_kb` reads
+    them), from each property's labels, label index per row and instances: a table of
+    labels made array-wise, then one dict per instance."""
+    if not labelled:
+        return {}
+    lists = list({id(instances): instances for _, _, _, instances in labelled}.values())
+    names = sorted(lists[0] if len(lists) == 1 else set().union(*lists))
+    row_of = {name: n for n, name in enumerate(names)}
+    rows_of = {id(instances): np.fromiter(map(row_of.__getitem__, instances), dtype=np.int64, count=len(instances)) for instances in lists}
+    by_name = sorted(labelled, key=lambda entry: entry[0])
+    table = np.full((len(names), len(by_name)), None, dtype=object)
+    for column, (_, labels, label_index, instances) in enumerate(by_name):
+        table[rows_of[id(instances)], column] = np.array(labels, dtype=object)[label_index]
+    props = [entry[0] for entry in by_name]
+    rows = table.tolist()
+    if len(lists) == 1:  # every instance has every property
+        return {name: dict(zip(props, row)) for name, row in zip(names, rows)}
+    return {name: {p: label for p, label in zip(props, row) if label is not None} for name, row in zip(names, rows)}
 
 
 def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
@@ -158,7 +183,8 @@ def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, con
     """Generate the knowledge base from the store's measurements and store it.
 
     The previous knowledge is replaced in the same transaction that records the run, so
-    an interrupted build leaves the previous knowledge intact. ``values`` is
+    an interrupted build leaves the previous knowledge intact. Returns the KB as
+    :func:`load_kb` would read it back. ``values`` is
     :func:`instance_values` of the store for ``config.aggregation`` when the caller has
     it already (the main job hands the same values to the report). With ``robot``, only
     that robot's observations are used (knowledge is in one robot's terms).
@@ -172,7 +198,15 @@ def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, con
     parameters = {**config.recorded(), "k_override": k}
     if robot is not None:  # recorded only when chosen: the paper's builds record what they did
         parameters["robot"] = robot
-    with store.transaction() as conn:
+    with store.transaction(bulk=True) as conn:
         run_id = store.begin_run(conn, "build-kb", config=config_json or {}, config_hash=config_hash, seeds={"kmeans": config.seed}, details={"parameters": parameters})
         store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships, fits=fits)
-    return load_kb(store)
+    # The KB just stored, from memory: reading 10^7 holds rows back took as long as writing them.
+    return knowledge_base(
+        classes,
+        sorted((QualityRow(q["label"], q["property"], q["idx"], q["centroid"], run_id) for q in qualities), key=lambda q: (q.property, q.idx)),
+        holds,
+        sorted((MembershipRow(**m) for m in memberships), key=lambda m: (m.class_name, m.quality)),
+        store.runs(),
+        store.location,
+    )

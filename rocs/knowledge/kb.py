@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from rocs.core.errors import RocsError
 from rocs.properties import KNOWLEDGE
-from rocs.store import Store
+from rocs.store import MembershipRow, QualityRow, RunInfo, Store
 
 
 @dataclass(frozen=True)
@@ -109,19 +109,34 @@ def load_kb(store: Store) -> KnowledgeBase:
     Raises:
         RocsError: when no knowledge has been built yet.
     """
-    qualities = {
-        q.label: Quality(q.label, q.property, q.idx, tuple(q.centroid))
-        for q in store.qualities()
-    }
+    qualities = store.qualities()
     if not qualities:
         raise RocsError(f"{store.location}: no knowledge base yet; run `rocs build-kb` first")
     holds: dict[str, dict[str, str]] = {}
     for instance, prop, quality in store.holds_tuples():
         holds.setdefault(instance, {})[prop] = quality
-    memberships: dict[str, dict[str, Membership]] = {}
-    for m in store.memberships():
-        memberships.setdefault(m.class_name, {})[m.quality] = Membership(m.class_name, m.quality, m.proportion, m.count, m.class_size)
-    runs = store.runs()
+    return knowledge_base(store.instances(), qualities, holds, store.memberships(), store.runs(), store.location)
+
+
+def knowledge_base(classes: dict[str, str], qualities: list[QualityRow], holds: dict[str, dict[str, str]], memberships: list[MembershipRow],
+                   runs: list[RunInfo], location: str) -> KnowledgeBase:
+    """The knowledge base of a store's rows: what :func:`load_kb` reads, and what a build
+    makes of the rows it has just written.
+
+    Args:
+        classes: ``{instance: class}``, at least of every instance in ``holds``.
+        qualities: in property and index order.
+        holds: ``{instance: {property: quality}}``, both sorted by name.
+        memberships: in class and quality order.
+        runs: every run of the store, oldest first (the provenance is the last build's).
+        location: the store, for messages.
+    """
+    if not qualities:
+        raise RocsError(f"{location}: no knowledge base yet; run `rocs build-kb` first")
+    by_label = {q.label: Quality(q.label, q.property, q.idx, tuple(q.centroid)) for q in qualities}
+    by_class: dict[str, dict[str, Membership]] = {}
+    for m in memberships:
+        by_class.setdefault(m.class_name, {})[m.quality] = Membership(m.class_name, m.quality, m.proportion, m.count, m.class_size)
     # A transfer writes knowledge too: the source robot's qualities, the target's holds.
     builds = [r for r in runs if r.kind in ("build-kb", "transfer")]
     provenance = {}
@@ -142,6 +157,5 @@ def load_kb(store: Store) -> KnowledgeBase:
             # as they were.
             provenance.update(kind="transfer", terms=run.details["terms"], measured_by=run.details["measured_by"],
                               source_runs=run.details.get("source_runs", []))
-    instances = {i: c for i, c in store.instances().items() if i in holds}
-    return KnowledgeBase(instances, qualities, holds, memberships, provenance)
-
+    instances = {i: classes[i] for i in sorted(holds) if i in classes}
+    return KnowledgeBase(instances, by_label, holds, by_class, provenance)

@@ -277,17 +277,16 @@ def write_transfer(result: Transfer, store: Store, *, config_json: dict | None =
     """
     kb = result.kb
     qualities = [{"label": q.label, "property": q.property, "idx": q.index, "centroid": list(q.centroid)} for q in kb.qualities.values()]
-    holds = [(i, p, label) for i, ps in kb.holds.items() for p, label in ps.items()]
     memberships = [{"class_name": m.class_name, "quality": m.quality, "proportion": m.proportion, "count": m.count, "class_size": m.class_size}
                    for ms in kb.memberships.values() for m in ms.values()]
     prov = kb.provenance
     details = {key: prov[key] for key in ("terms", "measured_by", "parameters", "source_runs")}
     details["mapping"] = result.mapping.to_json()
     seeds = {"shared": prov["parameters"]["shared_seed"]} if prov["parameters"].get("shared_seed") is not None else {}
-    with store.transaction() as conn:
+    with store.transaction(bulk=True) as conn:
         run_id = store.begin_run(conn, "transfer", config=config_json or {}, config_hash=config_hash, seeds=seeds, details=details)
         store.add_instances(conn, kb.instances)
-        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=holds, memberships=memberships,
+        store.replace_knowledge(conn, run_id=run_id, qualities=qualities, holds=kb.holds, memberships=memberships,
                                 fits=[{"property": prop, **record} for prop, record in result.fits.items()])
     return run_id
 
