@@ -748,19 +748,19 @@ class Store:
                 values = sa.select(m.observation_id, column, m.value).where(m.status != str(Status.FAILED), m.value.is_not(None))
                 with _driver_rows(conn, values) as rows:
                     measured = np.fromiter(rows, dtype=[("observation", np.int64), ("column", np.int64), ("value", np.float64)])
-        obs = obs[np.argsort(obs["id"], kind="stable")]
-        at = np.searchsorted(obs["id"], measured["observation"])
-        # A measurement of an observation not read (another robot's) is left out.
-        found = at < len(obs)
-        found[found] = obs["id"][at[found]] == measured["observation"][found]
-        measured, at = measured[found], at[found]
-        instance = obs["instance"][at]
-        present, instance = np.unique(instance, return_inverse=True)
+        position = _positions(obs["id"], measured["observation"])
+        measured = measured[position >= 0]  # a measurement of an observation not read (another robot's) is left out
+        position = position[position >= 0]
+        # The instances with a value, numbered in name order.
+        instance = obs["instance"][position]
+        present = np.flatnonzero(np.bincount(instance, minlength=len(names)))
+        number = np.full(len(names), -1, dtype=np.int64)
+        number[present] = np.arange(len(present))
         return MeasuredColumns(
             instances=[names[n] for n in present.tolist()],
             classes=[classes[n] for n in present.tolist()],
-            instance=instance.astype(np.int64, copy=False).reshape(-1),
-            repetition=obs["repetition"][at],
+            instance=number[instance],
+            repetition=obs["repetition"][position],
             observation=measured["observation"],
             column=measured["column"],
             value=measured["value"],
@@ -1025,6 +1025,22 @@ def _driver_rows(conn: sa.Connection, query: sa.Select) -> Iterator[Iterator[tup
         yield cursor
     finally:
         cursor.close()
+
+
+def _positions(ids: np.ndarray, wanted: np.ndarray) -> np.ndarray:
+    """The index in ``ids`` (distinct integers) of each of ``wanted``, -1 where absent."""
+    import numpy as np
+
+    if not len(ids) or not len(wanted):
+        return np.full(len(wanted), -1, dtype=np.int64)
+    low, high = int(min(ids.min(), wanted.min())), int(max(ids.max(), wanted.max()))
+    if high - low < 4 * (len(ids) + len(wanted)):  # dense ids (autoincrement): one lookup table
+        table = np.full(high - low + 1, -1, dtype=np.int64)
+        table[ids - low] = np.arange(len(ids))
+        return table[wanted - low]
+    order = np.argsort(ids, kind="stable")
+    at = np.minimum(np.searchsorted(ids, wanted, sorter=order), len(ids) - 1)
+    return np.where(ids[order[at]] == wanted, order[at], -1)
 
 
 def _chunks(items: list, size: int = 1000) -> Iterator[list]:

@@ -14,6 +14,7 @@ _WHERE = {
     "generate": "generation",
     "instance_values": "generation",
     "subcategorizer": "generation",
+    "write_kb": "generation",
     "class_quality_table": "joint",
     "pair_table": "joint",
     "KnowledgeBase": "kb",

@@ -8,6 +8,7 @@ memberships back in one transaction.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import repeat
 
 import numpy as np
 
@@ -54,15 +55,21 @@ def instance_values(store: Store, aggregation: str = "mean", robot: str | None =
     # Rows in instance order; a property this RoCS does not know has nothing to cluster, but
     # its instance is still one of the store's.
     by_name = measured.instances
-    order = sorted(range(len(by_name)), key=lambda n: instance_sort_key(by_name[n]))
+    sort_keys = list(map(instance_sort_key, by_name))
+    order = sorted(range(len(by_name)), key=sort_keys.__getitem__)
     instances = [by_name[n] for n in order]
     rank = np.empty(len(order), dtype=np.int64)  # an instance's row, from its index in by_name
     rank[order] = np.arange(len(order))
     known = measured.column >= 0
     keys = rank[measured.instance[known]] * len(columns) + measured.column[known]
-    # Each key's values in repetition order (then observation, for two experiments that
-    # measured the same dimension in one repetition): the order the aggregate sums in.
-    order = np.lexsort((measured.observation[known], measured.repetition[known], keys))
+    # Each key's values in repetition order (then in the store's order, for two experiments
+    # that measured the same dimension in one repetition): the order the aggregate sums in.
+    repetition = measured.repetition[known]
+    low, span = int(repetition.min(initial=0)), int(repetition.max(initial=0) - repetition.min(initial=0)) + 1
+    if span * (int(keys.max(initial=0)) + 1) < 2**62:
+        order = np.argsort(keys * span + (repetition - low), kind="stable")
+    else:  # repetition numbers too far apart for one integer key
+        order = np.lexsort((repetition, keys))
     aggregated = _aggregate(keys[order], measured.value[known][order], len(instances), len(columns), reduce)
     tables: dict[str, PropertyTable] = {}
     # The absolute extensions are measured like physical properties; a store without them
@@ -154,23 +161,24 @@ def generate_with_fits(classes: dict[str, str], tables: dict[str, PropertyTable]
 
 def _holds_by_instance(labelled: list[tuple[str, list[str], np.ndarray, list[str]]]) -> dict[str, dict[str, str]]:
     """``{instance: {property: quality}}``, both sorted by name (as :func:`load_kb` reads
-    them), from each property's labels, label index per row and instances: a table of
-    labels made array-wise, then one dict per instance."""
+    them), from each property's labels, label index per row and instances: a column of
+    labels per property made array-wise, then one dict per instance."""
     if not labelled:
         return {}
-    lists = list({id(instances): instances for _, _, _, instances in labelled}.values())
-    names = sorted(lists[0] if len(lists) == 1 else set().union(*lists))
-    row_of = {name: n for n, name in enumerate(names)}
-    rows_of = {id(instances): np.fromiter(map(row_of.__getitem__, instances), dtype=np.int64, count=len(instances)) for instances in lists}
     by_name = sorted(labelled, key=lambda entry: entry[0])
-    table = np.full((len(names), len(by_name)), None, dtype=object)
-    for column, (_, labels, label_index, instances) in enumerate(by_name):
-        table[rows_of[id(instances)], column] = np.array(labels, dtype=object)[label_index]
     props = [entry[0] for entry in by_name]
-    rows = table.tolist()
-    if len(lists) == 1:  # every instance has every property
-        return {name: dict(zip(props, row)) for name, row in zip(names, rows)}
-    return {name: {p: label for p, label in zip(props, row) if label is not None} for name, row in zip(names, rows)}
+    lists = list({id(instances): instances for _, _, _, instances in labelled}.values())
+    if len(lists) == 1:  # every instance has every property: the columns line up
+        instances = lists[0]
+        order = sorted(range(len(instances)), key=instances.__getitem__)
+        names = [instances[n] for n in order]
+        columns = [np.array(labels, dtype=object)[label_index[order]].tolist() for _, labels, label_index, _ in by_name]
+        return dict(zip(names, map(dict, map(zip, repeat(props), zip(*columns)))))
+    holds: dict[str, dict[str, str]] = {name: {} for name in sorted(set().union(*lists))}
+    for prop, labels, label_index, instances in by_name:
+        for name, label in zip(instances, np.array(labels, dtype=object)[label_index].tolist()):
+            holds[name][prop] = label
+    return holds
 
 
 def generate(classes: dict[str, str], tables: dict[str, PropertyTable], config: KnowledgeConfig, k: int | None = None):
@@ -194,7 +202,17 @@ def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, con
         if robot is not None:
             raise RocsError(f"{store.location}: no measured values of robot {robot!r} (robots here: {', '.join(repr(r) for r in store.robots()) or 'none'})")
         raise RocsError(f"{store.location}: no measured values to build knowledge from")
-    qualities, holds, memberships, fits = generate_with_fits(classes, tables, config, k)
+    return write_kb(store, generate_with_fits(classes, tables, config, k), classes, config, k=k, config_json=config_json,
+                              config_hash=config_hash, robot=robot)
+
+
+def write_kb(store: Store, generated: tuple[list[dict], dict[str, dict[str, str]], list[dict], list[dict]], classes: dict[str, str],
+                       config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
+                       robot: str | None = None) -> KnowledgeBase:
+    """Store what :func:`generate_with_fits` made, replacing the knowledge in one transaction
+    with the build's run, and return the KB as :func:`load_kb` would read it back (the last
+    step of :func:`build_kb`; the arguments are its)."""
+    qualities, holds, memberships, fits = generated
     parameters = {**config.recorded(), "k_override": k}
     if robot is not None:  # recorded only when chosen: the paper's builds record what they did
         parameters["robot"] = robot
