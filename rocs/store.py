@@ -973,8 +973,10 @@ def _refused_holds(conn: sa.Connection, holds: Mapping[str, Mapping[str, str]]) 
         for prop, quality in holds[instance].items():
             if instance not in stored:
                 return f"holds row ({instance!r}, {prop!r}, {quality!r}) is of an instance not stored"
-            if labels.get(quality) != prop:
-                return f"holds row ({instance!r}, {prop!r}, {quality!r}) is of a quality not stored" + (f" (it is one of {labels[quality]})" if quality in labels else "")
+            if quality not in labels:
+                return f"holds row ({instance!r}, {prop!r}, {quality!r}) is of a quality not stored"
+            if labels[quality] != prop:
+                return f"holds row ({instance!r}, {prop!r}, {quality!r}): {quality!r} is a quality of {labels[quality]}, not of {prop}"
     return "holds rows were lost on insert"
 
 
