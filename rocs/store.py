@@ -717,10 +717,10 @@ class Store:
         """Every measured value with a value that did not fail (of ``robot``'s observations,
         when given), column-wise: what knowledge generation reads.
 
-        Three reads of one snapshot (instances, observations, measurements) through the
-        driver's cursor, with the (property, dimension) pair numbered by the database: at
-        10^6 instances a row object and a tuple of strings per measurement cost more than
-        clustering them.
+        Three reads of one snapshot (the instances with their observation counts, the
+        observations in instance order, the measurements) through the driver's cursor,
+        with the (property, dimension) pair numbered by the database: at 10^6 instances
+        a row object and a tuple of strings per measurement cost more than clustering them.
 
         Args:
             columns: the ``(property, dimension)`` pairs to number; a value of any other
@@ -736,15 +736,19 @@ class Store:
             if conn.dialect.name == "postgresql":  # one snapshot for the three reads, as SQLite's transaction is
                 conn = conn.execution_options(isolation_level="REPEATABLE READ")
             with conn.begin():
-                with _driver_rows(conn, sa.select(i.name, i.class_name).order_by(i.name)) as rows:
-                    names, classes = map(list, zip(*rows)) if (rows := list(rows)) else ([], [])
-                code = {name: n for n, name in enumerate(names)}
-                observations = sa.select(o.id, o.instance, o.repetition)
-                if robot is not None:
-                    observations = observations.where(o.robot == robot)
-                with _driver_rows(conn, observations) as rows:
-                    obs = np.fromiter(((obs_id, code[name], rep) for obs_id, name, rep in rows),
-                                      dtype=[("id", np.int64), ("instance", np.int64), ("repetition", np.int64)])
+                # Observations in instance order, numbers only, and how many each instance
+                # has, with its class: a name per observation (4·10^6 at 10^6 instances) cost
+                # a dict lookup each.
+                of_robot = (o.robot == robot) if robot is not None else sa.true()
+                per_instance = sa.select(o.instance, sa.func.count().label("observations")).where(of_robot).group_by(o.instance).subquery()
+                with _driver_rows(conn, sa.select(per_instance.c.instance, i.class_name, per_instance.c.observations)
+                                  .select_from(per_instance.join(instances_table, i.name == per_instance.c.instance)).order_by(per_instance.c.instance)) as rows:
+                    rows = list(rows)
+                names, classes = [r[0] for r in rows], [r[1] for r in rows]
+                counts = np.fromiter((r[2] for r in rows), dtype=np.int64, count=len(rows))
+                with _driver_rows(conn, sa.select(o.id, o.repetition).where(of_robot).order_by(o.instance)) as rows:
+                    obs = np.fromiter(rows, dtype=[("id", np.int64), ("repetition", np.int64)])
+                obs_instance = np.repeat(np.arange(len(names)), counts)
                 values = sa.select(m.observation_id, column, m.value).where(m.status != str(Status.FAILED), m.value.is_not(None))
                 with _driver_rows(conn, values) as rows:
                     measured = np.fromiter(rows, dtype=[("observation", np.int64), ("column", np.int64), ("value", np.float64)])
@@ -752,7 +756,7 @@ class Store:
         measured = measured[position >= 0]  # a measurement of an observation not read (another robot's) is left out
         position = position[position >= 0]
         # The instances with a value, numbered in name order.
-        instance = obs["instance"][position]
+        instance = obs_instance[position]
         present = np.flatnonzero(np.bincount(instance, minlength=len(names)))
         number = np.full(len(names), -1, dtype=np.int64)
         number[present] = np.arange(len(present))
