@@ -46,10 +46,7 @@ def generated_kb(n_instances: int, n_classes: int, seed: int) -> KnowledgeBase:
             columns = [sign * physical[p][:, PHYSICAL[p].dimensions.index(dim)] for p, dim, sign in d.composition]
             values = np.column_stack(columns)
         tables[prop] = PropertyTable(prop, names, values)
-    qualities, holds, memberships = generate(class_of, tables, KnowledgeConfig(n_init=1, seed=seed))
-    by_instance: dict[str, dict[str, str]] = {}
-    for h in holds:
-        by_instance.setdefault(h["instance"], {})[h["property"]] = h["quality"]
+    qualities, by_instance, memberships = generate(class_of, tables, KnowledgeConfig(n_init=1, seed=seed))
     by_class: dict[str, dict[str, Membership]] = {}
     for m in memberships:
         by_class.setdefault(m["class_name"], {})[m["quality"]] = Membership(m["class_name"], m["quality"], m["proportion"], m["count"], m["class_size"])
