@@ -112,10 +112,7 @@ def load_kb(store: Store) -> KnowledgeBase:
     qualities = store.qualities()
     if not qualities:
         raise RocsError(f"{store.location}: no knowledge base yet; run `rocs build-kb` first")
-    holds: dict[str, dict[str, str]] = {}
-    for instance, prop, quality in store.holds_tuples():
-        holds.setdefault(instance, {})[prop] = quality
-    return knowledge_base(store.instances(), qualities, holds, store.memberships(), store.runs(), store.location)
+    return knowledge_base(store.instances(), qualities, store.holds_by_instance(), store.memberships(), store.runs(), store.location)
 
 
 def knowledge_base(classes: dict[str, str], qualities: list[QualityRow], holds: dict[str, dict[str, str]], memberships: list[MembershipRow],

@@ -157,3 +157,20 @@ def test_a_membership_of_a_quality_not_stored_is_refused_in_a_bulk_write(store):
     with pytest.raises(RocsError, match="1 memberships row.s. refer to rows not stored .in qualities."):
         write_kb(store, (qualities, holds, memberships, fits), classes, CONFIG)
     assert _snapshot(store) == before
+
+
+def test_holds_read_back_per_instance_are_the_typed_rows_in_their_order(store):
+    build_kb(store, CONFIG)
+    # Rows added after the build (an attribution's) sort before and among the built ones.
+    with store.transaction() as conn:
+        store.add_instances(conn, {"aa_new_1": "cup", "cup_10b": "cup"})
+        store.add_holds(conn, [{"instance": "cup_10b", "property": "size", "quality": "size_1"},
+                               {"instance": "aa_new_1", "property": "size", "quality": "size_0"},
+                               {"instance": "aa_new_1", "property": "flatness", "quality": "flatness_2"}])
+    expected: dict[str, dict[str, str]] = {}
+    for row in store.holds():
+        expected.setdefault(row.instance, {})[row.property] = row.quality
+    got = store.holds_by_instance()
+    assert got == expected
+    assert list(got) == list(expected) and [list(ps) for ps in got.values()] == [list(ps) for ps in expected.values()]
+    assert list(got)[0] == "aa_new_1" and list(got["aa_new_1"]) == ["flatness", "size"]
