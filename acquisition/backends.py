@@ -19,12 +19,16 @@ def _open_twin(cfg: RocsConfig, experiments: Sequence[Experiment]):
     from acquisition.twin.backend import TwinBackend
     from acquisition.twin.catalog import load_catalog
     from acquisition.twin.rig import RigParams
+    from acquisition.twin.variation import variation_for
     from rocs.config import load_robot
 
     # The configuration carries the profile's cameras and experiment parameters already
     # (rocs.config.Robot.apply); the rig's hardware comes from the profile itself.
     rig = RigParams.from_robot(load_robot(cfg.acquisition.robot))
-    return with_recording(TwinBackend(load_catalog(cfg.acquisition.catalog), cfg.acquisition.twin, rig), cfg, experiments)
+    catalog = load_catalog(cfg.acquisition.catalog)
+    # The repetition-to-repetition variation lies beside the catalog (<stem>_variation.yaml).
+    variation = variation_for(cfg.acquisition.catalog, set(catalog.classes))
+    return with_recording(TwinBackend(catalog, cfg.acquisition.twin, rig, variation), cfg, experiments)
 
 
 def _open_recordings(cfg: RocsConfig, experiments: Sequence[Experiment]):

@@ -29,6 +29,7 @@ from acquisition.backend import Trial
 from rocs.experiments import EXPERIMENTS, run, seed_for
 from acquisition.twin.backend import TwinBackend
 from acquisition.twin.catalog import load_catalog
+from acquisition.twin.variation import variation_for
 from rocs.config import load_config
 from rocs.pipeline import acquire
 
@@ -52,7 +53,7 @@ def _cfg():
 
 def twin_only(cfg) -> None:
     catalog = load_catalog(cfg.acquisition.catalog)
-    twin = TwinBackend(catalog, cfg.acquisition.twin)
+    twin = TwinBackend(catalog, cfg.acquisition.twin, variation=variation_for(cfg.acquisition.catalog, set(catalog.classes)))
     rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in EXPERIMENTS.names()}
     load_times = []
     full_reps, repetitions = _full_protocol(cfg)

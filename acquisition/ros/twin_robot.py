@@ -151,8 +151,12 @@ def main(argv: list[str] | None = None) -> int:
         from acquisition.twin.backend import TwinBackend
         from acquisition.twin.catalog import load_catalog
 
+        from acquisition.twin.variation import variation_for
+
         cfg = load_config(args.config)
-        twin = TwinBackend(load_catalog(args.catalog or cfg.acquisition.catalog), cfg.acquisition.twin)
+        catalog_path = args.catalog or cfg.acquisition.catalog
+        catalog = load_catalog(catalog_path)
+        twin = TwinBackend(catalog, cfg.acquisition.twin, variation=variation_for(catalog_path, set(catalog.classes)))
         robot = TwinRobot(twin, load_topic_map(args.topics))
     except RocsError as exc:
         print(f"error: {exc}", file=sys.stderr)

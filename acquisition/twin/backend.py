@@ -20,15 +20,18 @@ import math
 import time as _time
 from collections.abc import Callable
 
+import cv2
 import numpy as np
 
 from acquisition.twin import rig as layout
 from acquisition.twin.catalog import Catalog
 from acquisition.twin.rig import Rig, RigParams
 from acquisition.twin.sensors import degrade_depth, degrade_rgb
-from acquisition.twin.shapes import ObjectModel, build_object, com_offset
+from acquisition.twin.shapes import ObjectModel, build_object, cap_contact_stiffness, com_offset
 from acquisition.twin.sim import Simulator
+from acquisition.twin import variation as var
 from acquisition.twin.truth import TruthTracker
+from acquisition.twin.variation import TwinVariation
 from rocs.config import TwinConfig
 from rocs.core.errors import RocsError
 from rocs.core.observation import RGBDFrame
@@ -55,13 +58,16 @@ class TwinBackend:
         catalog: the objects.
         cfg: twin parameters.
         rig: the rig's hardware (the default is the paper's set-up).
+        variation: what varies from one repetition to the next besides placement and
+            pixel noise (:mod:`acquisition.twin.variation`); None: nothing more.
     """
 
     name = "twin"
     markers = {"reference": layout.REFERENCE_MARKER, "cavity": layout.CAVITY_MARKER, "ramp": layout.RAMP_MARKER}
 
-    def __init__(self, catalog: Catalog, cfg: TwinConfig, rig: RigParams = RigParams()):
+    def __init__(self, catalog: Catalog, cfg: TwinConfig, rig: RigParams = RigParams(), variation: TwinVariation | None = None):
         self.catalog = catalog
+        self.variation = variation
         self.cfg = cfg
         self.sim = Simulator()
         self.p = self.sim.p
@@ -81,6 +87,12 @@ class TwinBackend:
         self._hold_constraint = None
         self._slipping = False
         self.render_seconds = 0.0  # wall time spent rendering, for benchmarks
+        self._class = ""
+        self._seed = 0
+        self._captures = 0  # captures noted in this placement: the index of a capture's draws
+        self._base = np.zeros(3)
+        self._friction = 0.0  # the placement's static friction
+        self._stiffness = 0.0  # the placement's top stiffness, N/m
 
     @property
     def physics_seconds(self) -> float:
@@ -95,6 +107,7 @@ class TwinBackend:
             return
         self._hold_constraint = None  # resetSimulation removes it
         cls_name, cls, spec = self.catalog.instance(instance)
+        self._class = cls_name
         self.rig.build()
         self.obj = build_object(self.p, cls, spec, pad_stiffness=self.cfg.pad_stiffness, damping_time=self.cfg.contact_damping_time)
         # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
@@ -113,6 +126,10 @@ class TwinBackend:
         self.sim.restore_state(self._state)
         # Saved states hold poses and velocities, not dynamics parameters: undo the slip.
         p.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
+        self._friction, self._stiffness = obj.spec.friction, obj.spec.stiffness
+        self._seed, self._captures = seed, 0
+        if self.variation is not None:
+            self._vary_contacts(seed)
         self._rng = np.random.default_rng(seed)
         self._t = 0.0
         self._world_version += 1
@@ -138,6 +155,7 @@ class TwinBackend:
         else:
             raise RocsError(f"unknown station {station!r}; expected {', '.join(STATIONS[:-1])} or {STATIONS[-1]}")
         self._after_step = {"press": self._pressing, "ramp": self._on_ramp, "scale": self._on_scale}.get(station)
+        self._base = base
         self._put_object(base, yaw)
         self._home_arm()
         if station == "press":
@@ -150,6 +168,20 @@ class TwinBackend:
             self.truth.on_table(obj, yaw)
             marker_at = base + np.array([0, 0, obj.marker_height + MARKER_LIFT])
             p.resetBasePositionAndOrientation(rig.cavity_marker, marker_at.tolist(), _quat_yaw(yaw))
+
+    def _vary_contacts(self, seed: int) -> None:
+        """This placement's friction and top stiffness (:class:`~acquisition.twin.variation.ClassVariation`)."""
+        p, obj, cv = self.p, self.obj, self.variation.of(self._class)
+        spec = obj.spec
+        if cv.friction_sigma > 0:
+            f = var.lognormal_factor(cv.friction_sigma, var.generator(seed, var.SOURCE_FRICTION))
+            self._friction = spec.friction * f
+            p.changeDynamics(obj.body, -1, lateralFriction=self._friction, rollingFriction=spec.rolling_friction * f)
+        if cv.stiffness_sigma > 0:
+            self._stiffness = spec.stiffness * var.lognormal_factor(cv.stiffness_sigma, var.generator(seed, var.SOURCE_STIFFNESS))
+        # Set at every placement (a saved state holds no dynamics): the last one's may differ.
+        k = cap_contact_stiffness(self._stiffness, self.cfg.pad_stiffness)
+        p.changeDynamics(obj.body, obj.cap_link, contactStiffness=k, contactDamping=k * self.cfg.contact_damping_time)
 
     def _put_object(self, footprint: np.ndarray, yaw: float) -> None:
         q = _quat_yaw(yaw)
@@ -185,7 +217,7 @@ class TwinBackend:
 
     def _pressing(self) -> None:
         force = self.sim.normal_force(self.rig.arm, self.obj.body, self.rig.plate_link, self.obj.cap_link)
-        self.truth.pressed(force, self.tool_height, self.obj.spec.stiffness, self.cfg.pad_stiffness)
+        self.truth.pressed(force, self.tool_height, self._stiffness, self.cfg.pad_stiffness)
 
     def _on_ramp(self) -> None:
         """The object's motion relative to the ramp: static friction gives way to kinetic
@@ -209,7 +241,7 @@ class TwinBackend:
         if not self._slipping and moved > SLIP_DISPLACEMENT and self.obj.shape != "ball":
             # Static friction is broken: from now on the object slides on kinetic friction.
             spec = self.obj.spec
-            self.p.changeDynamics(body, -1, lateralFriction=spec.friction * spec.kinetic_ratio)
+            self.p.changeDynamics(body, -1, lateralFriction=self._friction * spec.kinetic_ratio)
             self._slipping = True
         self.truth.on_ramp(moved, tilt, self.ramp_angle, rolls=self.obj.shape == "ball")
 
@@ -230,9 +262,13 @@ class TwinBackend:
 
     def capture(self, camera: str) -> RGBDFrame:
         """One RGB-D frame from ``"side"``, ``"top"`` or ``"ramp"``, with sensor noise."""
-        return self._image(self.rig.camera(camera), camera, self._rng, self._t)
+        return self._image(self.rig.camera(camera), camera, self._rng, self._t, self._next_capture())
 
-    def _image(self, cam, camera: str, rng: np.random.Generator, stamp: float) -> RGBDFrame:
+    def _next_capture(self) -> int:
+        self._captures += 1
+        return self._captures
+
+    def _image(self, cam, camera: str, rng: np.random.Generator, stamp: float, index: int) -> RGBDFrame:
         oracle = camera == "top" and self._station == "table"
         t0 = _time.perf_counter()
         rgb, depth, seg = self.rig.render(cam, segmentation=oracle)
@@ -240,8 +276,88 @@ class TwinBackend:
         if oracle:
             # A marker lying on the object is part of what the top camera sees of it.
             self.truth.top_view(depth, (seg == self.obj.body) | (seg == self.rig.cavity_marker), cam)
+        if self.variation is not None:
+            rgb, depth = self._vary_capture(rgb, depth, cam, camera, index)
         noise = self.cfg.depth_noise
         return RGBDFrame(cam, degrade_rgb(rgb, noise, rng), degrade_depth(depth, cam.fx, noise, rng), stamp)
+
+    def _vary_capture(self, rgb: np.ndarray, depth: np.ndarray, cam, camera: str, index: int) -> tuple[np.ndarray, np.ndarray]:
+        """The capture's exposure, correlated depth error, multipath and glare (before pixel
+        noise): ``rgb`` (h, w, 3) uint8 and true ``depth`` (h, w) metres in, the same shapes
+        out. The object's sources work on the window of the image the object can appear
+        in, which keeps their cost to a few milliseconds."""
+        v, cv, seed = self.variation, self.variation.of(self._class), self._seed
+        if v.exposure_sigma > 0:
+            gain = var.lognormal_factor(v.exposure_sigma, var.generator(seed, var.SOURCE_EXPOSURE, index))
+            rgb = cv2.convertScaleAbs(rgb, alpha=gain)  # saturating, like the sensor
+        varied = depth.copy()
+        seen = depth > 0
+        if v.depth_ripple > 0:
+            ripple = var.smooth_field(depth.shape, v.ripple_cell, v.depth_ripple, var.generator(seed, var.SOURCE_RIPPLE, index))
+            varied[seen] += ripple[seen]
+        if self._station != "table" or camera not in ("side", "top"):
+            return rgb, varied
+        side_ripple = camera == "side" and cv.side_ripple > 0
+        multipath = camera == "top" and cv.multipath_probability > 0 and var.generator(seed, var.SOURCE_MULTIPATH, index).random() < cv.multipath_probability
+        if side_ripple or multipath:
+            window, on_object = self._object_pixels(depth, cam)
+            part = varied[window]
+            shape = on_object.shape
+            if side_ripple:
+                field = var.smooth_field(shape, v.surface_cell, cv.side_ripple, var.generator(seed, var.SOURCE_SURFACE, index))
+                part[on_object] += field[on_object]
+            rows, cols = np.nonzero(on_object)
+            if multipath and len(rows):
+                rng = var.generator(seed, var.SOURCE_MULTIPATH, index)
+                rng.random()  # the draw that decided it
+                k = int(rng.integers(len(rows)))
+                length, width, _ = self.obj.extent
+                radius = max(v.multipath_radius, v.multipath_share * 0.5 * math.hypot(length, width))
+                patch = on_object & var.disk(shape, (cols[k], rows[k]), radius * cam.fx / depth[window][rows[k], cols[k]])
+                field = var.smooth_field(shape, v.surface_cell, v.multipath_sigma, rng)
+                part[patch] += field[patch]
+        if camera == "top" and cv.glare_probability > 0:
+            rng = var.generator(seed, var.SOURCE_GLARE, index)
+            if rng.random() < cv.glare_probability:
+                marker, _ = self.sim.base_pose(self.rig.cavity_marker)
+                centre = np.linalg.inv(cam.world_from_camera) @ np.array([*marker, 1.0])
+                u = cam.cx + cam.fx * centre[0] / centre[2]
+                w = cam.cy + cam.fy * centre[1] / centre[2]
+                spot = seen & var.disk(depth.shape, (u, w), v.glare_radius * cam.fx / centre[2])
+                # A wrong match lies behind the surface, by the magnitude of a normal draw.
+                varied[spot] += abs(float(rng.standard_normal())) * v.glare_depth_error
+        return rgb, varied
+
+    def _object_pixels(self, depth: np.ndarray, cam) -> tuple[tuple[slice, slice], np.ndarray]:
+        """Where the object is in a fixed camera's image, without a segmentation render:
+        the window (rows, columns) its bounding box projects to, and in it the pixels whose
+        back-projection lies above the table within its footprint's circumcircle around
+        where it was put (shape of the window, bool)."""
+        length, width, height = self.obj.extent
+        reach = 0.5 * math.hypot(length, width) + 0.005
+        T = cam.world_from_camera
+        bx, by = self._base[0], self._base[1]
+        corners = np.array([[bx + sx * reach, by + sy * reach, z, 1.0] for sx in (-1, 1) for sy in (-1, 1) for z in (0.0, height + 0.01)])
+        in_camera = corners @ np.linalg.inv(T).T
+        h, w = depth.shape
+        if np.all(in_camera[:, 2] > 0.05):
+            u = cam.cx + cam.fx * in_camera[:, 0] / in_camera[:, 2]
+            v = cam.cy + cam.fy * in_camera[:, 1] / in_camera[:, 2]
+            r0, r1 = max(0, int(v.min()) - 2), min(h, int(v.max()) + 3)
+            c0, c1 = max(0, int(u.min()) - 2), min(w, int(u.max()) + 3)
+        else:  # a corner behind the camera: the whole image
+            r0, r1, c0, c1 = 0, h, 0, w
+        window = (slice(r0, r1), slice(c0, c1))
+        z = depth[window]
+        uu = np.arange(c0, c1, dtype=np.float64)[None, :]
+        vv = np.arange(r0, r1, dtype=np.float64)[:, None]
+        x = (uu - cam.cx) / cam.fx * z
+        y = (vv - cam.cy) / cam.fy * z
+        wx = T[0, 0] * x + T[0, 1] * y + T[0, 2] * z + T[0, 3]
+        wy = T[1, 0] * x + T[1, 1] * y + T[1, 2] * z + T[1, 3]
+        wz = T[2, 0] * x + T[2, 1] * y + T[2, 2] * z + T[2, 3]
+        near = (wx - bx) ** 2 + (wy - by) ** 2 <= reach**2
+        return window, (z > 0) & (wz > 0.001) & near
 
     def capture_later(self, camera: str) -> Callable[[], RGBDFrame]:
         """Note what ``camera`` sees now; return a function that images it when called.
@@ -256,19 +372,19 @@ class TwinBackend:
         imaged before the next placement.
         """
         cam = self.rig.camera(camera)
-        noted = (self._world_version, self._placement, self._pose(), int(self._rng.integers(2**63)), self._t)
+        noted = (self._world_version, self._placement, self._pose(), int(self._rng.integers(2**63)), self._t, self._next_capture())
 
         def image() -> RGBDFrame:
-            version, placement, pose, noise_seed, stamp = noted
+            version, placement, pose, noise_seed, stamp, index = noted
             if placement != self._placement:
                 raise RocsError("a noted twin frame must be imaged before the next placement")
             rng = np.random.default_rng(noise_seed)
             if version == self._world_version:
-                return self._image(cam, camera, rng, stamp)
+                return self._image(cam, camera, rng, stamp, index)
             now = self._pose()
             self._set_pose(pose)
             try:
-                return self._image(cam, camera, rng, stamp)
+                return self._image(cam, camera, rng, stamp, index)
             finally:
                 self._set_pose(now)
 

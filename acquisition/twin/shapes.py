@@ -207,7 +207,7 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
     p.setCollisionFilterGroupMask(body, -1, GROUP_BODY, GROUP_WORLD)
     p.setCollisionFilterGroupMask(body, 0, GROUP_CAP, GROUP_PLATE)
     p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=spec.rolling_friction, spinningFriction=0.0, restitution=0.0)
-    k = 1.0 / (1.0 / spec.stiffness + 1.0 / pad_stiffness) / CAP_CONTACT_POINTS
+    k = cap_contact_stiffness(spec.stiffness, pad_stiffness)
     p.changeDynamics(body, 0, lateralFriction=0.5, contactStiffness=k, contactDamping=k * damping_time)
     extent = rendered_extent(cls.shape, spec)
     top = extent[2]
@@ -227,6 +227,12 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
         capacity=capacity(cls.shape, spec),
         top_area=top_area(cls.shape, spec),
     )
+
+
+def cap_contact_stiffness(stiffness: float, pad_stiffness: float) -> float:
+    """Bullet's contact stiffness of each of the cap's contact points, N/m: the object's
+    top and the plate's facing in series, shared by the manifold's points."""
+    return 1.0 / (1.0 / stiffness + 1.0 / pad_stiffness) / CAP_CONTACT_POINTS
 
 
 def _rotation(q) -> np.ndarray:

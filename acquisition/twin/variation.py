@@ -1,0 +1,187 @@
+"""What makes one repetition differ from the next on the twin, beyond placement and pixel noise.
+
+The real robot's repetitions of one object vary (the paper's Table 2) because the world
+and the sensors differ a little every time: the object meets the ramp with another patch
+of its bottom, the press meets another spot of its top, the depth camera's error is
+spatially correlated and changes from capture to capture, a glossy top throws the
+projector's pattern back as glare, the exposure settles differently. Each of these is a
+named parameter here; the variation comes from the simulated world and sensors, never
+from noise on an extracted value.
+
+The parameters live in ``<catalog stem>_variation.yaml`` beside the catalog
+(``config/catalog/household_variation.yaml``), written by ``python -m
+acquisition.twin.calibrate`` from the real dataset's per-class variances; the catalog
+itself (written by ``python -m rocs.calibrate``) stays the objects' means. Without that
+file the twin varies only by placement and pixel noise, as before the file existed, and
+every number is what it was.
+
+Every source draws from its own generator, seeded by the experiment's seed, the source
+and (per capture) the capture's index within the placement: switching one source off
+leaves the others' draws, and the twin's older noise streams, exactly as they were.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+from pydantic import Field, model_validator
+
+from rocs.config import _Strict, load_yaml, validate
+from rocs.core.errors import RocsError
+
+# Stream ids of the sources' generators (never renumber: they fix the draws).
+SOURCE_FRICTION, SOURCE_STIFFNESS, SOURCE_RIPPLE, SOURCE_SURFACE, SOURCE_GLARE, SOURCE_EXPOSURE, SOURCE_MULTIPATH = 1, 2, 3, 4, 5, 6, 7
+
+
+class ClassVariation(_Strict):
+    """How much one class's objects vary from one repetition to the next (fitted per class
+    by ``python -m acquisition.twin.calibrate`` to the real Table 2 column named)."""
+
+    friction_sigma: float = Field(
+        0.0, ge=0, le=1.0,
+        description="log-normal spread of the static friction (and a ball's rolling resistance) per placement: the patch of the "
+        "bottom that meets the ramp (a sponge's pores, a box's printed and bare patches); fitted to the roughness column",
+    )
+    stiffness_sigma: float = Field(
+        0.0, ge=0, le=1.5,
+        description="log-normal spread of the top's contact stiffness per placement: where the press meets the top (a book's "
+        "spine or its pages, a tray's floor near or far from its walls); fitted to the rigidity column",
+    )
+    side_ripple: float = Field(
+        0.0, ge=0, le=0.01,
+        description="metres: standard deviation of the depth camera's short-wavelength error over the object's surface in the "
+        "side view, redrawn every capture (structured light on glossy print, foam, brushed metal, a curved rim); fitted to the "
+        "three size columns",
+    )
+    multipath_probability: float = Field(
+        0.0, ge=0, le=1.0,
+        description="chance per top capture that a patch of the top (a glossy or dark spot, a crease) interreflects the "
+        "projector's pattern, so that depth there is wrong by a smooth error of multipath_sigma; the top's normals then "
+        "disagree and the plane may be rejected; fitted to the flatness column",
+    )
+    glare_probability: float = Field(
+        0.0, ge=0, le=1.0,
+        description="chance per top capture that the top's gloss throws the projector's pattern back as glare around the "
+        "cavity marker (the specular point lies under the top camera, where the object and its marker are): the pattern is "
+        "matched at the wrong disparity there and depth reads glare_depth_error too far on average, so the marker's height is "
+        "wrong; fitted to the hollowness column",
+    )
+
+
+class TwinVariation(_Strict):
+    """The whole variation file: the sensor's own parameters and the classes'."""
+
+    description: str = ""
+    depth_ripple: float = Field(
+        0.0005, ge=0, le=0.01,
+        description="metres: standard deviation of the depth sensor's low-frequency error over the whole image, redrawn every "
+        "capture (PrimeSense sensors' depth error is spatially correlated at the millimetre level at 1 m: Smisek, Jancosek "
+        "and Pajdla 2011, Herrera, Kannala and Heikkila 2012); not fitted",
+    )
+    ripple_cell: int = Field(32, ge=2, le=512, description="pixels between the independent values of the low-frequency error (cubic interpolation between): 5.5 cm at 1 m")
+    surface_cell: int = Field(8, ge=2, le=512, description="pixels between the independent values of a class's surface error (1.4 cm at 1 m, below the 2 cm normal neighbourhood)")
+    glare_radius: float = Field(0.02, gt=0, le=0.2, description="metres: radius of a glare spot on the top, larger than the 3 cm cavity marker's inner half")
+    glare_depth_error: float = Field(
+        0.015, ge=0, le=0.1,
+        description="metres: scale of the depth error under a glare spot (the magnitude of a normal draw: the wrong match lies "
+        "behind the surface); chosen so that a closed top's marker reads below the 1 cm hollowness threshold about half the time",
+    )
+    multipath_radius: float = Field(0.03, gt=0, le=0.2, description="metres: the smallest radius of a multipath patch on the top")
+    multipath_share: float = Field(
+        0.4, ge=0, le=1.0,
+        description="a multipath patch's radius as a share of the footprint's half diagonal, when that is larger (a reflecting "
+        "panel grows with the object: a tray's lacquered floor, a book's glossy cover)",
+    )
+    multipath_sigma: float = Field(
+        0.005, ge=0, le=0.05,
+        description="metres: standard deviation of the smooth depth error in a multipath patch (surface_cell apart): its slopes "
+        "exceed the 15 degree normal tolerance over part of the patch, its heights stay within the 2 cm top band",
+    )
+    exposure_sigma: float = Field(
+        0.03, ge=0, le=0.5,
+        description="log-normal spread of the colour image's brightness per capture (auto exposure settling differently each "
+        "time; the markers' contrast changes with it); not fitted",
+    )
+    classes: dict[str, ClassVariation] = Field(default_factory=dict)
+
+    def of(self, class_name: str) -> ClassVariation:
+        """A class's parameters (none of its own: it varies by the sensor's parameters only)."""
+        return self.classes.get(class_name, _NO_CLASS_VARIATION)
+
+    @model_validator(mode="after")
+    def _cells_fit(self):
+        if self.surface_cell > self.ripple_cell:
+            raise ValueError(f"surface_cell ({self.surface_cell} px) must not exceed ripple_cell ({self.ripple_cell} px): the surface error is the finer one")
+        return self
+
+
+_NO_CLASS_VARIATION = ClassVariation()
+
+
+def variation_path(catalog: Path | str) -> Path:
+    """Where a catalog's variation file lies: ``<stem>_variation.yaml`` beside it."""
+    catalog = Path(catalog)
+    return catalog.with_name(f"{catalog.stem}_variation.yaml")
+
+
+def load_variation(path: Path | str, classes: set[str] | None = None) -> TwinVariation:
+    """Load and validate a variation file.
+
+    Args:
+        path: the YAML file.
+        classes: the catalog's classes; a class the file names that the catalog lacks is
+            an error (a typo would otherwise vary nothing, silently).
+
+    Raises:
+        RocsError: naming the file and the key.
+    """
+    path = Path(path)
+    variation = validate(TwinVariation, load_yaml(path), path)
+    if classes is not None:
+        unknown = sorted(set(variation.classes) - set(classes))
+        if unknown:
+            raise RocsError(f"{path}: key classes.{unknown[0]}: the catalog has no class {unknown[0]!r} (it has {', '.join(sorted(classes))})")
+    return variation
+
+
+def variation_for(catalog: Path | str, classes: set[str]) -> TwinVariation | None:
+    """The variation file beside ``catalog``, or None when there is none (the twin then
+    varies as it did before variation files existed)."""
+    path = variation_path(catalog)
+    if not path.exists():
+        return None
+    return load_variation(path, classes)
+
+
+def generator(seed: int, source: int, index: int = 0) -> np.random.Generator:
+    """The generator of one source's draws for one placement (and capture ``index``)."""
+    return np.random.default_rng([int(seed), source, index])
+
+
+def lognormal_factor(sigma: float, rng: np.random.Generator) -> float:
+    """A multiplicative spread with median 1: exp(sigma * N(0, 1))."""
+    return float(np.exp(sigma * rng.standard_normal()))
+
+
+def smooth_field(shape: tuple[int, int], cell: int, sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """A spatially correlated random field: independent N(0, sigma^2) values every ``cell``
+    pixels, cubic-interpolated in between (cheap: one small draw and one resize).
+
+    Returns:
+        Shape ``shape`` (h, w), float64 metres.
+    """
+    h, w = shape
+    grid = rng.standard_normal((h // cell + 3, w // cell + 3)) * sigma
+    # The grid's outer values lie half a cell beyond the image: no edge pixel sits on a knot.
+    full = cv2.resize(grid, ((grid.shape[1] - 1) * cell, (grid.shape[0] - 1) * cell), interpolation=cv2.INTER_CUBIC)
+    off = cell // 2
+    return full[off : off + h, off : off + w]
+
+
+def disk(shape: tuple[int, int], centre: tuple[float, float], radius: float) -> np.ndarray:
+    """Boolean mask (h, w) of the pixels within ``radius`` pixels of ``centre`` (u, v)."""
+    mask = np.zeros(shape, dtype=np.uint8)
+    cv2.circle(mask, (int(round(centre[0])), int(round(centre[1]))), max(1, int(round(radius))), 1, thickness=-1)
+    return mask.astype(bool)

@@ -1,0 +1,319 @@
+"""Fit the twin's repetition-to-repetition variation to the real robot's (the paper's Table 2).
+
+``python -m acquisition.twin.calibrate`` (this module's :func:`main`) runs the twin on a
+subset of the catalog (the first few instances of every class, ten repetitions each),
+computes its Table 2 with :func:`rocs.evaluation.stability.stability_table` and adjusts
+each class's variation parameters (:class:`acquisition.twin.variation.ClassVariation`)
+towards the real Table 2 of a store imported from the RoCS dataset (``rocs import-rocs
+data/rocs-dataset runs/real``). Every parameter drives one column of its class:
+
+============================ =============================
+parameter                    column it is fitted to
+============================ =============================
+``friction_sigma``           roughness
+``stiffness_sigma``          rigidity
+``side_ripple``              size_length, size_width, size_height
+``multipath_probability``    flatness, size_width, size_height
+``multipath_probability``    flatness
+``glare_probability``        hollowness
+============================ =============================
+
+The response model is ``variance = base + gain * param^e`` (``e = 2`` for a spread,
+``1`` for a probability): with the base (what placement and pixel noise give alone) small
+next to the target, the update ``param *= (target / measured)^(1/e)`` (each step's factor
+held to [1/4, 4], the parameter to its bounds) converges in two to four iterations. A
+column whose real variance is 0 gets its parameter set to 0. The fitted file is written
+beside the catalog with a header saying when and how it was fitted. ``--compare RUN``
+prints a twin run's Table 2 against the real one, class by class and property by
+property, with the issue's acceptance figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from acquisition.twin.variation import ClassVariation, TwinVariation, load_variation, variation_path
+from rocs.config import RocsConfig, load_config
+from rocs.core.errors import RocsError
+from rocs.evaluation.samples import COLUMNS, physical_samples
+from rocs.evaluation.stability import MEAN_ROW, stability_table
+from rocs.evaluation.table import Table
+from rocs.store import Store
+
+# Which Table 2 column each class parameter is fitted to, the exponent of its response and
+# where a parameter at 0 starts when its column needs variance.
+FITTED: dict[str, tuple[tuple[str, ...], int, float]] = {
+    "friction_sigma": (("roughness",), 2, 0.1),
+    "stiffness_sigma": (("rigidity",), 2, 0.1),
+    "side_ripple": (("size_length", "size_width", "size_height"), 2, 0.002),
+    "multipath_probability": (("flatness",), 1, 0.2),
+    "glare_probability": (("hollowness",), 1, 0.05),
+}
+MAX_STEP = 4.0  # the most one iteration multiplies or divides a parameter by
+ZERO = 1e-5  # a real 0 is met when the twin stays at or below this
+PROP_FACTOR, CELL_FACTOR, CELL_SHARE = 2.0, 3.0, 0.75  # the issue's acceptance figures
+
+
+def real_table(real_run: Path) -> Table:
+    """Table 2 of a store (the real robot's, from ``rocs import-rocs``)."""
+    real_run = Path(real_run)
+    if not (real_run / "store.sqlite").exists():
+        raise RocsError(f"{real_run}: no store.sqlite; make the real one with `rocs import-rocs data/rocs-dataset {real_run}`")
+    with Store(real_run) as store:
+        return stability_table(physical_samples(store))
+
+
+def run_table(run_dir: Path) -> Table:
+    """Table 2 of a twin run's store."""
+    return run_tables(run_dir)[0]
+
+
+def run_tables(run_dir: Path) -> tuple[Table, dict[tuple[str, str], float]]:
+    """Table 2 of a twin run's store and its class means, ``{(class, column): mean}``."""
+    run_dir = Path(run_dir)
+    if not (run_dir / "store.sqlite").exists():
+        raise RocsError(f"{run_dir}: no store.sqlite (not a run directory)")
+    with Store(run_dir) as store:
+        samples = physical_samples(store)
+    instances, X = samples.means()
+    of_class = np.array([samples.classes[i] for i in instances])
+    means = {(cls, column): float(np.nanmean(X[of_class == cls, c])) for cls in samples.class_names for c, column in enumerate(COLUMNS)}
+    return stability_table(samples), means
+
+
+def dump_variation(variation: TwinVariation) -> dict:
+    """A variation as the YAML-ready dict the file holds."""
+    out = variation.model_dump(mode="json")
+    out["classes"] = {cls: {k: round(v, 6) for k, v in params.items()} for cls, params in sorted(out["classes"].items())}
+    return out
+
+
+def write_variation(path: Path, variation: TwinVariation, header: str) -> None:
+    """Write a variation file: ``header`` as comment lines, then the parameters."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
+    path.write_text(comment + yaml.safe_dump(dump_variation(variation), sort_keys=False, width=120), encoding="utf-8")
+
+
+def measure(
+    cfg: RocsConfig, catalog: Path, variation: TwinVariation, work: Path, *, classes: list[str] | None, instances: int, repetitions: int, workers: int
+) -> tuple[Table, dict[tuple[str, str], float]]:
+    """The twin's Table 2 (and class means, see :func:`run_tables`) with ``variation``: the
+    catalog and the variation are copied into ``work`` (a fresh directory) and the subset
+    acquired into ``work/run``."""
+    from rocs.pipeline import acquire
+
+    work.mkdir(parents=True, exist_ok=False)
+    local = work / Path(catalog).name
+    shutil.copyfile(catalog, local)
+    write_variation(variation_path(local), variation, "candidate of python -m acquisition.twin.calibrate")
+    run_cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": local})})
+    acquire(run_cfg, work / "run", classes=classes, instances=instances, repetitions=repetitions, workers=workers)
+    return run_tables(work / "run")
+
+
+def seeded(variation: TwinVariation, real: Table, classes: list[str]) -> TwinVariation:
+    """``variation`` with every parameter that is 0 but whose columns vary on the real robot
+    set to its starting value (so that the first measurement shows how it responds)."""
+    out = {}
+    for cls in classes:
+        params = variation.of(cls).model_dump()
+        for name, (columns, _, start) in FITTED.items():
+            if params[name] <= 0 and any(real.cell(cls, c) > ZERO for c in columns if cls in real.rows):
+                params[name] = start
+        out[cls] = ClassVariation(**params)
+    return variation.model_copy(update={"classes": {**variation.classes, **out}})
+
+
+def update(variation: TwinVariation, twin: Table, real: Table, means: dict[tuple[str, str], float] | None = None) -> TwinVariation:
+    """One step of the fit: every fitted parameter of every class moved by
+    ``(target / measured)^(1/e)`` (see the module's docstring).
+
+    A parameter whose columns did not vary at all is multiplied by the largest step (a
+    rare event may not have happened in a small run), unless the twin's class mean is 0 in
+    all of them (``means``): a sanitized 0 that no noise can change (a round top's plane is
+    rejected however its depth is disturbed), so the source is switched off.
+    """
+    classes = {}
+    for cls in twin.rows:
+        if cls == MEAN_ROW or cls not in real.rows:
+            continue
+        params = variation.of(cls).model_dump()
+        for name, (columns, exponent, start) in FITTED.items():
+            pairs = [(real.cell(cls, c), twin.cell(cls, c)) for c in columns]
+            pairs = [(t, m) for t, m in pairs if np.isfinite(t) and np.isfinite(m)]
+            if not pairs:
+                continue
+            wanted = [(t, m) for t, m in pairs if t > ZERO]
+            if not wanted:
+                params[name] = 0.0  # the real robot's repetitions do not vary here
+                continue
+            if params[name] <= 0:
+                continue  # off (set so by a seeding or an earlier step): stays off
+            responding = [(t, m) for t, m in wanted if m > 0]
+            if not responding:
+                if means is not None and all(means.get((cls, c), 0.0) == 0.0 for c in columns):
+                    params[name] = 0.0  # cannot reach this class's column: would only disturb others
+                    continue
+                factor = MAX_STEP
+            else:
+                # Several columns: the geometric mean of their ratios.
+                logs = [math.log(t / m) for t, m in responding]
+                factor = math.exp(sum(logs) / len(logs)) ** (1.0 / exponent)
+            value = params[name] * min(MAX_STEP, max(1.0 / MAX_STEP, factor))
+            bound = min((m.le for m in ClassVariation.model_fields[name].metadata if getattr(m, "le", None) is not None), default=math.inf)
+            params[name] = float(min(value, bound))
+        classes[cls] = ClassVariation(**params)
+    merged = {**variation.classes, **classes}
+    return variation.model_copy(update={"classes": merged})
+
+
+def comparison(twin: Table, real: Table) -> list[tuple[str, str, float, float, float]]:
+    """``(class, column, twin, real, ratio)`` for every class both tables have and every
+    column, the prop_mean row last; the ratio is twin / real (inf for a real 0)."""
+    rows = []
+    for cls in [r for r in real.rows if r in twin.rows and r != MEAN_ROW] + [MEAN_ROW]:
+        for column in COLUMNS:
+            t, r = twin.cell(cls, column), real.cell(cls, column)
+            ratio = t / r if r > 0 else (1.0 if t <= ZERO else math.inf)
+            rows.append((cls, column, t, r, ratio))
+    return rows
+
+
+def acceptance(rows: list[tuple[str, str, float, float, float]]) -> dict:
+    """The issue's figures: prop_mean columns within a factor of 2, the share of class
+    cells within a factor of 3 (real 0: twin <= 1e-5)."""
+    mean = [r for r in rows if r[0] == MEAN_ROW]
+    cells = [r for r in rows if r[0] != MEAN_ROW]
+
+    def within(row, factor):
+        _, _, t, real, ratio = row
+        if real <= 0:
+            return t <= ZERO
+        return 1.0 / factor <= ratio <= factor
+
+    good_cells = [within(r, CELL_FACTOR) for r in cells if np.isfinite(r[2])]
+    return {
+        "prop_mean_within": sum(within(r, PROP_FACTOR) for r in mean),
+        "prop_mean_columns": len(mean),
+        "cells_within": sum(good_cells),
+        "cells": len(good_cells),
+        "share": sum(good_cells) / len(good_cells) if good_cells else 0.0,
+        "zero_cells_met": sum(within(r, 1.0) for r in cells if r[3] <= 0),
+        "zero_cells": sum(1 for r in cells if r[3] <= 0),
+    }
+
+
+def format_comparison(rows: list[tuple[str, str, float, float, float]], title: str = "") -> str:
+    """The comparison as text: one line per class and column, then the acceptance figures."""
+    lines = [title] if title else []
+    lines.append(f"{'class':12s} {'column':12s} {'twin':>10s} {'real':>10s} {'ratio':>8s}")
+    for cls, column, t, r, ratio in rows:
+        ratio_text = "inf" if math.isinf(ratio) else f"{ratio:.2f}"
+        lines.append(f"{cls:12s} {column:12s} {t:10.6f} {r:10.6f} {ratio_text:>8s}")
+    a = acceptance(rows)
+    lines.append(
+        f"prop_mean within x{PROP_FACTOR:g}: {a['prop_mean_within']}/{a['prop_mean_columns']} columns; "
+        f"class cells within x{CELL_FACTOR:g}: {a['cells_within']}/{a['cells']} ({a['share']:.0%}, target {CELL_SHARE:.0%}); "
+        f"real-0 cells at <= {ZERO:g}: {a['zero_cells_met']}/{a['zero_cells']}"
+    )
+    return "\n".join(lines)
+
+
+def calibrate(
+    cfg: RocsConfig,
+    catalog: Path,
+    real: Table,
+    start: TwinVariation,
+    work: Path,
+    *,
+    classes: list[str] | None = None,
+    instances: int = 3,
+    repetitions: int = 10,
+    workers: int = 2,
+    iterations: int = 3,
+    log=print,
+) -> tuple[TwinVariation, list[tuple[TwinVariation, Table]]]:
+    """Fit ``start`` to ``real`` by ``iterations`` measure-and-update steps.
+
+    Returns:
+        ``(fitted, history)``: the variation after the last update and, per iteration,
+        the variation measured and the twin's Table 2 with it.
+    """
+    from acquisition.twin.catalog import load_catalog
+
+    names = classes or sorted(load_catalog(catalog).classes)
+    variation = seeded(start, real, [c for c in names if c in real.rows])
+    history = []
+    for k in range(iterations):
+        twin, means = measure(cfg, catalog, variation, Path(work) / f"iteration-{k + 1}", classes=classes, instances=instances, repetitions=repetitions, workers=workers)
+        history.append((variation, twin))
+        log(format_comparison(comparison(twin, real), f"iteration {k + 1} of {iterations}: twin ({instances} instance(s) per class x {repetitions}) against real"))
+        variation = update(variation, twin, real, means)
+    return variation, history
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m acquisition.twin.calibrate", description=__doc__.splitlines()[0])
+    parser.add_argument("--real", type=Path, default=Path("runs/real"), help="the real store (rocs import-rocs data/rocs-dataset DIR)")
+    parser.add_argument("--config", type=Path, default=Path("config/rocs.yaml"))
+    parser.add_argument("--catalog", type=Path, default=None, help="the twin's catalog (default: the config's); the variation file is written beside it")
+    parser.add_argument("--out", type=Path, default=None, help="the variation file (default: <catalog stem>_variation.yaml beside the catalog)")
+    parser.add_argument("--start", type=Path, default=None, help="start from this variation file (default: the existing --out, else nothing varies)")
+    parser.add_argument("--classes", type=str, default=None, help="comma-separated classes (default: all)")
+    parser.add_argument("--instances", type=int, default=3, help="the first N instances of each class")
+    parser.add_argument("--repetitions", type=int, default=10)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--iterations", type=int, default=3)
+    parser.add_argument("--work", type=Path, default=None, help="keep the iterations' runs here (default: a temporary directory)")
+    parser.add_argument("--compare", type=Path, default=None, metavar="RUN", help="instead, print RUN's Table 2 against the real one")
+    args = parser.parse_args(argv)
+    try:
+        real = real_table(args.real)
+        if args.compare is not None:
+            print(format_comparison(comparison(run_table(args.compare), real), f"{args.compare} (twin) against {args.real} (real): variance per class and column"))
+            return 0
+        if args.instances < 1 or args.repetitions < 2 or args.workers < 1 or args.iterations < 1:
+            raise RocsError("--instances, --workers and --iterations must be at least 1 and --repetitions at least 2 (a variance needs two)")
+        cfg = load_config(args.config)
+        catalog = args.catalog or cfg.acquisition.catalog
+        out = args.out or variation_path(catalog)
+        from acquisition.twin.catalog import load_catalog
+
+        names = set(load_catalog(catalog).classes)
+        start_file = args.start or (out if out.exists() else None)
+        start = load_variation(start_file, names) if start_file is not None else TwinVariation()
+        classes = args.classes.split(",") if args.classes else None
+        with tempfile.TemporaryDirectory(prefix="rocs-twin-calibrate-") as tmp:
+            work = args.work or Path(tmp)
+            fitted, history = calibrate(
+                cfg, catalog, real, start, work, classes=classes, instances=args.instances, repetitions=args.repetitions, workers=args.workers, iterations=args.iterations
+            )
+        last = history[-1][1]
+        a = acceptance(comparison(last, real))
+        stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        header = (
+            f"Generated by `python -m acquisition.twin.calibrate` on {stamp}; edit the calibration, not this file.\n"
+            f"Fitted to the real Table 2 of {args.real} ({args.iterations} iteration(s), the first {args.instances} instance(s) of "
+            f"{'every class' if classes is None else ', '.join(classes)} x {args.repetitions} repetitions, {args.workers} worker(s)),\n"
+            f"from {start_file or 'no variation'}; each class parameter scaled by (real / twin variance)^(1/e) of its column.\n"
+            f"Last measured iteration: prop_mean within x2 in {a['prop_mean_within']}/{a['prop_mean_columns']} columns, "
+            f"class cells within x3: {a['cells_within']}/{a['cells']} ({a['share']:.0%})."
+        )
+        description = "Repetition-to-repetition variation of the twin, fitted to the real robot's Table 2 by python -m acquisition.twin.calibrate."
+        write_variation(out, fitted.model_copy(update={"description": description}), header)
+        print(f"wrote {out}")
+        return 0
+    except RocsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
