@@ -49,14 +49,17 @@ from rocs.evaluation.stability import MEAN_ROW, stability_table
 from rocs.evaluation.table import Table
 from rocs.store import Store
 
-# Which Table 2 column each class parameter is fitted to, the exponent of its response and
-# where a parameter at 0 starts when its column needs variance.
-FITTED: dict[str, tuple[tuple[str, ...], int, float]] = {
-    "friction_sigma": (("roughness",), 2, 0.1),
-    "stiffness_sigma": (("rigidity",), 2, 0.1),
-    "side_ripple": (("size_length", "size_width", "size_height"), 2, 0.002),
-    "multipath_probability": (("flatness",), 1, 0.2),
-    "glare_probability": (("hollowness",), 1, 0.05),
+# Which Table 2 columns each class parameter is fitted to, the exponent of its response,
+# where a parameter at 0 starts when its columns need variance, and whether a class whose
+# twin values are 0 throughout cannot be reached by it (flatness: noise only ever rejects a
+# plane; a round top's is rejected already. A closed top's hollowness is 0 too, but glare
+# can make it read otherwise).
+FITTED: dict[str, tuple[tuple[str, ...], int, float, bool]] = {
+    "friction_sigma": (("roughness",), 2, 0.1, False),
+    "stiffness_sigma": (("rigidity",), 2, 0.1, False),
+    "side_ripple": (("size_length", "size_width", "size_height"), 2, 0.002, False),
+    "multipath_probability": (("flatness",), 1, 0.2, True),
+    "glare_probability": (("hollowness",), 1, 0.1, False),
 }
 MAX_STEP = 4.0  # the most one iteration multiplies or divides a parameter by
 ZERO = 1e-5  # a real 0 is met when the twin stays at or below this
@@ -128,7 +131,7 @@ def seeded(variation: TwinVariation, real: Table, classes: list[str]) -> TwinVar
     out = {}
     for cls in classes:
         params = variation.of(cls).model_dump()
-        for name, (columns, _, start) in FITTED.items():
+        for name, (columns, _, start, _) in FITTED.items():
             if params[name] <= 0 and any(real.cell(cls, c) > ZERO for c in columns if cls in real.rows):
                 params[name] = start
         out[cls] = ClassVariation(**params)
@@ -140,29 +143,31 @@ def update(variation: TwinVariation, twin: Table, real: Table, means: dict[tuple
     ``(target / measured)^(1/e)`` (see the module's docstring).
 
     A parameter whose columns did not vary at all is multiplied by the largest step (a
-    rare event may not have happened in a small run), unless the twin's class mean is 0 in
-    all of them (``means``): a sanitized 0 that no noise can change (a round top's plane is
-    rejected however its depth is disturbed), so the source is switched off.
+    rare event may not have happened in a small run), unless it is one that cannot reach
+    a class whose twin values are 0 throughout (``means``; a round top's plane is rejected
+    however its depth is disturbed): then the source is switched off.
     """
     classes = {}
     for cls in twin.rows:
         if cls == MEAN_ROW or cls not in real.rows:
             continue
         params = variation.of(cls).model_dump()
-        for name, (columns, exponent, start) in FITTED.items():
+        for name, (columns, exponent, _, zero_unreachable) in FITTED.items():
             pairs = [(real.cell(cls, c), twin.cell(cls, c)) for c in columns]
             pairs = [(t, m) for t, m in pairs if np.isfinite(t) and np.isfinite(m)]
             if not pairs:
                 continue
-            wanted = [(t, m) for t, m in pairs if t > ZERO]
-            if not wanted:
+            # Every column the real robot varies in at all counts (a real 5e-6 held against a
+            # twin's 3e-3 matters), but one that stays within ZERO does not ask for variation.
+            wanted = [(t, m) for t, m in pairs if t > 0]
+            if all(t <= ZERO for t, _ in pairs):
                 params[name] = 0.0  # the real robot's repetitions do not vary here
                 continue
             if params[name] <= 0:
                 continue  # off (set so by a seeding or an earlier step): stays off
             responding = [(t, m) for t, m in wanted if m > 0]
             if not responding:
-                if means is not None and all(means.get((cls, c), 0.0) == 0.0 for c in columns):
+                if zero_unreachable and means is not None and all(means.get((cls, c), 0.0) == 0.0 for c in columns):
                     params[name] = 0.0  # cannot reach this class's column: would only disturb others
                     continue
                 factor = MAX_STEP

@@ -50,7 +50,7 @@ class ClassVariation(_Strict):
         "spine or its pages, a tray's floor near or far from its walls); fitted to the rigidity column",
     )
     side_ripple: float = Field(
-        0.0, ge=0, le=0.01,
+        0.0, ge=0, le=0.005,
         description="metres: standard deviation of the depth camera's short-wavelength error over the object's surface in the "
         "side view, redrawn every capture (structured light on glossy print, foam, brushed metal, a curved rim); fitted to the "
         "three size columns",

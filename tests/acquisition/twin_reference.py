@@ -1,7 +1,7 @@
 """The stored values of a small fixed-seed twin acquisition, as JSON.
 
-``python tests/acquisition/twin_reference.py OUT.json`` (from the repository root, with
-the code to be recorded first on the path) acquires two classes x one instance x one
+``python tests/acquisition/twin_reference.py OUT.json [--variation]`` (from the repository
+root, with the code to be recorded first on the path) acquires two classes x one instance x one
 repetition on the twin with the default configuration and writes every stored
 observation, measurement and ground-truth row. ``tests/data/twin_reference.json`` was
 made this way at commit ab8af25 and ``twin_reference_54fc479.json`` at 54fc479 (before
@@ -11,7 +11,11 @@ compares, so a refactoring that changes one stored number fails.
 The objects are those of ``tests/data/twin_reference_catalog.yaml``, the household catalog
 as it was identified when the references were made (from real medians, before the
 per-class rig corrections of rocs.calibrate's fourth step): the references pin the twin's
-code, and a new identification of the catalog is not a refactoring.
+code, and a new identification of the catalog is not a refactoring. That catalog has no
+variation file beside it, so the twin varies as it did before variation files existed;
+``--variation`` acquires with the shipped ``config/catalog/household_variation.yaml``
+beside a copy of it instead (``twin_reference_variation.json``, made when that file was
+fitted).
 """
 
 from __future__ import annotations
@@ -46,18 +50,28 @@ def stored_values(run_dir: Path) -> dict:
     return {"observations": [list(r) for r in observations], "measurements": [list(r) for r in measurements], "ground_truth": [list(r) for r in truth]}
 
 
-def acquire_reference(run_dir: Path) -> dict:
-    """Acquire the reference selection into ``run_dir`` and return its stored values."""
+def acquire_reference(run_dir: Path, variation: bool = False) -> dict:
+    """Acquire the reference selection into ``run_dir`` and return its stored values; with
+    ``variation``, with the shipped variation file beside a copy of the reference catalog."""
+    import shutil
+
+    from acquisition.twin.variation import variation_path
     from rocs.config import load_config
     from rocs.pipeline import acquire
 
+    catalog = ROOT / "tests" / "data" / "twin_reference_catalog.yaml"
+    if variation:
+        beside = Path(run_dir).parent / f"{Path(run_dir).name}-catalog"
+        beside.mkdir(parents=True, exist_ok=True)
+        catalog = Path(shutil.copy(catalog, beside / catalog.name))
+        shutil.copy(variation_path(ROOT / "config" / "catalog" / "household.yaml"), variation_path(catalog))
     cfg = load_config(ROOT / "config" / "rocs.yaml")
-    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": ROOT / "tests" / "data" / "twin_reference_catalog.yaml"})})
+    cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
     acquire(cfg, run_dir, classes=REFERENCE_CLASSES, instances=1, repetitions=1)
     return stored_values(run_dir)
 
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory() as tmp:
-        values = acquire_reference(Path(tmp) / "run")
+        values = acquire_reference(Path(tmp) / "run", variation="--variation" in sys.argv[2:])
     Path(sys.argv[1]).write_text(json.dumps(values, indent=1) + "\n")

@@ -160,6 +160,13 @@ def test_smooth_field_is_correlated_and_of_the_asked_spread():
     assert abs(np.corrcoef(field[:, :-96].ravel(), field[:, 96:].ravel())[0, 1]) < 0.3
 
 
+def test_the_shipped_variation_file_is_valid_and_beside_the_catalog():
+    path = variation_path(CATALOG)
+    assert path.name == "household_variation.yaml"
+    variation = variation_for(CATALOG, set(load_catalog(CATALOG).classes))
+    assert variation is not None and set(variation.classes) <= set(load_catalog(CATALOG).classes)
+
+
 def test_no_variation_file_means_no_variation(tmp_path):
     catalog = tmp_path / "mine.yaml"
     catalog.write_text(CATALOG.read_text())
