@@ -12,7 +12,7 @@ on which actor ran it or after which other job, so the store ends with the same 
 a local run; only the order of completion differs.
 
 Every node of a cluster needs the same RoCS installed (``pip install 'rocs[ray]'``); the
-catalog is sent to the workers with the configuration. Raw data and previews
+catalog (and the twin's variation file beside it) is sent to the workers with the configuration. Raw data and previews
 (``keep_raw``, ``preview``) are written by the node that ran the job, so give a run
 directory on a shared filesystem (recordings for the rosbag backend, too).
 """
@@ -29,6 +29,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from acquisition.backend import BACKENDS
+from acquisition.twin.variation import variation_path
 from rocs.config import RocsConfig
 from rocs.core.errors import RocsError
 from rocs.repetition import Job, RepetitionResult, Unit, Worker
@@ -59,27 +60,43 @@ class _Worker:
         self.keep_raw, self.preview = keep_raw, preview
         self.worker: Worker | None = None
 
-    def _start(self, catalog_text: str | None) -> Worker:
+    def _start(self, catalog_files: tuple[str, str | None] | None) -> Worker:
         cfg = RocsConfig.model_validate_json(self.cfg_json)
-        if catalog_text is not None:
-            # The catalog travels with the job: a worker's node need not have the driver's
-            # file, nor its working directory (a relative catalog path would miss). The copy
-            # is named by content, so the actors of a node share one file and runs add none.
-            digest = hashlib.sha256(catalog_text.encode()).hexdigest()[:16]
+        if catalog_files is not None:
+            # The catalog and its variation file travel with the job: a worker's node need
+            # not have the driver's files, nor its working directory (a relative catalog
+            # path would miss). The copies are named by content, so the actors of a node
+            # share them and runs add none; the variation file keeps its name beside the
+            # catalog, where the twin looks for it.
+            catalog_text, variation_text = catalog_files
+            digest = hashlib.sha256(f"{catalog_text}\0{variation_text or ''}".encode()).hexdigest()[:16]
             catalog = Path(tempfile.gettempdir()) / f"rocs-catalog-{digest}.yaml"
-            if not catalog.exists():
-                partial = catalog.with_suffix(f".{os.getpid()}.part")
-                partial.write_text(catalog_text, encoding="utf-8")
-                os.replace(partial, catalog)
+            if variation_text is not None:
+                _write_once(variation_path(catalog), variation_text)
+            _write_once(catalog, catalog_text)
             cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
         return Worker(Job(cfg, self.backend_name, self.run_dir, self.keep_raw, self.preview))
 
-    def run(self, catalog_text: str | None, instance: str, cls: str, repetition: int) -> RepetitionResult:
+    def run(self, catalog_files: tuple[str, str | None] | None, instance: str, cls: str, repetition: int) -> RepetitionResult:
         """One job; the first builds the backend (the catalog comes with every job, by
         reference, so that a restarted worker has it too)."""
         if self.worker is None:
-            self.worker = self._start(catalog_text)
+            self.worker = self._start(catalog_files)
         return self.worker.run(instance, cls, repetition)
+
+
+def _write_once(path: Path, text: str) -> None:
+    if not path.exists():
+        partial = path.with_suffix(f".{os.getpid()}.part")
+        partial.write_text(text, encoding="utf-8")
+        os.replace(partial, path)
+
+
+def _read(path: Path | str, what: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RocsError(f"{path}: cannot read the {what} ({exc.strerror})") from None
 
 
 def _check_reachable(address: str) -> None:
@@ -145,12 +162,11 @@ class RayExecutor:
         jobs = deque((instance, cls, rep) for instance, cls, reps in units for rep in reps)
         if not jobs:
             return
-        catalog_text = None  # recordings and robots need no catalog file
+        catalog_files = None  # recordings and robots need no catalog file
         if BACKENDS.get(job.backend).ships_catalog:
-            try:
-                catalog_text = Path(cfg.acquisition.catalog).read_text(encoding="utf-8")
-            except OSError as exc:
-                raise RocsError(f"{cfg.acquisition.catalog}: cannot read the catalog ({exc.strerror})") from None
+            catalog_files = (_read(cfg.acquisition.catalog, "catalog"), None)
+            if variation_path(cfg.acquisition.catalog).exists():
+                catalog_files = (catalog_files[0], _read(variation_path(cfg.acquisition.catalog), "variation file"))
         ray, started_here = connect(self.address, workers)
         actors = []
         try:
@@ -162,7 +178,7 @@ class RayExecutor:
             # skips what is already stored. A job that raises is not retried: it would again.
             actor_cls = ray.remote(num_cpus=1, max_restarts=ACTOR_RESTARTS, max_task_retries=ACTOR_RESTARTS)(_Worker)
             n = min(workers, len(jobs))
-            catalog_ref = ray.put(catalog_text)  # once, however many actors read it
+            catalog_ref = ray.put(catalog_files)  # once, however many actors read it
             run_dir_text = str(Path(job.run_dir).resolve())
             actors = [actor_cls.remote(cfg.model_dump_json(), job.backend, run_dir_text, job.keep_raw, job.preview) for _ in range(n)]
             in_flight: dict = {}

@@ -19,6 +19,7 @@ from typer.testing import CliRunner
 
 from acquisition.catalog_generate import generate_catalog, write_catalog
 from acquisition.twin.catalog import load_catalog
+from acquisition.twin.variation import variation_path
 from rocs.cli import app
 from rocs.config import RocsConfig, load_config
 from rocs.core.errors import RocsError
@@ -34,7 +35,14 @@ def _config(tmp_path: Path) -> RocsConfig:
     """The default configuration on a generated catalog, with smaller images and fewer
     RANSAC iterations: both runs use it, and the comparison needs no more."""
     catalog = tmp_path / "generated.yaml"
-    write_catalog(generate_catalog(load_catalog(ROOT / "config" / "catalog" / "household.yaml"), classes=2, instances=2, seed=4), catalog)
+    generated = generate_catalog(load_catalog(ROOT / "config" / "catalog" / "household.yaml"), classes=2, instances=2, seed=4)
+    write_catalog(generated, catalog)
+    # The shipped repetition-to-repetition variation beside it, as the twin finds it: the Ray
+    # workers must vary as the local run does.
+    variation = yaml.safe_load((ROOT / "config" / "catalog" / "household_variation.yaml").read_text())
+    variation["classes"] = {c: v for c, v in variation["classes"].items() if c in generated.classes}
+    assert variation["classes"], "the generated classes must have a variation to compare"
+    variation_path(catalog).write_text(yaml.safe_dump(variation))
     data = load_config(ROOT / "config" / "rocs.yaml").model_dump(mode="json")
     # Relative, as config/rocs.yaml gives it: the Ray workers get the catalog itself.
     data["acquisition"]["catalog"] = os.path.relpath(catalog)
