@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import hashlib
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -87,6 +88,23 @@ def _one_robot_per_instance(store: Store, selection: list[tuple[str, str]], robo
             )
 
 
+def catalog_details(cfg: RocsConfig) -> dict:
+    """What a catalog backend's numbers depend on beyond the configuration, for the run's
+    record: the SHA-256 of the catalog and of the variation file beside it, and the
+    variation's validated parameters (a calibration continues from a run with them:
+    ``python -m acquisition.twin.calibrate --update-from RUN``)."""
+    from acquisition.twin.catalog import load_catalog
+    from acquisition.twin.variation import load_variation, variation_path
+
+    catalog = Path(cfg.acquisition.catalog)
+    out = {"catalog_sha256": hashlib.sha256(catalog.read_bytes()).hexdigest(), "variation_sha256": None, "variation": None}
+    path = variation_path(catalog)
+    if path.exists():
+        out["variation_sha256"] = hashlib.sha256(path.read_bytes()).hexdigest()
+        out["variation"] = load_variation(path, set(load_catalog(catalog).classes)).model_dump(mode="json")
+    return out
+
+
 def acquire(
     cfg: RocsConfig,
     run_dir: Path,
@@ -157,7 +175,8 @@ def acquire(
                 config=cfg.model_dump(mode="json"),
                 config_hash=cfg.digest(),
                 seeds={"acquisition": cfg.acquisition.seed, "extraction": cfg.extraction.seed},
-                details={"backend": backend, "classes": classes, "instances": instances, "repetitions": repetitions, "workers": workers, "executor": executor, "planned": total},
+                details={"backend": backend, "classes": classes, "instances": instances, "repetitions": repetitions, "workers": workers, "executor": executor, "planned": total,
+                         **(catalog_details(cfg) if backend_type.ships_catalog else {})},
             )
         if limit is not None:
             units = _truncate(units, limit)

@@ -3,6 +3,7 @@ whose parameters move the twin's Table 2 towards the real one, and --compare rep
 
 from __future__ import annotations
 
+import hashlib
 import math
 
 import pytest
@@ -52,6 +53,18 @@ def test_one_iteration_writes_a_valid_file_that_moves_the_variance_towards_the_r
     before = run_table(work / "iteration-1" / "run")
     after, _ = measure(load_config(DEFAULT_CONFIG), CATALOG, fitted, tmp_path / "after", classes=["book"], instances=1, repetitions=3, workers=1)
     assert _log_ratio(after, real, "book", "rigidity") < _log_ratio(before, real, "book", "rigidity")
+    # The run records the variation it was acquired with, so one update step can be taken
+    # from it later: from the iteration's run it is exactly the iteration's own update.
+    run = work / "iteration-1" / "run"
+    with Store(run) as store:
+        details = store.runs("acquire")[-1].details
+    used = work / "iteration-1" / "household_variation.yaml"
+    assert details["variation_sha256"] == hashlib.sha256(used.read_bytes()).hexdigest()
+    assert details["catalog_sha256"] == hashlib.sha256(CATALOG.read_bytes()).hexdigest()
+    again = tmp_path / "again.yaml"
+    assert main(["--real", str(real_store), "--config", str(DEFAULT_CONFIG), "--update-from", str(run), "--out", str(again)]) == 0
+    assert load_variation(again).classes == fitted.classes
+    assert "--update-from" in again.read_text().splitlines()[0]
     # --compare prints the run against the real table with the acceptance figures.
     assert main(["--real", str(real_store), "--compare", str(tmp_path / "after" / "run")]) == 0
     printed = capsys.readouterr().out
@@ -93,3 +106,8 @@ def test_update_follows_the_ratio_within_its_step_bound_and_turns_off_what_does_
 def test_a_missing_real_store_is_a_clear_error(tmp_path, capsys):
     assert main(["--real", str(tmp_path / "nothing"), "--compare", str(tmp_path)]) == 2
     assert "rocs import-rocs data/rocs-dataset" in capsys.readouterr().err
+
+
+def test_update_from_a_run_without_a_recorded_variation_is_a_clear_error(tmp_path, real_store, capsys):
+    assert main(["--real", str(real_store), "--update-from", str(real_store), "--out", str(tmp_path / "v.yaml")]) == 2
+    assert "recorded a variation file" in capsys.readouterr().err and not (tmp_path / "v.yaml").exists()
