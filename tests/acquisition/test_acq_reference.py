@@ -8,8 +8,9 @@ landed in between only add rows). Both date from before the twin's variation fil
 (``config/catalog/household_variation.yaml``, issue 17); the reference catalog
 (``twin_reference_catalog.yaml``) has none beside it, which is how the twin without that
 file must still behave.
-``twin_reference_variation.json`` holds the same acquisition with the shipped variation
-file, made when it was fitted: its values differ from the first file's in every
+``twin_reference_variation.json`` holds the same acquisition with the variation file first
+shipped (b448d4c, frozen as ``tests/data/twin_reference_variation.yaml``: calibration refits
+the shipped one, which is not a refactoring): its values differ from the first file's in every
 repetition-dependent quantity (placement-independent ones such as the scale's stay), on
 purpose.
 """
@@ -50,7 +51,7 @@ def test_the_values_stored_before_the_architecture_work_are_all_still_stored(sto
         assert [row for row in before[table] if tuple(row) not in now] == [], table
 
 
-def test_with_the_shipped_variation_the_twin_stores_its_reference_values(stored, stored_with_variation):
+def test_with_the_reference_variation_the_twin_stores_its_reference_values(stored, stored_with_variation):
     expected = json.loads((DATA / "twin_reference_variation.json").read_text())
     for table in ("observations", "measurements", "ground_truth"):
         assert stored_with_variation[table] == expected[table], table

@@ -13,9 +13,9 @@ as it was identified when the references were made (from real medians, before th
 per-class rig corrections of rocs.calibrate's fourth step): the references pin the twin's
 code, and a new identification of the catalog is not a refactoring. That catalog has no
 variation file beside it, so the twin varies as it did before variation files existed;
-``--variation`` acquires with the shipped ``config/catalog/household_variation.yaml``
-beside a copy of it instead (``twin_reference_variation.json``, made when that file was
-fitted).
+``--variation`` acquires with ``tests/data/twin_reference_variation.yaml`` beside a copy
+of it instead (``twin_reference_variation.json``): the variation file first shipped
+(b448d4c), frozen for the same reason, since calibration refits the shipped one.
 """
 
 from __future__ import annotations
@@ -52,7 +52,7 @@ def stored_values(run_dir: Path) -> dict:
 
 def acquire_reference(run_dir: Path, variation: bool = False) -> dict:
     """Acquire the reference selection into ``run_dir`` and return its stored values; with
-    ``variation``, with the shipped variation file beside a copy of the reference catalog."""
+    ``variation``, with the reference variation file beside a copy of the reference catalog."""
     import shutil
 
     from acquisition.twin.variation import variation_path
@@ -64,7 +64,7 @@ def acquire_reference(run_dir: Path, variation: bool = False) -> dict:
         beside = Path(run_dir).parent / f"{Path(run_dir).name}-catalog"
         beside.mkdir(parents=True, exist_ok=True)
         catalog = Path(shutil.copy(catalog, beside / catalog.name))
-        shutil.copy(variation_path(ROOT / "config" / "catalog" / "household.yaml"), variation_path(catalog))
+        shutil.copy(ROOT / "tests" / "data" / "twin_reference_variation.yaml", variation_path(catalog))
     cfg = load_config(ROOT / "config" / "rocs.yaml")
     cfg = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
     acquire(cfg, run_dir, classes=REFERENCE_CLASSES, instances=1, repetitions=1)
