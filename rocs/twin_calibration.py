@@ -31,8 +31,10 @@ property, with the issue's acceptance figures.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime as _dt
 import math
+import os
 import shutil
 import sys
 import tempfile
@@ -103,9 +105,18 @@ def dump_variation(variation: TwinVariation) -> dict:
 def write_variation(path: Path, variation: TwinVariation, header: str) -> None:
     """Write a variation file: ``header`` as comment lines, then the parameters."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     comment = "".join(f"# {line}\n" if line else "#\n" for line in header.splitlines())
-    path.write_text(comment + yaml.safe_dump(dump_variation(variation), sort_keys=False, width=120), encoding="utf-8")
+    text = comment + yaml.safe_dump(dump_variation(variation), sort_keys=False, width=120)
+    # Written beside and renamed: a failed write leaves the previous file as it was.
+    partial = path.with_name(f".{path.name}.{os.getpid()}.part")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial.write_text(text, encoding="utf-8")
+        os.replace(partial, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            partial.unlink(missing_ok=True)
+        raise RocsError(f"{path}: cannot write the variation file ({exc.strerror})") from None
 
 
 def measure(

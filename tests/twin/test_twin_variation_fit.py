@@ -10,6 +10,7 @@ import pytest
 
 from acquisition.twin.variation import ClassVariation, TwinVariation, load_variation
 from rocs.config import load_config
+from rocs.core.errors import RocsError
 from rocs.dataset import import_rocs
 from rocs.store import Store
 from rocs.twin_calibration import acceptance, comparison, main, measure, real_table, update, write_variation
@@ -111,3 +112,15 @@ def test_a_missing_real_store_is_a_clear_error(tmp_path, capsys):
 def test_update_from_a_run_without_a_recorded_variation_is_a_clear_error(tmp_path, real_store, capsys):
     assert main(["--real", str(real_store), "--update-from", str(real_store), "--out", str(tmp_path / "v.yaml")]) == 2
     assert "recorded a variation file" in capsys.readouterr().err and not (tmp_path / "v.yaml").exists()
+
+
+def test_an_unwritable_variation_file_is_a_clear_error_and_leaves_nothing_behind(tmp_path):
+    # A parent that is a file stops even root.
+    (tmp_path / "plain").write_text("not a folder")
+    with pytest.raises(RocsError, match="cannot write the variation file"):
+        write_variation(tmp_path / "plain" / "household_variation.yaml", TwinVariation(), "header")
+    # The rename is what fails here (a folder in the file's place): the partial copy goes.
+    (tmp_path / "occupied" / "household_variation.yaml" / "inside").mkdir(parents=True)
+    with pytest.raises(RocsError, match="cannot write the variation file"):
+        write_variation(tmp_path / "occupied" / "household_variation.yaml", TwinVariation(), "header")
+    assert sorted(p.name for p in (tmp_path / "occupied").iterdir()) == ["household_variation.yaml"]
