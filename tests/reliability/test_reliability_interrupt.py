@@ -20,8 +20,9 @@ from rocs.synthetic import generate_rocs_dataset
 ROCS = [sys.executable, "-m", "rocs"]
 
 
-def _kill_when(proc: subprocess.Popen, ready, timeout: float = 60.0) -> bool:
-    """SIGKILL ``proc`` as soon as ``ready()`` is true; False when it finished first."""
+def _kill_when(proc: subprocess.Popen, ready, timeout: float = 60.0, poll: float = 0.01) -> bool:
+    """SIGKILL ``proc`` as soon as ``ready()`` is true (checked every ``poll`` seconds);
+    False when it finished first."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         if proc.poll() is not None:
@@ -30,7 +31,7 @@ def _kill_when(proc: subprocess.Popen, ready, timeout: float = 60.0) -> bool:
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait()
             return True
-        time.sleep(0.01)
+        time.sleep(poll)
     proc.kill()
     raise AssertionError("the command neither finished nor reached the kill point")
 
@@ -85,10 +86,16 @@ def test_killed_build_keeps_the_previous_knowledge(tmp_path, big_source, fast_co
     with Store(run) as store:
         before = (store.qualities(), store.holds(), store.memberships())
     wal = run / "store.sqlite-wal"
-    start_size = wal.stat().st_size if wal.exists() else 0
+
+    def wal_state():
+        return (wal.stat().st_size, wal.stat().st_mtime_ns) if wal.exists() else None
+
+    start = wal_state()
     proc = subprocess.Popen([*ROCS, "build-kb", str(run), "--k", "5", "--config", str(fast_config)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # k-means runs before anything is written; kill once the replacing transaction writes.
-    killed = _kill_when(proc, lambda: wal.exists() and wal.stat().st_size > start_size)
+    # SQLite rewrites a WAL from its start after a checkpoint, so the file need not grow:
+    # any write changes its modification time. The bulk write takes milliseconds: look often.
+    killed = _kill_when(proc, lambda: wal_state() != start, poll=0.0005)
     assert killed, "build-kb finished before it could be interrupted; enlarge the dataset"
     with Store(run) as store:
         after = (store.qualities(), store.holds(), store.memberships())
