@@ -12,14 +12,18 @@ parameter                    column it is fitted to
 ============================ =============================
 ``friction_sigma``           roughness
 ``stiffness_sigma``          rigidity
-``side_ripple``              size_length, size_width, size_height
-``multipath_probability``    flatness, size_width, size_height
+``side_ripple``              size_length
+``side_offset``              size_height
 ``multipath_probability``    flatness
 ``glare_probability``        hollowness
 ============================ =============================
 
+size_width has no parameter of its own: the twin's widths vary as the real ones do once
+the sensor's foreground fattening (``edge_fattening``, not fitted) makes round objects
+widest across the view, and otherwise through the normalisation by the largest dimension.
+
 The response model is ``variance = base + gain * param^e`` (``e = 2`` for a spread,
-``1`` for a probability): with the base (what placement and pixel noise give alone) small
+``1`` for a probability, 2 for the rare glare, see ``FITTED``): with the base (what placement and pixel noise give alone) small
 next to the target, the update ``param *= (target / measured)^(1/e)`` (each step's factor
 held to [1/4, 4], the parameter to its bounds) converges in two to four iterations. A
 column whose real variance is 0 gets its parameter set to 0. The fitted file is written
@@ -59,9 +63,13 @@ from rocs.store import Store
 FITTED: dict[str, tuple[tuple[str, ...], int, float, bool]] = {
     "friction_sigma": (("roughness",), 2, 0.1, False),
     "stiffness_sigma": (("rigidity",), 2, 0.1, False),
-    "side_ripple": (("size_length", "size_width", "size_height"), 2, 0.002, False),
+    "side_ripple": (("size_length",), 2, 0.001, False),
+    "side_offset": (("size_height",), 2, 0.002, False),
     "multipath_probability": (("flatness",), 1, 0.2, True),
-    "glare_probability": (("hollowness",), 1, 0.1, False),
+    # Glare is rarer: a few events in a class's hundred top captures, so one run's variance
+    # of hollowness is a Poisson count of them and a full step overshoots (16 Dec: x5.5
+    # became x0.18 in one step); it is taken as the square root, like a spread's.
+    "glare_probability": (("hollowness",), 2, 0.1, False),
 }
 MAX_STEP = 4.0  # the most one iteration multiplies or divides a parameter by
 ZERO = 1e-5  # a real 0 is met when the twin stays at or below this

@@ -296,16 +296,27 @@ class TwinBackend:
             ripple = var.smooth_field(depth.shape, v.ripple_cell, v.depth_ripple, var.generator(seed, var.SOURCE_RIPPLE, index))
             varied[seen] += ripple[seen]
         if self._station != "table" or camera not in ("side", "top"):
-            return rgb, varied
+            return rgb, varied  # only the table's two cameras have their depth read
+        self._vary_object(varied, depth, seen, cam, camera, index)
+        # Last: the correlation window matches whatever depth the surfaces read.
+        return rgb, var.fatten_foreground(varied, v.edge_fattening, cam.fx * self.cfg.depth_noise.baseline, v.fattening_disparity)
+
+    def _vary_object(self, varied: np.ndarray, depth: np.ndarray, seen: np.ndarray, cam, camera: str, index: int) -> None:
+        """The object's own sources (in place on ``varied``): the side view's surface error
+        and depth bias, the top view's multipath and glare."""
+        v, cv, seed = self.variation, self.variation.of(self._class), self._seed
         side_ripple = camera == "side" and cv.side_ripple > 0
+        side_offset = camera == "side" and cv.side_offset > 0
         multipath = camera == "top" and cv.multipath_probability > 0 and var.generator(seed, var.SOURCE_MULTIPATH, index).random() < cv.multipath_probability
-        if side_ripple or multipath:
+        if side_ripple or side_offset or multipath:
             window, on_object = self._object_pixels(depth, cam)
             part = varied[window]
             shape = on_object.shape
             if side_ripple:
-                field = var.smooth_field(shape, v.surface_cell, cv.side_ripple, var.generator(seed, var.SOURCE_SURFACE, index))
+                field = var.smooth_field(shape, v.side_cell, cv.side_ripple, var.generator(seed, var.SOURCE_SURFACE, index))
                 part[on_object] += field[on_object]
+            if side_offset:
+                part[on_object] += cv.side_offset * float(var.generator(seed, var.SOURCE_SIDE_OFFSET, index).standard_normal())
             rows, cols = np.nonzero(on_object)
             if multipath and len(rows):
                 rng = var.generator(seed, var.SOURCE_MULTIPATH, index)
@@ -326,7 +337,6 @@ class TwinBackend:
                 spot = seen & var.disk(depth.shape, (u, w), v.glare_radius * cam.fx / centre[2])
                 # A wrong match lies behind the surface, by the magnitude of a normal draw.
                 varied[spot] += abs(float(rng.standard_normal())) * v.glare_depth_error
-        return rgb, varied
 
     def _object_pixels(self, depth: np.ndarray, cam) -> tuple[tuple[slice, slice], np.ndarray]:
         """Where the object is in a fixed camera's image, without a segmentation render:

@@ -33,6 +33,7 @@ from rocs.core.errors import RocsError
 
 # Stream ids of the sources' generators (never renumber: they fix the draws).
 SOURCE_FRICTION, SOURCE_STIFFNESS, SOURCE_RIPPLE, SOURCE_SURFACE, SOURCE_GLARE, SOURCE_EXPOSURE, SOURCE_MULTIPATH = 1, 2, 3, 4, 5, 6, 7
+SOURCE_SIDE_OFFSET = 8
 
 
 class ClassVariation(_Strict):
@@ -53,7 +54,14 @@ class ClassVariation(_Strict):
         0.0, ge=0, le=0.005,
         description="metres: standard deviation of the depth camera's short-wavelength error over the object's surface in the "
         "side view, redrawn every capture (structured light on glossy print, foam, brushed metal, a curved rim); fitted to the "
-        "three size columns",
+        "size_length column",
+    )
+    side_offset: float = Field(
+        0.0, ge=0, le=0.02,
+        description="metres: standard deviation of a depth bias common to the whole object in the side view, redrawn every "
+        "capture (a structured-light sensor reads dark, glossy or translucent surfaces a few millimetres off, by an amount "
+        "that changes with the exposure and the angle the top is seen at); moves the top along the camera's rays, so the "
+        "object's height above the table changes with it; fitted to the size_height column",
     )
     multipath_probability: float = Field(
         0.0, ge=0, le=1.0,
@@ -82,6 +90,12 @@ class TwinVariation(_Strict):
     )
     ripple_cell: int = Field(32, ge=2, le=512, description="pixels between the independent values of the low-frequency error (cubic interpolation between): 5.5 cm at 1 m")
     surface_cell: int = Field(8, ge=2, le=512, description="pixels between the independent values of a class's surface error (1.4 cm at 1 m, below the 2 cm normal neighbourhood)")
+    side_ripple_cell: int | None = Field(
+        None, ge=2, le=512,
+        description="pixels between the independent values of the side view's side_ripple (none: surface_cell). The "
+        "extent along the view is the difference of the nearest and the farthest point: a fine error lengthens every "
+        "object by its extremes, one correlated over a few centimetres (24 px: 4.5 cm at 1.1 m) moves the ends instead",
+    )
     glare_radius: float = Field(0.02, gt=0, le=0.2, description="metres: radius of a glare spot on the top, larger than the 3 cm cavity marker's inner half")
     glare_depth_error: float = Field(
         0.015, ge=0, le=0.1,
@@ -104,16 +118,36 @@ class TwinVariation(_Strict):
         description="log-normal spread of the colour image's brightness per capture (auto exposure settling differently each "
         "time; the markers' contrast changes with it); not fitted",
     )
+    edge_fattening: int = Field(
+        0, ge=0, le=8,
+        description="pixels: foreground fattening of the depth image along its rows (the projector-camera baseline). A "
+        "PrimeSense sensor matches its pattern in a correlation window (9 x 9 pixels), so a pixel within half a window "
+        "of a nearer surface reads that surface's depth (Scharstein and Szeliski 2002, section 5.2; Khoshelham and "
+        "Elberink 2012 on the Kinect). Objects seen by the side camera are wider by two such margins, not longer or "
+        "higher: the real robot's round objects are widest across the view for that reason (width 1.00 against height "
+        "0.90 for balls). 0: off",
+    )
+    fattening_disparity: float = Field(
+        1.0, gt=0, le=16,
+        description="pixels of disparity between a surface and the nearer one beside it above which the nearer one wins "
+        "the match (below, the window averages two similar depths)",
+    )
     classes: dict[str, ClassVariation] = Field(default_factory=dict)
 
     def of(self, class_name: str) -> ClassVariation:
         """A class's parameters (none of its own: it varies by the sensor's parameters only)."""
         return self.classes.get(class_name, _NO_CLASS_VARIATION)
 
+    @property
+    def side_cell(self) -> int:
+        """Pixels between the independent values of the side view's surface error."""
+        return self.surface_cell if self.side_ripple_cell is None else self.side_ripple_cell
+
     @model_validator(mode="after")
     def _cells_fit(self):
-        if self.surface_cell > self.ripple_cell:
-            raise ValueError(f"surface_cell ({self.surface_cell} px) must not exceed ripple_cell ({self.ripple_cell} px): the surface error is the finer one")
+        for name, cell in (("surface_cell", self.surface_cell), ("side_ripple_cell", self.side_cell)):
+            if cell > self.ripple_cell:
+                raise ValueError(f"{name} ({cell} px) must not exceed ripple_cell ({self.ripple_cell} px): the object's surface error is the finer one")
         return self
 
 
@@ -178,6 +212,31 @@ def smooth_field(shape: tuple[int, int], cell: int, sigma: float, rng: np.random
     full = cv2.resize(grid, ((grid.shape[1] - 1) * cell, (grid.shape[0] - 1) * cell), interpolation=cv2.INTER_CUBIC)
     off = cell // 2
     return full[off : off + h, off : off + w]
+
+
+def fatten_foreground(depth: np.ndarray, pixels: int, focal_baseline: float, min_disparity: float) -> np.ndarray:
+    """Foreground fattening of a depth image along its rows (see ``edge_fattening``).
+
+    Args:
+        depth: depth, shape (h, w), metres, 0 where nothing returns (read as infinitely far).
+        pixels: half the correlation window: how far a nearer surface reaches.
+        focal_baseline: the camera's focal length (pixels) times its baseline (metres):
+            disparity = focal_baseline / depth.
+        min_disparity: pixels of disparity by which the nearer surface must be nearer.
+
+    Returns:
+        The fattened depth, same shape and dtype.
+    """
+    if pixels <= 0:
+        return depth
+    disparity = np.zeros(depth.shape, dtype=np.float64)
+    np.divide(focal_baseline, depth, out=disparity, where=depth > 0)
+    # The nearest surface within the window is the one with the largest disparity.
+    nearest = cv2.dilate(disparity, np.ones((1, 2 * pixels + 1), np.uint8), borderType=cv2.BORDER_REPLICATE)
+    wins = nearest - disparity > min_disparity
+    out = depth.copy()
+    out[wins] = focal_baseline / nearest[wins]
+    return out
 
 
 def disk(shape: tuple[int, int], centre: tuple[float, float], radius: float) -> np.ndarray:

@@ -10,7 +10,7 @@ import pytest
 from acquisition.twin.backend import TwinBackend
 from acquisition.twin.catalog import load_catalog
 from acquisition.twin.shapes import cap_contact_stiffness
-from acquisition.twin.variation import ClassVariation, TwinVariation, load_variation, smooth_field, variation_for, variation_path
+from acquisition.twin.variation import ClassVariation, TwinVariation, fatten_foreground, load_variation, smooth_field, variation_for, variation_path
 from rocs.config import AcquisitionConfig, ExperimentConfig
 from rocs.core.errors import RocsError
 from rocs_testing import CATALOG
@@ -151,6 +151,59 @@ def test_top_stiffness_varies_per_placement_and_the_truth_follows(twin):
     assert truth["deformation"] == pytest.approx(truth["press_force"] / spec.stiffness, rel=1e-9)
 
 
+def _on_the_table(twin):
+    twin.variation = OFF
+    twin.place(BOOK, 1, 0, "table")  # (an earlier test may have left it elsewhere)
+
+
+def test_side_offset_moves_the_whole_object_in_the_side_view_by_one_amount(twin):
+    _on_the_table(twin)
+    base = _frames(twin, OFF)
+    offset = _frames(twin, _with(side_offset=0.004))
+    diff = offset["side"][1] - base["side"][1]
+    moved = diff != 0
+    assert 0.005 < moved.mean() < 0.3 and not moved[:, :100].any() and not moved[-20:].any()
+    assert np.ptp(diff[moved]) < 1e-12 and 1e-5 < abs(diff[moved][0]) < 0.02
+    assert np.array_equal(offset["top"][1], base["top"][1])
+    # Another capture draws another amount.
+    again = _frames(twin, _with(side_offset=0.004), index=2)["side"][1] - base["side"][1]
+    assert np.array_equal(again != 0, moved) and again[moved][0] != diff[moved][0]
+
+
+def test_edge_fattening_widens_the_side_view_along_rows_only(twin):
+    _on_the_table(twin)
+    base = _frames(twin, OFF)
+    fat = _frames(twin, OFF.model_copy(update={"edge_fattening": 3}))
+    for camera in base:
+        before, after = base[camera][1], fat[camera][1]
+        changed = after != before
+        assert changed.any() and (after[changed] < before[changed]).all(), camera  # only ever nearer
+        # Every changed pixel has, within 3 columns of the same row, a pixel that was nearer.
+        rows, cols = np.nonzero(changed)
+        for r, c in zip(rows[::50], cols[::50]):
+            window = before[r, max(0, c - 3) : c + 4]
+            assert window.min() < before[r, c] and after[r, c] == pytest.approx(window[window > 0].min()), (camera, r, c)
+    # The book's front face on the side view's middle row (1.09 m; the table behind it lies
+    # at 1.23 m): 3 more columns on each side.
+    widths = [np.count_nonzero((d[240] > 0) & (d[240] < 1.15)) for d in (base["side"][1], fat["side"][1])]
+    assert widths[0] > 40 and widths[1] - widths[0] == 6
+
+
+def test_fatten_foreground_takes_the_nearer_surface_within_the_window_and_nothing_else():
+    depth = np.full((5, 20), 1.5)
+    depth[:, 8:12] = 1.0  # a near object
+    depth[:, 0] = 0.0  # no return
+    depth[2, 14:20] = np.linspace(1.5, 1.49, 6)  # a gentle slope: less than a pixel of disparity
+    out = fatten_foreground(depth, 2, 580 * 0.075, 1.0)
+    assert np.array_equal(out[:, 6:14], np.full((5, 8), 1.0))
+    assert np.array_equal(out[:, 14:], depth[:, 14:]) and np.array_equal(out[:, 1:6], depth[:, 1:6])
+    assert fatten_foreground(depth, 0, 580 * 0.075, 1.0) is depth
+    # Next to no return, a surface fattens into it.
+    edge = np.zeros((1, 6))
+    edge[0, 3:] = 1.0
+    assert np.array_equal(fatten_foreground(edge, 1, 43.5, 1.0), np.array([[0.0, 0.0, 1.0, 1.0, 1.0, 1.0]]))
+
+
 def test_smooth_field_is_correlated_and_of_the_asked_spread():
     field = smooth_field((480, 640), 32, 0.002, np.random.default_rng(0))
     assert field.shape == (480, 640)
@@ -181,6 +234,9 @@ def test_no_variation_file_means_no_variation(tmp_path):
         ("depth_ripple: lots\n", r"key depth_ripple: "),
         ("classes:\n  bok:\n    friction_sigma: 0.1\n", r"key classes\.bok: the catalog has no class 'bok'"),
         ("surface_cell: 64\nripple_cell: 32\n", r"surface_cell \(64 px\) must not exceed ripple_cell"),
+        ("side_ripple_cell: 48\n", r"side_ripple_cell \(48 px\) must not exceed ripple_cell"),
+        ("edge_fattening: 2.5\n", r"key edge_fattening: "),
+        ("classes:\n  book:\n    side_offset: .inf\n", r"key classes\.book\.side_offset: "),
     ],
 )
 def test_a_bad_variation_file_is_refused_naming_file_and_key(tmp_path, text, message):
