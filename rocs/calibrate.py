@@ -145,6 +145,14 @@ REJECTED_FLATNESS = 0.1
 LID_DEPTH = 0.009  # m
 CLOSED_LID_DEPTH = 0.004  # m: a closed vessel's lid under its rim when its real top was flat
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
+# The twin's depth sensor fattens the foreground along its rows (the variation file's
+# edge_fattening, pixels): the side camera sees every object wider by that margin on both
+# sides at its distance (about 1.08 m to the visual station). A box's (and a tray's, a cup's)
+# width across the view is identified as the real width less that widening, so that the
+# twin measures the real width. Round objects stay round: their width is their diameter,
+# and the widening is why the real robot measured them widest across the view.
+EDGE_FATTENING = 3  # px
+SIDE_DISTANCE = 1.08  # m
 
 
 def _physical_values(dataset: Path) -> dict[str, dict[str, list[list[float]]]]:
@@ -225,6 +233,8 @@ def calibrate(dataset: Path, location: str = "mean") -> dict:
     limit = cfg.experiments.effort_limit
     cfg_extraction = ExtractionConfig()
     med = _locations(dataset, location)
+    focal = (cfg.twin.height / 2) / math.tan(math.radians(cfg.twin.fov_vertical) / 2)
+    widening = 2 * EDGE_FATTENING * SIDE_DISTANCE / focal
     by_class: dict[str, list[str]] = defaultdict(list)
     for inst in med:
         by_class[inst.rsplit("_", 1)[0]].append(inst)
@@ -247,7 +257,7 @@ def calibrate(dataset: Path, location: str = "mean") -> dict:
                 size = (S, S, S)
             elif cls == "cup":
                 h = hn * S
-                width = max(wn * S, MIN_RIM + HANDLE_REACH)
+                width = max(wn * S - widening, MIN_RIM + HANDLE_REACH)
                 size = (width - HANDLE_REACH, width, h)
             elif cls == "to_go_cup":
                 d = max(max(wn, ln) * S, MIN_RIM)
@@ -255,9 +265,9 @@ def calibrate(dataset: Path, location: str = "mean") -> dict:
             elif cls in ("bowl", "plate"):
                 size = (S, S, max(hn * S, 0.015))
             elif cls == "tray":
-                size = (max(ln, 0.5) * S, wn * S, max(hn * S, 0.02))
+                size = (max(ln, 0.5) * S, wn * S - widening, max(hn * S, 0.02))
             else:
-                size = (ln * S, wn * S, max(hn * S, 0.01))
+                size = (ln * S, wn * S - widening, max(hn * S, 0.01))
             l, w, h = size
             entry["size"] = [round(v, 4) for v in size]
             entry["mass"] = round(m["heaviness"][0], 4)

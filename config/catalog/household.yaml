@@ -71,52 +71,52 @@ classes:
     color: [0.2, 0.35, 0.7]
     instances:
     - name: book_1
-      size: [0.2333, 0.1598, 0.0529]
+      size: [0.2333, 0.1486, 0.0529]
       mass: 0.589
       friction: 0.4051
       stiffness: 1887.4
     - name: book_2
-      size: [0.26, 0.1801, 0.0515]
+      size: [0.26, 0.1689, 0.0515]
       mass: 0.617
       friction: 0.3457
       stiffness: 1444.8
     - name: book_3
-      size: [0.2079, 0.3, 0.0484]
+      size: [0.2079, 0.2888, 0.0484]
       mass: 1.043
       friction: 0.4284
       stiffness: 1872.5
     - name: book_4
-      size: [0.1865, 0.2467, 0.0249]
+      size: [0.1865, 0.2355, 0.0249]
       mass: 0.612
       friction: 0.4121
       stiffness: 2167.3
     - name: book_5
-      size: [0.18, 0.1277, 0.0111]
+      size: [0.18, 0.1165, 0.0111]
       mass: 0.265
       friction: 0.3322
       stiffness: 2645.5
     - name: book_6
-      size: [0.2045, 0.2867, 0.0364]
+      size: [0.2045, 0.2755, 0.0364]
       mass: 0.896
       friction: 0.3407
       stiffness: 1646.2
     - name: book_7
-      size: [0.1399, 0.2067, 0.0141]
+      size: [0.1399, 0.1955, 0.0141]
       mass: 0.465
       friction: 0.3613
       stiffness: 3394.4
     - name: book_8
-      size: [0.1454, 0.1933, 0.0209]
+      size: [0.1454, 0.1821, 0.0209]
       mass: 0.317
       friction: 0.42
       stiffness: 1997.9
     - name: book_9
-      size: [0.194, 0.2733, 0.0264]
+      size: [0.194, 0.2621, 0.0264]
       mass: 0.686
       friction: 0.4152
       stiffness: 2241.2
     - name: book_10
-      size: [0.1617, 0.22, 0.0558]
+      size: [0.1617, 0.2088, 0.0558]
       mass: 0.501
       friction: 0.4284
       stiffness: 1472.4
@@ -228,7 +228,7 @@ classes:
       bottom_ratio: 0.9
       handle: true
     - name: cup_2
-      size: [0.0853, 0.1133, 0.076]
+      size: [0.075, 0.103, 0.076]
       mass: 0.201
       friction: 0.4141
       stiffness: 2335.0
@@ -255,7 +255,7 @@ classes:
       bottom_ratio: 0.9
       handle: true
     - name: cup_5
-      size: [0.0987, 0.1267, 0.1065]
+      size: [0.0875, 0.1155, 0.1065]
       mass: 0.318
       friction: 0.3781
       stiffness: 1599.2
@@ -264,7 +264,7 @@ classes:
       bottom_ratio: 0.9
       handle: true
     - name: cup_6
-      size: [0.0788, 0.1068, 0.1233]
+      size: [0.075, 0.103, 0.1233]
       mass: 0.302
       friction: 0.325
       stiffness: 2109.1
@@ -291,7 +291,7 @@ classes:
       bottom_ratio: 0.9
       handle: true
     - name: cup_9
-      size: [0.102, 0.13, 0.1008]
+      size: [0.0908, 0.1188, 0.1008]
       mass: 0.324
       friction: 0.4267
       stiffness: 2294.9
@@ -313,52 +313,52 @@ classes:
     color: [0.7, 0.72, 0.75]
     instances:
     - name: metal_box_1
-      size: [0.0939, 0.1, 0.0792]
+      size: [0.0939, 0.0888, 0.0792]
       mass: 0.041
       friction: 0.3262
       stiffness: 1603.3
     - name: metal_box_2
-      size: [0.1545, 0.1667, 0.1172]
+      size: [0.1545, 0.1555, 0.1172]
       mass: 0.098
       friction: 0.4155
       stiffness: 1035.2
     - name: metal_box_3
-      size: [0.1913, 0.2, 0.0667]
+      size: [0.1913, 0.1888, 0.0667]
       mass: 0.146
       friction: 0.3819
       stiffness: 1796.5
     - name: metal_box_4
-      size: [0.144, 0.15, 0.0589]
+      size: [0.144, 0.1388, 0.0589]
       mass: 0.085
       friction: 0.3819
       stiffness: 2358.8
     - name: metal_box_5
-      size: [0.25, 0.189, 0.0958]
+      size: [0.25, 0.1778, 0.0958]
       mass: 0.232
       friction: 0.3536
       stiffness: 1318.6
     - name: metal_box_6
-      size: [0.2084, 0.2167, 0.0487]
+      size: [0.2084, 0.2055, 0.0487]
       mass: 0.152
       friction: 0.4435
       stiffness: 1383.6
     - name: metal_box_7
-      size: [0.1044, 0.0922, 0.1333]
+      size: [0.1044, 0.081, 0.1333]
       mass: 0.076
       friction: 0.3711
       stiffness: 2385.9
     - name: metal_box_8
-      size: [0.1683, 0.1833, 0.0836]
+      size: [0.1683, 0.1721, 0.0836]
       mass: 0.101
       friction: 0.4453
       stiffness: 1244.6
     - name: metal_box_9
-      size: [0.1471, 0.2333, 0.0736]
+      size: [0.1471, 0.2221, 0.0736]
       mass: 0.167
       friction: 0.4577
       stiffness: 1906.9
     - name: metal_box_10
-      size: [0.1098, 0.1167, 0.0356]
+      size: [0.1098, 0.1055, 0.0356]
       mass: 0.058
       friction: 0.4443
       stiffness: 2656.4
@@ -367,52 +367,52 @@ classes:
     color: [0.75, 0.6, 0.4]
     instances:
     - name: paper_box_1
-      size: [0.1, 0.0773, 0.0262]
+      size: [0.1, 0.0661, 0.0262]
       mass: 0.011
       friction: 0.404
       stiffness: 1629.4
     - name: paper_box_2
-      size: [0.0735, 0.1881, 0.2778]
+      size: [0.0735, 0.177, 0.2778]
       mass: 0.054
       friction: 0.3688
       stiffness: 4025.5
     - name: paper_box_3
-      size: [0.0799, 0.1222, 0.0349]
+      size: [0.0799, 0.111, 0.0349]
       mass: 0.015
       friction: 0.5018
       stiffness: 2512.8
     - name: paper_box_4
-      size: [0.184, 0.2333, 0.0424]
+      size: [0.184, 0.2221, 0.0424]
       mass: 0.044
       friction: 0.4275
       stiffness: 2746.8
     - name: paper_box_5
-      size: [0.0867, 0.1667, 0.0973]
+      size: [0.0867, 0.1555, 0.0973]
       mass: 0.017
       friction: 0.3552
       stiffness: 1163.5
     - name: paper_box_6
-      size: [0.0784, 0.1444, 0.0373]
+      size: [0.0784, 0.1333, 0.0373]
       mass: 0.015
       friction: 0.363
       stiffness: 2041.8
     - name: paper_box_7
-      size: [0.1392, 0.2556, 0.0331]
+      size: [0.1392, 0.2444, 0.0331]
       mass: 0.044
       friction: 0.4348
       stiffness: 1731.2
     - name: paper_box_8
-      size: [0.0743, 0.2111, 0.0528]
+      size: [0.0743, 0.1999, 0.0528]
       mass: 0.02
       friction: 0.2198
       stiffness: 1399.2
     - name: paper_box_9
-      size: [0.1026, 0.2038, 0.3]
+      size: [0.1026, 0.1927, 0.3]
       mass: 0.674
       friction: 0.3092
       stiffness: 3649.3
     - name: paper_box_10
-      size: [0.1716, 0.1889, 0.0956]
+      size: [0.1716, 0.1777, 0.0956]
       mass: 0.02
       friction: 0.3641
       stiffness: 1049.6
@@ -421,52 +421,52 @@ classes:
     color: [0.3, 0.7, 0.4]
     instances:
     - name: plastic_box_1
-      size: [0.1659, 0.1667, 0.1019]
+      size: [0.1659, 0.1555, 0.1019]
       mass: 0.048
       friction: 0.4501
       stiffness: 2138.0
     - name: plastic_box_2
-      size: [0.0789, 0.1, 0.0501]
+      size: [0.0789, 0.0888, 0.0501]
       mass: 0.012
       friction: 0.4339
       stiffness: 1916.8
     - name: plastic_box_3
-      size: [0.094, 0.1649, 0.2333]
+      size: [0.094, 0.1537, 0.2333]
       mass: 0.101
       friction: 0.3259
       stiffness: 2605.6
     - name: plastic_box_4
-      size: [0.1347, 0.1393, 0.15]
+      size: [0.1347, 0.1282, 0.15]
       mass: 0.026
       friction: 0.3344
       stiffness: 929.0
     - name: plastic_box_5
-      size: [0.1167, 0.1016, 0.0398]
+      size: [0.1167, 0.0904, 0.0398]
       mass: 0.022
       friction: 0.4022
       stiffness: 2913.8
     - name: plastic_box_6
-      size: [0.1833, 0.1742, 0.0744]
+      size: [0.1833, 0.163, 0.0744]
       mass: 0.055
       friction: 0.4561
       stiffness: 1503.0
     - name: plastic_box_7
-      size: [0.2037, 0.215, 0.25]
+      size: [0.2037, 0.2039, 0.25]
       mass: 0.109
       friction: 0.3655
       stiffness: 1055.6
     - name: plastic_box_8
-      size: [0.1526, 0.2167, 0.0813]
+      size: [0.1526, 0.2055, 0.0813]
       mass: 0.092
       friction: 0.442
       stiffness: 1322.4
     - name: plastic_box_9
-      size: [0.1779, 0.2, 0.1114]
+      size: [0.1779, 0.1888, 0.1114]
       mass: 0.072
       friction: 0.4346
       stiffness: 1094.0
     - name: plastic_box_10
-      size: [0.1033, 0.1333, 0.0531]
+      size: [0.1033, 0.1221, 0.0531]
       mass: 0.026
       friction: 0.4222
       stiffness: 888.8
@@ -569,52 +569,52 @@ classes:
     color: [0.95, 0.8, 0.1]
     instances:
     - name: sponge_1
-      size: [0.0582, 0.0867, 0.0213]
+      size: [0.0582, 0.0755, 0.0213]
       mass: 0.005
       friction: 0.5837
       stiffness: 1246.1
     - name: sponge_2
-      size: [0.0752, 0.1333, 0.0281]
+      size: [0.0752, 0.1221, 0.0281]
       mass: 0.012
       friction: 0.7798
       stiffness: 1801.2
     - name: sponge_3
-      size: [0.1, 0.0853, 0.0293]
+      size: [0.1, 0.0741, 0.0293]
       mass: 0.007
       friction: 0.9987
       stiffness: 1379.5
     - name: sponge_4
-      size: [0.0664, 0.08, 0.0254]
+      size: [0.0664, 0.0688, 0.0254]
       mass: 0.003
       friction: 1.1187
       stiffness: 1537.5
     - name: sponge_5
-      size: [0.0855, 0.0933, 0.033]
+      size: [0.0855, 0.0821, 0.033]
       mass: 0.005
       friction: 0.6582
       stiffness: 1018.7
     - name: sponge_6
-      size: [0.0745, 0.1067, 0.0455]
+      size: [0.0745, 0.0955, 0.0455]
       mass: 0.008
       friction: 0.613
       stiffness: 481.4
     - name: sponge_7
-      size: [0.0905, 0.12, 0.0492]
+      size: [0.0905, 0.1088, 0.0492]
       mass: 0.011
       friction: 0.43
       stiffness: 588.7
     - name: sponge_8
-      size: [0.0403, 0.1133, 0.0205]
+      size: [0.0403, 0.1021, 0.0205]
       mass: 0.008
       friction: 0.6358
       stiffness: 2747.3
     - name: sponge_9
-      size: [0.0838, 0.14, 0.0427]
+      size: [0.0838, 0.1288, 0.0427]
       mass: 0.013
       friction: 0.7074
       stiffness: 1541.0
     - name: sponge_10
-      size: [0.1138, 0.1267, 0.0183]
+      size: [0.1138, 0.1155, 0.0183]
       mass: 0.012
       friction: 0.5377
       stiffness: 1219.1
@@ -717,70 +717,70 @@ classes:
     color: [0.35, 0.25, 0.2]
     instances:
     - name: tray_1
-      size: [0.4167, 0.415, 0.043]
+      size: [0.4167, 0.4038, 0.043]
       mass: 0.446
       friction: 0.4286
       stiffness: 1240.7
       wall: 0.004
       floor: 0.037
     - name: tray_2
-      size: [0.442, 0.45, 0.0444]
+      size: [0.442, 0.4388, 0.0444]
       mass: 0.554
       friction: 0.3919
       stiffness: 1127.3
       wall: 0.004
       floor: 0.0384
     - name: tray_3
-      size: [0.4132, 0.4333, 0.0375]
+      size: [0.4132, 0.4221, 0.0375]
       mass: 0.489
       friction: 0.4421
       stiffness: 1854.7
       wall: 0.004
       floor: 0.0315
     - name: tray_4
-      size: [0.2358, 0.35, 0.0434]
+      size: [0.2358, 0.3388, 0.0434]
       mass: 0.168
       friction: 0.326
       stiffness: 1300.6
       wall: 0.004
       floor: 0.0374
     - name: tray_5
-      size: [0.2357, 0.3333, 0.0378]
+      size: [0.2357, 0.3221, 0.0378]
       mass: 0.167
       friction: 0.3391
       stiffness: 1428.4
       wall: 0.004
       floor: 0.0318
     - name: tray_6
-      size: [0.3313, 0.4, 0.0327]
+      size: [0.3313, 0.3888, 0.0327]
       mass: 0.312
       friction: 0.603
       stiffness: 1570.4
       wall: 0.004
       floor: 0.0267
     - name: tray_7
-      size: [0.1714, 0.3, 0.0251]
+      size: [0.1714, 0.2888, 0.0251]
       mass: 0.022
       friction: 0.326
       stiffness: 2253.5
       wall: 0.004
       floor: 0.0191
     - name: tray_8
-      size: [0.311, 0.3167, 0.0383]
+      size: [0.311, 0.3055, 0.0383]
       mass: 0.072
       friction: 0.582
       stiffness: 1063.1
       wall: 0.004
       floor: 0.0323
     - name: tray_9
-      size: [0.2226, 0.3833, 0.0475]
+      size: [0.2226, 0.3721, 0.0475]
       mass: 0.245
       friction: 0.3512
       stiffness: 1181.1
       wall: 0.004
       floor: 0.0415
     - name: tray_10
-      size: [0.2284, 0.3667, 0.0347]
+      size: [0.2284, 0.3555, 0.0347]
       mass: 0.187
       friction: 0.3873
       stiffness: 2384.2
