@@ -14,7 +14,9 @@ the physics of each experiment, never by copying a property value:
   of the instances' masses (of one material, heavier is bigger). Round objects are round:
   a ball's three dimensions are its diameter and a cup's rim is as long as it is wide
   (the real lengths of round objects are short because the side camera sees only their
-  front half; the twin's camera will see the same).
+  front half; the twin's camera will see the same). A box's, a tray's and a cup's width
+  across the view is the real one less the width the sensor's foreground fattening adds
+  (``EDGE_FATTENING``).
 * mass: the real weight (kg).
 * hollowness: a vessel's inner floor is put where the real cavity marker was,
   floor = h (1 - ho); a tray's at 6 mm below its rim (its real hollowness was sanitised

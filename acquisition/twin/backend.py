@@ -37,6 +37,10 @@ from rocs.core.errors import RocsError
 from rocs.core.observation import RGBDFrame
 
 SLIP_DISPLACEMENT = 0.0005  # m on the ramp after which friction is kinetic
+# m above the table top from which a pixel is the object's: TinyRenderer's depth buffer puts
+# the table top up to 1.8 mm above 0 at 1 m, and an object's own error must leave the
+# table beside it alone (at 1 mm the side view's ripple lifted table pixels into the object).
+ABOVE_TABLE = 0.004
 # m: the cavity marker is a printed sticker on the surface under it. Objects settle to
 # within 0.02 mm of where they are placed, so a sticker's own thickness keeps it in front
 # of that surface in the depth buffer; a thicker card would stand between the measured
@@ -367,7 +371,7 @@ class TwinBackend:
         wy = T[1, 0] * x + T[1, 1] * y + T[1, 2] * z + T[1, 3]
         wz = T[2, 0] * x + T[2, 1] * y + T[2, 2] * z + T[2, 3]
         near = (wx - bx) ** 2 + (wy - by) ** 2 <= reach**2
-        return window, (z > 0) & (wz > 0.001) & near
+        return window, (z > 0) & (wz > ABOVE_TABLE) & near
 
     def capture_later(self, camera: str) -> Callable[[], RGBDFrame]:
         """Note what ``camera`` sees now; return a function that images it when called.

@@ -15,7 +15,9 @@ code, and a new identification of the catalog is not a refactoring. That catalog
 variation file beside it, so the twin varies as it did before variation files existed;
 ``--variation`` acquires with ``tests/data/twin_reference_variation.yaml`` beside a copy
 of it instead (``twin_reference_variation.json``): the variation file first shipped
-(b448d4c), frozen for the same reason, since calibration refits the shipped one.
+(b448d4c), frozen for the same reason, since calibration refits the shipped one. Its
+JSON was made again when the object's own sources stopped disturbing the table pixels
+around the object (``ABOVE_TABLE`` in acquisition/twin/backend.py; a fix, not a refactoring).
 """
 
 from __future__ import annotations

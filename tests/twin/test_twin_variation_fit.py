@@ -96,6 +96,18 @@ def test_update_follows_the_ratio_within_its_step_bound_and_turns_off_what_does_
     assert update(start, twin, real, means).of("book").multipath_probability == pytest.approx(1.0)
     means[("book", "flatness")] = 0.0
     assert update(start, twin, real, means).of("book").multipath_probability == 0.0
+    # Glare is damped like a spread: 1/4 of the real hollowness variance doubles it (not x4);
+    # the side view's ripple follows the length only, its depth bias the height only.
+    glare_start = TwinVariation(classes={"ball": ClassVariation(glare_probability=0.01, side_ripple=0.001, side_offset=0.002)})
+    values = real.values.copy()
+    b = real.rows.index("ball")
+    values[b, col["hollowness"]] /= 4
+    values[b, col["size_length"]] *= 4
+    values[b, col["size_width"]] *= 100
+    values[b, col["size_height"]] /= 16
+    shifted = update(glare_start, Table(name=real.name, title=real.title, index=real.index, rows=real.rows, columns=real.columns, values=values, digits=real.digits), real).of("ball")
+    assert shifted.glare_probability == pytest.approx(0.02)
+    assert shifted.side_ripple == pytest.approx(0.0005) and shifted.side_offset == pytest.approx(0.008)
     # A table equal to the real one changes nothing and meets every figure.
     same = update(start, real, real).of("book")
     assert same.stiffness_sigma == pytest.approx(0.1) and same.friction_sigma == pytest.approx(0.1)
