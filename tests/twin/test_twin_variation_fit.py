@@ -136,3 +136,35 @@ def test_an_unwritable_variation_file_is_a_clear_error_and_leaves_nothing_behind
     with pytest.raises(RocsError, match="cannot write the variation file"):
         write_variation(tmp_path / "occupied" / "household_variation.yaml", TwinVariation(), "header")
     assert sorted(p.name for p in (tmp_path / "occupied").iterdir()) == ["household_variation.yaml"]
+
+
+def test_best_of_takes_each_class_from_the_run_that_fits_it_and_measures_what_those_runs_did(tmp_path, real_store, capsys):
+    from rocs.twin_calibration import best_of, run_table
+
+    cfg = load_config(DEFAULT_CONFIG)
+    real = real_table(real_store)
+    # Run a: the book's top far too variable, the cup's about right; run b the other way round.
+    a = TwinVariation(classes={"book": ClassVariation(stiffness_sigma=1.5), "cup": ClassVariation(stiffness_sigma=0.15)})
+    b = TwinVariation(classes={"book": ClassVariation(stiffness_sigma=0.7), "cup": ClassVariation(stiffness_sigma=1.2)})
+    for name, variation in (("a", a), ("b", b)):
+        measure(cfg, CATALOG, variation, tmp_path / name, classes=["book", "cup"], instances=1, repetitions=3, workers=1)
+    runs = [tmp_path / "a" / "run", tmp_path / "b" / "run"]
+    composed, sources, rows = best_of(runs, real)
+    assert sources == {"book": runs[1], "cup": runs[0]}
+    assert composed.of("book").stiffness_sigma == 0.7 and composed.of("cup").stiffness_sigma == 0.15
+    # A class's values depend on its own parameters only: the composed variation measures the
+    # cells best_of predicted, to the bit.
+    measure(cfg, CATALOG, composed, tmp_path / "composed", classes=["book", "cup"], instances=1, repetitions=3, workers=1)
+    again = comparison(run_table(tmp_path / "composed" / "run"), real)
+    assert [r for r in again if r[0] != "prop_mean"] == [r for r in rows if r[0] != "prop_mean"]
+    assert [r[2] for r in again if r[0] == "prop_mean"] == pytest.approx([r[2] for r in rows if r[0] == "prop_mean"], rel=1e-12)
+    # The CLI writes it with a header naming where each class came from.
+    out = tmp_path / "best.yaml"
+    assert main(["--real", str(real_store), "--config", str(DEFAULT_CONFIG), "--best-of", *map(str, runs), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "--best-of" in text.splitlines()[0] and "book run" in text and load_variation(out).classes == composed.classes
+    # Runs whose sensor parameters differ cannot be composed: a clear error, no file.
+    measure(cfg, CATALOG, a.model_copy(update={"edge_fattening": 2}), tmp_path / "c", classes=["book", "cup"], instances=1, repetitions=3, workers=1)
+    capsys.readouterr()
+    assert main(["--real", str(real_store), "--config", str(DEFAULT_CONFIG), "--best-of", str(runs[0]), str(tmp_path / "c" / "run"), "--out", str(tmp_path / "no.yaml")]) == 2
+    assert "edge_fattening" in capsys.readouterr().err and not (tmp_path / "no.yaml").exists()
