@@ -303,7 +303,8 @@ class TwinBackend:
             return rgb, varied  # only the table's two cameras have their depth read
         self._vary_object(varied, depth, seen, cam, camera, index)
         # Last: the correlation window matches whatever depth the surfaces read.
-        return rgb, var.fatten_foreground(varied, v.edge_fattening, cam.fx * self.cfg.depth_noise.baseline, v.fattening_disparity)
+        fattening = v.edge_fattening if camera in v.fattening_cameras else 0
+        return rgb, var.fatten_foreground(varied, fattening, cam.fx * self.cfg.depth_noise.baseline, v.fattening_disparity)
 
     def _vary_object(self, varied: np.ndarray, depth: np.ndarray, seen: np.ndarray, cam, camera: str, index: int) -> None:
         """The object's own sources (in place on ``varied``): the side view's surface error

@@ -23,6 +23,7 @@ leaves the others' draws, and the twin's older noise streams, exactly as they we
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 import cv2
 import numpy as np
@@ -126,6 +127,13 @@ class TwinVariation(_Strict):
         "Elberink 2012 on the Kinect). Objects seen by the side camera are wider by two such margins, not longer or "
         "higher: the real robot's round objects are widest across the view for that reason (width 1.00 against height "
         "0.90 for balls). 0: off",
+    )
+    fattening_cameras: list[Literal["side", "top"]] = Field(
+        default_factory=lambda: ["side", "top"],
+        description="the table cameras whose depth edge_fattening acts on. The shipped file leaves the top camera out: "
+        "there a 3 px ring widens a tray's 6 mm rim step, and the twin's normals (3 cm neighbourhoods) then reject the "
+        "trays' top plane (normal agreement 0.98 -> 0.93, below the 0.95 needed) where the real robot accepted it "
+        "(real tray flatness 0.91)",
     )
     fattening_disparity: float = Field(
         1.0, gt=0, le=16,

@@ -183,6 +183,9 @@ def test_edge_fattening_widens_the_side_view_along_rows_only(twin):
         for r, c in zip(rows[::50], cols[::50]):
             window = before[r, max(0, c - 3) : c + 4]
             assert window.min() < before[r, c] and after[r, c] == pytest.approx(window[window > 0].min()), (camera, r, c)
+    # Only on the cameras named.
+    side_only = _frames(twin, OFF.model_copy(update={"edge_fattening": 3, "fattening_cameras": ["side"]}))
+    assert np.array_equal(side_only["side"][1], fat["side"][1]) and np.array_equal(side_only["top"][1], base["top"][1])
     # The book's front face on the side view's middle row (1.09 m; the table behind it lies
     # at 1.23 m): 3 more columns on each side.
     widths = [np.count_nonzero((d[240] > 0) & (d[240] < 1.15)) for d in (base["side"][1], fat["side"][1])]
@@ -236,6 +239,7 @@ def test_no_variation_file_means_no_variation(tmp_path):
         ("surface_cell: 64\nripple_cell: 32\n", r"surface_cell \(64 px\) must not exceed ripple_cell"),
         ("side_ripple_cell: 48\n", r"side_ripple_cell \(48 px\) must not exceed ripple_cell"),
         ("edge_fattening: 2.5\n", r"key edge_fattening: "),
+        ("fattening_cameras: [side, ramp]\n", r"key fattening_cameras\.1: "),
         ("classes:\n  book:\n    side_offset: .inf\n", r"key classes\.book\.side_offset: "),
     ],
 )
