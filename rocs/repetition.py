@@ -23,6 +23,7 @@ from rocs.core.errors import RocsError
 from rocs.experiments import EXPERIMENTS, extract, inputs_for, save_raw, seed_for
 from rocs.core.records import ObservationRecord
 from rocs.store import GroundTruthRow
+from rocs.allocator import keep_freed_memory
 from rocs.threads import one_thread
 
 PREVIEW_DIR = "preview"
@@ -146,6 +147,8 @@ class Worker:
     def __init__(self, job: Job):
         self.job = job
         self.backend = None
+        # Whichever executor made it, the worker's process runs the acquisition loop.
+        keep_freed_memory()
 
     def run(self, instance: str, cls: str, repetition: int) -> RepetitionResult:
         if self.backend is None:
