@@ -55,9 +55,30 @@ class Outline:
     grow: float
 
     def contains(self, xy: np.ndarray) -> np.ndarray:
-        """Which of the table-frame points ``xy`` (shape (n, 2)) lie inside, shape (n,)."""
-        offsets = xy @ self.equations[:, :2].T + self.equations[:, 2]
-        return np.all(offsets <= self.grow, axis=1)
+        """Which of the table-frame points ``xy`` (shape (n, 2)) lie inside, shape (n,).
+
+        A point is inside when ``a x + b y + c <= grow`` for every half-plane. The
+        half-planes are tested one after another on the points still inside, those facing
+        +-x and +-y first: they cut a whole top view (3x10^5 points) down to the outline's
+        bounding quadrilateral, so the others see a few thousand points (the test over
+        every point and half-plane was 0.1 s per cavity). Each offset is computed
+        elementwise, the same way whichever points are tested with it, so a point's
+        answer does not depend on the others (a BLAS product's rounding does).
+        """
+        xy = np.asarray(xy, dtype=np.float64)
+        x, y = xy[:, 0], xy[:, 1]
+        a, b, c = self.equations[:, 0], self.equations[:, 1], self.equations[:, 2]
+        extremes = [int(np.argmax(a)), int(np.argmin(a)), int(np.argmax(b)), int(np.argmin(b))]
+        order = list(dict.fromkeys(extremes)) + [i for i in range(len(a)) if i not in extremes]
+        first = order[0]
+        inside = np.flatnonzero(x * a[first] + y * b[first] + c[first] <= self.grow)
+        for i in order[1:]:
+            if len(inside) == 0:
+                break
+            inside = inside[x[inside] * a[i] + y[inside] * b[i] + c[i] <= self.grow]
+        mask = np.zeros(len(xy), dtype=bool)
+        mask[inside] = True
+        return mask
 
 
 @dataclass(frozen=True)
