@@ -231,17 +231,14 @@ class TwinBackend:
         if self.truth.onset_seen:
             return
         sim, body = self.sim, self.obj.body
-        pos, orn = sim.base_pose(body)
-        link = sim.link_state(self.rig.ramp, 0)
-        inv_pos, inv_orn = self.p.invertTransform(link.position, link.orientation)
-        rel_pos, rel_orn = self.p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        up = sim.rotation(rel_orn)[:, 2]
+        rel_pos, rel_orn = sim.pose_in_link(body, self.rig.ramp, 0)
         if self._ramp_ref is None:
             self._ramp_ref = np.asarray(rel_pos)
             self._slipping = False
             return
-        moved = float(np.linalg.norm(np.asarray(rel_pos) - self._ramp_ref))
-        tilt = math.acos(min(1.0, abs(float(up[2]))))  # of the object's axis from the ramp normal
+        offset = np.subtract(rel_pos, self._ramp_ref)
+        moved = math.sqrt(offset.dot(offset))  # np.linalg.norm's own sum, without its checks
+        tilt = math.acos(min(1.0, abs(sim.z_axis_z(rel_orn))))  # of the object's axis from the ramp normal
         if not self._slipping and moved > SLIP_DISPLACEMENT and self.obj.shape != "ball":
             # Static friction is broken: from now on the object slides on kinetic friction.
             spec = self.obj.spec

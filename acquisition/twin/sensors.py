@@ -47,13 +47,30 @@ def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig | Stereo
     """
     if isinstance(noise, StereoDepthNoiseConfig):
         return _degrade_stereo(depth, fx, noise, rng)
-    z = depth.astype(np.float64)
-    valid = (z >= noise.min_range) & (z <= noise.max_range)
-    noisy = z + rng.standard_normal(z.shape) * depth_sigma(z, noise)
+    # In place, on two full-size buffers: the same operations on the same operands as
+    # noisy = z + n * sigma(z), d = round(fb / noisy * s) / s, out = fb / d, where valid.
+    z = np.asarray(depth, dtype=np.float64)
+    valid = z >= noise.min_range
+    valid &= z <= noise.max_range
+    sigma = np.subtract(z, noise.z0)
+    np.square(sigma, out=sigma)
+    sigma *= noise.b
+    sigma += noise.a  # depth_sigma(z, noise)
+    noisy = rng.standard_normal(z.shape)
+    noisy *= sigma
+    noisy += z
     fb = fx * noise.baseline
-    disparity = fb / np.where(valid & (noisy > 0), noisy, 1.0)
-    disparity = np.round(disparity * noise.subpixel) / noise.subpixel
-    out = np.where(valid & (disparity > 0), fb / np.maximum(disparity, 1e-9), 0.0)
+    returned = valid & (noisy > 0)
+    disparity = sigma  # reused
+    np.divide(fb, noisy, out=disparity, where=returned)
+    disparity[~returned] = fb  # fb / 1.0: a pixel without a return gets the disparity of 1 m
+    disparity *= noise.subpixel
+    np.round(disparity, out=disparity)
+    disparity /= noise.subpixel
+    valid &= disparity > 0
+    np.maximum(disparity, 1e-9, out=disparity)
+    out = np.divide(fb, disparity, out=noisy)
+    out[~valid] = 0.0
     return out.astype(np.float32)
 
 
@@ -92,8 +109,13 @@ def degrade_rgb(rgb: np.ndarray, noise: DepthNoiseConfig, rng: np.random.Generat
     """
     if noise.rgb_sigma <= 0:
         return rgb.copy()
-    noisy = rgb.astype(np.float32) + rng.standard_normal(rgb.shape, dtype=np.float32) * noise.rgb_sigma
-    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+    # In place: rgb + n * sigma, rounded and clipped, as float32 (uint8 converts exactly).
+    noisy = rng.standard_normal(rgb.shape, dtype=np.float32)
+    noisy *= noise.rgb_sigma
+    noisy += rgb
+    np.rint(noisy, out=noisy)
+    np.clip(noisy, 0, 255, out=noisy)
+    return noisy.astype(np.uint8)
 
 
 def quantise_mass(kilograms: float, resolution: float) -> float:

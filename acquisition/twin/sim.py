@@ -44,6 +44,7 @@ from pybullet_utils.bullet_client import BulletClient
 from rocs.core.observation import CameraModel
 
 GRAVITY = 9.81  # m/s^2
+_NORMAL_FORCE = 9  # the normal force's place in a getContactPoints tuple
 NEAR, FAR = 0.02, 4.0  # m: the renderer's clipping planes
 PyBulletError = pybullet.error
 
@@ -159,7 +160,13 @@ class Simulator:
 
     def normal_force(self, body_a: int, body_b: int, link_a: int | None = None, link_b: int | None = None) -> float:
         """The summed normal force between two bodies (or links), newtons."""
-        return sum(c.normal_force for c in self.contact_points(body_a, body_b, link_a, link_b))
+        # Asked after every physics step under the press and on the scale: summed from
+        # PyBullet's tuples, without a ContactPoint for each (the same sum, in the same order).
+        if link_a is None:
+            raw = self.p.getContactPoints(body_a, body_b)
+        else:
+            raw = self.p.getContactPoints(body_a, body_b, link_a, link_b)
+        return sum(c[_NORMAL_FORCE] for c in raw)
 
     def link_state(self, body: int, link: int) -> LinkState:
         """A link's world frame by forward kinematics of the current joint positions."""
@@ -199,6 +206,20 @@ class Simulator:
         """The 3x3 rotation matrix of a quaternion (x, y, z, w)."""
         return np.array(self.p.getMatrixFromQuaternion(quaternion)).reshape(3, 3)
 
+    def z_axis_z(self, quaternion) -> float:
+        """The z component of the rotated z axis, ``rotation(quaternion)[2, 2]``, without
+        building the matrix (asked after every step on the ramp)."""
+        return self.p.getMatrixFromQuaternion(quaternion)[8]
+
+    def pose_in_link(self, body: int, frame_body: int, frame_link: int) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """A body's base pose in the frame of another body's link (forward kinematics of
+        its current joint positions): position (metres) and orientation (quaternion)."""
+        p = self.p
+        pos, orn = p.getBasePositionAndOrientation(body)
+        link = p.getLinkState(frame_body, frame_link, computeForwardKinematics=True)
+        inv_pos, inv_orn = p.invertTransform(link[4], link[5])
+        return p.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+
     # -- states -----------------------------------------------------------------------------
 
     def save_state(self) -> int:
@@ -228,9 +249,13 @@ class Simulator:
             cam.width, cam.height, view, proj, renderer=p.ER_TINY_RENDERER, flags=flags, shadow=0, lightDirection=[0.4, -0.3, 1.0]
         )
         rgba = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)
-        zbuf = np.asarray(zbuf, dtype=np.float64).reshape(cam.height, cam.width)
-        depth = FAR * NEAR / (FAR - (FAR - NEAR) * zbuf)
-        depth[zbuf >= 1.0] = 0.0
+        # FAR NEAR / (FAR - (FAR - NEAR) zbuf), in place on one float64 copy of the buffer.
+        depth = np.array(zbuf, dtype=np.float64).reshape(cam.height, cam.width)
+        background = depth >= 1.0
+        depth *= FAR - NEAR
+        np.subtract(FAR, depth, out=depth)
+        np.divide(FAR * NEAR, depth, out=depth)
+        depth[background] = 0.0
         segm = np.asarray(seg, dtype=np.int32).reshape(cam.height, cam.width) if segmentation else None
         return np.ascontiguousarray(rgba[..., :3]), depth, segm
 
