@@ -84,7 +84,7 @@ def depth_to_cloud(frame: RGBDFrame, *, max_range: float | None = None) -> Cloud
     if max_range is not None:
         valid &= depth <= max_range
     v, u = np.nonzero(valid)
-    z = depth[v, u].astype(np.float64)
+    z = depth[valid].astype(np.float64)  # row-major, as nonzero gives v, u
     camera_points = np.column_stack([(u - cam.cx) * z / cam.fx, (v - cam.cy) * z / cam.fy, z])
     transform = np.asarray(cam.world_from_camera, dtype=np.float64)
     world = camera_points @ transform[:3, :3].T + transform[:3, 3]
@@ -122,12 +122,18 @@ def voxel_grid(points: np.ndarray, leaf: float) -> VoxelGrid:
     # Coordinates as rows: NumPy reduces and indexes an (n, 3) array's columns with a
     # stride, which made this 2.5x slower on a 640x480 cloud.
     coords = np.ascontiguousarray(points.T)
-    keys = np.floor(coords / leaf).astype(np.int64)
+    scaled = np.divide(coords, leaf)
+    keys = np.floor(scaled, out=scaled).astype(np.int64)
     keys -= keys.min(axis=1, keepdims=True)
     span = keys.max(axis=1) + 1
-    # One integer per voxel: a 1-D unique is far faster than a row-wise one.
+    # One integer per voxel: a 1-D unique is far faster than a row-wise one, and faster
+    # still on 32-bit integers (a 640x480 view spans about 10^7 voxels), in the same order.
     linear = (keys[0] * span[1] + keys[1]) * span[2] + keys[2]
+    if int(span[0]) * int(span[1]) * int(span[2]) < 2**31:
+        linear = linear.astype(np.int32)
     _, inverse, counts = np.unique(linear, return_inverse=True, return_counts=True)
     inverse = inverse.ravel()
-    sums = np.column_stack([np.bincount(inverse, weights=c, minlength=len(counts)) for c in coords])
-    return VoxelGrid(sums / counts[:, None], inverse, counts)
+    # Each coordinate's sums divided as a column of its own (the same divisions as of the
+    # stacked sums by the counts, without broadcasting over rows of three).
+    centroids = np.column_stack([np.bincount(inverse, weights=c, minlength=len(counts)) / counts for c in coords])
+    return VoxelGrid(centroids, inverse, counts)
