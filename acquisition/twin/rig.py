@@ -107,6 +107,34 @@ def look_at(eye, target, up) -> np.ndarray:
 
 
 PRESS_LINE_STEP = 0.001  # m between the solved heights of the press line
+
+
+def interp_rows(x: float, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(x, xp, fp[:, j])`` for every column ``j`` at once, to the bit.
+
+    The arm's targets are interpolated at every control step (7 joints, 10^4 times per
+    rigidity observation); this takes NumPy's C loop's steps once for the whole row, with
+    the same operations on the same operands: the last ``j`` with ``xp[j] <= x``, ``fp[j]``
+    when ``x`` is on it, else ``slope (x - xp[j]) + fp[j]`` with ``slope = (fp[j + 1] -
+    fp[j]) / (xp[j + 1] - xp[j])``; ``fp[0]`` below the table and ``fp[-1]`` above it.
+
+    Args:
+        x: where, a finite number.
+        xp: increasing sample positions, shape (n,).
+        fp: the samples, shape (n, m), finite.
+
+    Returns:
+        Shape (m,).
+    """
+    if x < xp[0]:
+        return fp[0].copy()
+    if x > xp[-1]:
+        return fp[-1].copy()
+    j = int(np.searchsorted(xp, x, side="right")) - 1
+    if j == len(xp) - 1 or xp[j] == x:
+        return fp[j].copy()
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    return slope * (x - xp[j]) + fp[j]
 # The iiwa's joint limits, radians, and a rest pose with the elbow up and the wrist over
 # the press station, for the null-space solve that picks the arm's branch.
 _IK_REST = [0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]
@@ -411,7 +439,7 @@ class Rig:
         heights, angles = self._press_line
         if not heights[0] - 1e-9 <= z <= heights[-1] + 1e-9:
             raise RocsError(f"the press reaches heights 0 to {heights[-1]:.3f} m over its station, not {z:.4f} m")
-        return np.array([np.interp(z, heights, angles[:, j]) for j in range(angles.shape[1])])
+        return interp_rows(z, heights, angles)
 
     def hold(self, q: np.ndarray) -> None:
         """Set the arm's position targets to ``q`` (radians)."""

@@ -173,6 +173,30 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
         twin.rig.press_joints(0.5)
 
 
+def test_press_joints_are_numpys_interpolation_of_each_joint_to_the_bit(twin):
+    """interp_rows takes np.interp's steps for all joints at once: the same numbers, on the
+    solved press line and on random tables, at and between the samples and past the ends."""
+    from acquisition.twin.rig import interp_rows
+
+    twin.place("cup_1", 1, 0, "press")
+    heights, angles = twin.rig._press_line
+    rng = np.random.default_rng(3)
+    tables = [(heights, angles)]
+    for n in (2, 3, 50):
+        xp = np.unique(rng.uniform(-1.0, 1.0, n))
+        tables.append((xp, rng.normal(size=(len(xp), 7))))
+    for xp, fp in tables:
+        xs = np.concatenate([
+            rng.uniform(xp[0] - 1e-9, xp[-1] + 1e-9, 500), xp, np.nextafter(xp, np.inf), np.nextafter(xp, -np.inf),
+            [xp[0] - 1e-9, xp[-1] + 1e-9],
+        ])
+        for x in xs:
+            expected = np.array([np.interp(x, xp, fp[:, j]) for j in range(fp.shape[1])])
+            np.testing.assert_array_equal(interp_rows(float(x), xp, fp), expected)
+    q = twin.rig.press_joints(0.1234567)
+    np.testing.assert_array_equal(q, [np.interp(0.1234567, heights, angles[:, j]) for j in range(angles.shape[1])])
+
+
 def test_a_noted_frame_is_the_render_of_its_moment():
     """capture_later notes the scene; imaged after the ramp has moved on, the frame is the
     one capture() gave at the noted moment, and the world is left as it was."""
