@@ -16,7 +16,7 @@ acquisition does not depend on the feature code.
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -108,6 +108,48 @@ def _noted(backend: Robot, camera: str) -> Callable[[], RGBDFrame]:
     return lambda: frame
 
 
+class KeptFrames(Sequence[RGBDFrame]):
+    """A roughness observation's frames: those imaged while the controller watched, then
+    the frames after the first sighting, all imaged, in order, when one of them is first
+    asked for.
+
+    The extractor stops at the first sighting (:func:`rocs.features.sliding_onset`), so on
+    the twin the frames after it cost nothing unless something reads them (raw files,
+    previews, bags), which then happens before the next placement
+    (:class:`~acquisition.backend.DeferredCapture`). Imaged together and in order, they are
+    the frames imaging them at the end of the controller gave.
+
+    Args:
+        imaged: the frames already imaged, in order.
+        later: the frames that follow them, as functions that image them.
+    """
+
+    def __init__(self, imaged: list[RGBDFrame], later: list[Callable[[], RGBDFrame]]):
+        self._frames = list(imaged)
+        self._later = list(later)
+
+    def __len__(self) -> int:
+        return len(self._frames) + len(self._later)
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        n = len(self)
+        if index < 0:
+            index += n
+        if not 0 <= index < n:
+            raise IndexError(f"frame {index} of {n}")
+        if index >= len(self._frames):
+            self._frames += [image() for image in self._later]
+            self._later = []
+        return self._frames[index]
+
+    @property
+    def pending(self) -> int:
+        """How many frames are not imaged yet."""
+        return len(self._later)
+
+
 def roughness(
     backend: Robot, instance: str, class_name: str, repetition: int, seed: int, params: ExperimentConfig, marker_seen: MarkerSeen
 ) -> Observation:
@@ -119,7 +161,8 @@ def roughness(
     ``ramp_check_every``-th frame only; once it sees it, the frames since its last look
     are kept too, so the first frame showing the marker is in the observation and the
     onset is still resolved to one frame period. The observation holds the frames looked
-    at, those since the last look and those after: on the twin, only they are rendered.
+    at, those since the last look and those after: on the twin, only they are rendered,
+    the ones after when first read (:class:`KeptFrames`).
     """
     t0 = _time.perf_counter()
     backend.place(instance, repetition, seed, "ramp")
@@ -145,12 +188,15 @@ def roughness(
             frames[k] = noted[k]()
             if marker_seen(frames[k], marker):
                 seen = k
+    later: list[int] = []
     if seen is not None:
-        for i in range(max(1, seen - every + 1), len(noted)):
+        for i in range(max(1, seen - every + 1), seen):
             if i not in frames:
                 frames[i] = noted[i]()
+        later = list(range(seen + 1, len(noted)))
     kept = sorted(frames)
-    data = RoughnessData(np.asarray([angles[i] for i in kept]), [frames[i] for i in kept], marker, params.ramp_rate)
+    kept_frames = KeptFrames([frames[i] for i in kept], [noted[i] for i in later])
+    data = RoughnessData(np.asarray([angles[i] for i in kept + later]), kept_frames, marker, params.ramp_rate)
     obs = _observation(backend, instance, class_name, repetition, "roughness", seed, data, reason, _time.perf_counter() - t0)
     obs.meta["ramp_frames_taken"] = len(noted)
     return obs

@@ -10,6 +10,7 @@ radians, efforts newton-metres, masses kilograms, times seconds.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -125,13 +126,15 @@ class RoughnessData:
 
     Attributes:
         ramp_angle: ramp angle at each frame, shape (n,), radians.
-        frames: the watching camera's captures, one per angle.
+        frames: the watching camera's captures, one per angle (a list, or on the twin
+            :class:`acquisition.experiments.KeptFrames`, which images the last ones when
+            first read).
         marker: the marker under the object.
         rate: tilt rate, rad/s.
     """
 
     ramp_angle: np.ndarray
-    frames: list[RGBDFrame]
+    frames: Sequence[RGBDFrame]
     marker: MarkerSpec
     rate: float
 

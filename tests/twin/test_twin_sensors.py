@@ -249,6 +249,33 @@ def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin
     assert step == pytest.approx(CFG.experiments.ramp_rate * CFG.experiments.ramp_frame_period, abs=1e-3)
 
 
+def test_frames_after_the_sighting_are_imaged_when_first_read_and_as_they_were(twin):
+    """The extractor stops at the first sighting: the ramp_frames_after frames after it are
+    imaged only when read, all at once and in order, so whichever is read first they are
+    the same frames; read after the next placement they are a clear error."""
+    from rocs.core.errors import RocsError
+    from rocs.features import sliding_onset
+
+    after = CFG.experiments.ramp_frames_after
+    first = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    onset = sliding_onset(first.data)
+    assert after > 0 and first.data.frames.pending == after and onset.index < len(first.data.frames) - after
+    last = first.data.frames[-1]  # the last one first: all of them are imaged, in order
+    assert first.data.frames.pending == 0
+    again = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    in_order = list(again.data.frames)
+    assert np.array_equal(again.data.ramp_angle, first.data.ramp_angle)
+    for a, b in zip(first.data.frames, in_order):
+        assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32)) and a.stamp == b.stamp
+    assert last is first.data.frames[len(first.data.frames) - 1] and first.data.frames[-2:][1] is last
+    late = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    ex.weight(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments)
+    with pytest.raises(RocsError, match="before the next placement"):
+        late.data.frames[-1]
+    with pytest.raises(IndexError):
+        late.data.frames[len(late.data.frames)]
+
+
 def test_small_cavity_marker_missed_at_image_size_is_found_enlarged(twin):
     """bowl_8, repetition 1 of the full protocol: the 3 cm marker on the bowl's floor is
     about 3 pixels per cell, too few for OpenCV's detector at the image's own size."""
