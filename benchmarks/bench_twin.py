@@ -8,7 +8,9 @@
 2. Pipeline sample: acquisition + extraction + store for every catalog instance, one
    repetition (110 repetitions: a tenth of the full protocol, with its mix of objects),
    with 1 worker and with 2 workers; the full protocol is estimated as ten times each
-   (said as such in the figure names).
+   (said as such in the figure names). Per repetition: user and system CPU seconds and
+   page faults; with 1 worker, each experiment's acquisition split into physics,
+   rendering and the rest, and its extraction.
 3. ``--full``: also run the full protocol (110 x 10 x 4) for real with ``--workers``
    workers (``make bench`` does, with 2).
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import tempfile
 import time
@@ -106,20 +109,32 @@ def pipeline_sample(cfg, instances: int | None = None) -> None:
     per_rep = {}
     for workers in (1, 2):
         cpu0, children0 = time.process_time(), _children_cpu()
+        usage0 = _usage()
         with tempfile.TemporaryDirectory(prefix="rocs-bench-") as run:
             report = acquire(cfg, Path(run), instances=instances, repetitions=1, workers=workers)
         cpu = time.process_time() - cpu0 + _children_cpu() - children0
+        user, system, faults = (b - a for a, b in zip(usage0, _usage()))
         reps = report["stored"]
         per_rep[workers] = report["wall_seconds"] / reps
         print(f"pipeline_sample_{workers}_workers_wall: {report['wall_seconds']:.1f} s")
         print(f"pipeline_sample_{workers}_workers_repetitions: {reps} count")
         print(f"pipeline_sample_{workers}_workers_cpu_seconds_per_repetition: {cpu / reps:.3f} s")
+        # System time is mostly the kernel faulting in pages the allocator handed back (rocs.allocator).
+        print(f"pipeline_sample_{workers}_workers_user_seconds_per_repetition: {user / reps:.3f} s")
+        print(f"pipeline_sample_{workers}_workers_system_seconds_per_repetition: {system / reps:.3f} s")
+        print(f"pipeline_sample_{workers}_workers_page_faults_per_repetition: {faults / reps:.0f} count")
         if workers == 1:
             timings = report["timings"]
             for experiment in EXPERIMENTS.names():
                 acq = statistics.mean(t[experiment]["acquire"] for t in timings)
                 ext = statistics.mean(t[experiment]["extract"] for t in timings)
+                physics = statistics.mean(t[experiment]["physics"] for t in timings)
+                render = statistics.mean(t[experiment]["render"] for t in timings)
                 print(f"pipeline_{experiment}_acquire_seconds: {acq:.3f} s")
+                # The stages of acquiring: stepping, drawing, and the rest (controller, sensor noise, ground truth).
+                print(f"pipeline_{experiment}_acquire_physics_seconds: {physics:.3f} s")
+                print(f"pipeline_{experiment}_acquire_render_seconds: {render:.3f} s")
+                print(f"pipeline_{experiment}_acquire_other_seconds: {acq - physics - render:.3f} s")
                 print(f"pipeline_{experiment}_extract_seconds: {ext:.3f} s")
             acq_total = sum(t[e]["acquire"] for t in timings for e in EXPERIMENTS.names())
             ext_total = sum(t[e]["extract"] for t in timings for e in EXPERIMENTS.names())
@@ -133,6 +148,13 @@ def pipeline_sample(cfg, instances: int | None = None) -> None:
 def _children_cpu() -> float:
     times = os.times()
     return times.children_user + times.children_system
+
+
+def _usage() -> tuple[float, float, int]:
+    """User and system CPU seconds and minor page faults so far, of this process and its
+    finished children (the pool's workers)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + children.ru_utime, own.ru_stime + children.ru_stime, own.ru_minflt + children.ru_minflt
 
 
 def full(cfg, workers: int) -> None:
