@@ -91,6 +91,34 @@ def depth_to_cloud(frame: RGBDFrame, *, max_range: float | None = None) -> Cloud
     return Cloud(world, np.column_stack([v, u]), cam)
 
 
+def unique_inverse(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(keys, return_inverse=True, return_counts=True)``'s inverse and counts,
+    for non-negative 32-bit keys and fewer than 2^32 of them, a third faster.
+
+    Each key is packed with its index into one 64-bit integer and the packed values are
+    sorted: a plain sort of integers instead of np.unique's argsort, and the same sorted
+    order of the keys, so the same voxel numbers.
+
+    Args:
+        keys: shape (n,), int32, >= 0, n >= 1.
+
+    Returns:
+        ``(inverse, counts)``: for each key the rank of its value among the distinct values,
+        shape (n,), intp; how many keys hold each distinct value, in increasing order of
+        value, shape (m,), intp.
+    """
+    n = len(keys)
+    packed = np.sort((keys.astype(np.int64) << 32) | np.arange(n, dtype=np.int64))
+    ordered = packed >> 32
+    first = np.empty(n, dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    inverse = np.empty(n, dtype=np.intp)
+    inverse[packed & 0xFFFFFFFF] = np.cumsum(first) - 1
+    counts = np.diff(np.flatnonzero(np.append(first, True)))
+    return inverse, counts
+
+
 @dataclass(frozen=True)
 class VoxelGrid:
     """A cloud thinned to one point (the centroid) per occupied voxel.
@@ -127,12 +155,13 @@ def voxel_grid(points: np.ndarray, leaf: float) -> VoxelGrid:
     keys -= keys.min(axis=1, keepdims=True)
     span = keys.max(axis=1) + 1
     # One integer per voxel: a 1-D unique is far faster than a row-wise one, and faster
-    # still on 32-bit integers (a 640x480 view spans about 10^7 voxels), in the same order.
+    # still on 32-bit keys (a 640x480 view spans about 10^7 voxels), in the same order.
     linear = (keys[0] * span[1] + keys[1]) * span[2] + keys[2]
-    if int(span[0]) * int(span[1]) * int(span[2]) < 2**31:
-        linear = linear.astype(np.int32)
-    _, inverse, counts = np.unique(linear, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    if int(span[0]) * int(span[1]) * int(span[2]) < 2**31 and len(linear) < 2**32:
+        inverse, counts = unique_inverse(linear.astype(np.int32))
+    else:
+        _, inverse, counts = np.unique(linear, return_inverse=True, return_counts=True)
+        inverse = inverse.ravel()
     # Each coordinate's sums divided as a column of its own (the same divisions as of the
     # stacked sums by the counts, without broadcasting over rows of three).
     centroids = np.column_stack([np.bincount(inverse, weights=c, minlength=len(counts)) / counts for c in coords])

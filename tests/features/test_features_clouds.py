@@ -48,3 +48,29 @@ def test_frame_that_disagrees_with_its_camera_is_rejected():
     cam = CameraModel("side", 4, 3, 2.0, 2.0, 1.5, 1.0, np.eye(4))
     with pytest.raises(RocsError, match="side camera: depth image is 3x4"):
         depth_to_cloud(RGBDFrame(cam, np.zeros((4, 3, 3), np.uint8), np.zeros((4, 3), np.float32)))
+
+
+@pytest.mark.parametrize("keys", [
+    np.array([5], np.int32),
+    np.array([7, 7, 7, 7], np.int32),
+    np.array([2**31 - 1, 0, 2**31 - 1, 1, 0], np.int32),
+    np.random.default_rng(0).integers(0, 50, 10_000).astype(np.int32),  # many repeats
+    np.random.default_rng(1).integers(0, 2**31 - 1, 10_000).astype(np.int32),  # few
+    np.sort(np.random.default_rng(2).integers(0, 1000, 5_000)).astype(np.int32),  # already sorted
+])
+def test_unique_inverse_is_numpys(keys):
+    from rocs.features.clouds import unique_inverse
+
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    ours, our_counts = unique_inverse(keys)
+    np.testing.assert_array_equal(ours, inverse.ravel())
+    np.testing.assert_array_equal(our_counts, counts)
+
+
+def test_voxel_grid_of_a_grid_beyond_32_bit_keys_is_the_same_kind_of_answer():
+    # 10^4 points over 100 m at 2.5 mm leaves span more than 2^31 voxels: np.unique's path.
+    points = np.random.default_rng(3).uniform(-50.0, 50.0, (10_000, 3))
+    grid = voxel_grid(np.vstack([points, points[:10]]), 0.0025)  # ten points twice
+    assert len(grid.points) == 10_000 and grid.counts.sum() == 10_010
+    np.testing.assert_allclose(grid.points[grid.voxel_of_point[:10_000]], points, atol=1e-12)
+    assert sorted(grid.counts[grid.voxel_of_point[:10]]) == [2] * 10
