@@ -173,6 +173,30 @@ def test_press_line_puts_the_plate_level_on_the_vertical_line(twin):
         twin.rig.press_joints(0.5)
 
 
+def test_press_joints_are_numpys_interpolation_of_each_joint_to_the_bit(twin):
+    """interp_rows takes np.interp's steps for all joints at once: the same numbers, on the
+    solved press line and on random tables, at and between the samples and past the ends."""
+    from acquisition.twin.rig import interp_rows
+
+    twin.place("cup_1", 1, 0, "press")
+    heights, angles = twin.rig._press_line
+    rng = np.random.default_rng(3)
+    tables = [(heights, angles)]
+    for n in (2, 3, 50):
+        xp = np.unique(rng.uniform(-1.0, 1.0, n))
+        tables.append((xp, rng.normal(size=(len(xp), 7))))
+    for xp, fp in tables:
+        xs = np.concatenate([
+            rng.uniform(xp[0] - 1e-9, xp[-1] + 1e-9, 500), xp, np.nextafter(xp, np.inf), np.nextafter(xp, -np.inf),
+            [xp[0] - 1e-9, xp[-1] + 1e-9],
+        ])
+        for x in xs:
+            expected = np.array([np.interp(x, xp, fp[:, j]) for j in range(fp.shape[1])])
+            np.testing.assert_array_equal(interp_rows(float(x), xp, fp), expected)
+    q = twin.rig.press_joints(0.1234567)
+    np.testing.assert_array_equal(q, [np.interp(0.1234567, heights, angles[:, j]) for j in range(angles.shape[1])])
+
+
 def test_a_noted_frame_is_the_render_of_its_moment():
     """capture_later notes the scene; imaged after the ramp has moved on, the frame is the
     one capture() gave at the noted moment, and the world is left as it was."""
@@ -223,6 +247,33 @@ def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin
     onset = sliding_onset(sparse.data).index
     step = sparse.data.ramp_angle[onset] - sparse.data.ramp_angle[onset - 1]
     assert step == pytest.approx(CFG.experiments.ramp_rate * CFG.experiments.ramp_frame_period, abs=1e-3)
+
+
+def test_frames_after_the_sighting_are_imaged_when_first_read_and_as_they_were(twin):
+    """The extractor stops at the first sighting: the ramp_frames_after frames after it are
+    imaged only when read, all at once and in order, so whichever is read first they are
+    the same frames; read after the next placement they are a clear error."""
+    from rocs.core.errors import RocsError
+    from rocs.features import sliding_onset
+
+    after = CFG.experiments.ramp_frames_after
+    first = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    onset = sliding_onset(first.data)
+    assert after > 0 and first.data.frames.pending == after and onset.index < len(first.data.frames) - after
+    last = first.data.frames[-1]  # the last one first: all of them are imaged, in order
+    assert first.data.frames.pending == 0
+    again = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    in_order = list(again.data.frames)
+    assert np.array_equal(again.data.ramp_angle, first.data.ramp_angle)
+    for a, b in zip(first.data.frames, in_order):
+        assert np.array_equal(a.rgb, b.rgb) and np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32)) and a.stamp == b.stamp
+    assert last is first.data.frames[len(first.data.frames) - 1] and first.data.frames[-2:][1] is last
+    late = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
+    ex.weight(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments)
+    with pytest.raises(RocsError, match="before the next placement"):
+        late.data.frames[-1]
+    with pytest.raises(IndexError):
+        late.data.frames[len(late.data.frames)]
 
 
 def test_small_cavity_marker_missed_at_image_size_is_found_enlarged(twin):
