@@ -122,8 +122,8 @@ class TwinVariation(_Strict):
     edge_fattening: int = Field(
         0, ge=0, le=8,
         description="pixels: foreground fattening of the depth image along its rows (the projector-camera baseline). A "
-        "PrimeSense sensor matches its pattern in a correlation window (9 x 9 pixels), so a pixel within half a window "
-        "of a nearer surface reads that surface's depth (Scharstein and Szeliski 2002, section 5.2; Khoshelham and "
+        "PrimeSense sensor matches its pattern in a correlation window (reported as about 9 x 9 pixels), so a pixel within half a window "
+        "of a nearer surface reads that surface's depth (foreground fattening: Scharstein and Szeliski 2002; Khoshelham and "
         "Elberink 2012 on the Kinect). Objects seen by the side camera are wider by two such margins, not longer or "
         "higher: the real robot's round objects are widest across the view for that reason (width 1.00 against height "
         "0.90 for balls). 0: off",
