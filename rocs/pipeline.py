@@ -105,6 +105,32 @@ def catalog_details(cfg: RocsConfig) -> dict:
     return out
 
 
+def _same_twin(store, details: dict, where: str) -> None:
+    """A resumed acquisition must run the twin the stored observations came from: another
+    catalog or other variation parameters would put two twins' numbers in one store, and
+    every variance and mean computed from it would mix them.
+
+    Raises:
+        RocsError: naming what differs, when the store holds observations and an earlier
+            acquisition recorded a different catalog or variation.
+    """
+    if not store.observation_keys():
+        return
+    for earlier in store.runs("acquire"):
+        before = earlier.details
+        if "catalog_sha256" in before and before["catalog_sha256"] != details["catalog_sha256"]:
+            raise RocsError(
+                f"{where}: its observations were acquired with another catalog (SHA-256 {before['catalog_sha256'][:12]}..., now "
+                f"{details['catalog_sha256'][:12]}...); resuming would mix two twins in one store: acquire into a new directory (or remove this one), or put that catalog back"
+            )
+        if "variation" in before and before["variation"] != details["variation"]:
+            raise RocsError(
+                f"{where}: its observations were acquired with other variation parameters ({'none' if before['variation'] is None else 'a variation file'} "
+                f"then, {'none' if details['variation'] is None else 'a different one'} now); resuming would mix two twins in one store: "
+                "acquire into a new directory (or remove this one), or put that variation file back"
+            )
+
+
 def acquire(
     cfg: RocsConfig,
     run_dir: Path,
@@ -166,6 +192,9 @@ def acquire(
     t0 = time.perf_counter()
     with Store(store if store is not None else run_dir, create=True) as store:
         _one_robot_per_instance(store, selection, robot_name)
+        twin_details = catalog_details(cfg) if backend_type.ships_catalog else {}
+        if twin_details:
+            _same_twin(store, twin_details, str(store.location))
         units = plan(store.observation_keys(), selection, repetitions)
         total = sum(len(r) for _, _, r in units)
         with store.transaction() as conn:
@@ -176,7 +205,7 @@ def acquire(
                 config_hash=cfg.digest(),
                 seeds={"acquisition": cfg.acquisition.seed, "extraction": cfg.extraction.seed},
                 details={"backend": backend, "classes": classes, "instances": instances, "repetitions": repetitions, "workers": workers, "executor": executor, "planned": total,
-                         **(catalog_details(cfg) if backend_type.ships_catalog else {})},
+                         **twin_details},
             )
         if limit is not None:
             units = _truncate(units, limit)

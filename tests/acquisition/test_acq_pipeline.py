@@ -115,3 +115,36 @@ def test_bad_input_is_a_clear_error(cfg, tmp_path):
     assert result.exit_code == 2 and "teapot" in result.output
     result = CliRunner().invoke(app, ["extract", str(tmp_path / "empty")])
     assert result.exit_code == 2 and "no raw observations" in result.output
+
+
+def test_a_resume_with_another_catalog_or_variation_is_refused_and_keeps_the_store(cfg, tmp_path):
+    """A resumed run must be the same twin: otherwise one store would hold two twins' numbers."""
+    own = tmp_path / "catalog"
+    own.mkdir()
+    catalog = own / "household.yaml"
+    catalog.write_bytes((ROOT / "config" / "catalog" / "household.yaml").read_bytes())
+    variation = own / "household_variation.yaml"
+    variation.write_bytes((ROOT / "config" / "catalog" / "household_variation.yaml").read_bytes())
+    mine = cfg.model_copy(update={"acquisition": cfg.acquisition.model_copy(update={"catalog": catalog})})
+    run = tmp_path / "run"
+    acquire(mine, run, classes=["cup"], instances=1, repetitions=2, limit=1)
+    with Store(run) as store:
+        before = _values(store)
+    # A comment changes no parameter: the resume goes on.
+    variation.write_text("# a note\n" + variation.read_text())
+    acquire(mine, run, classes=["cup"], instances=1, repetitions=2, limit=0)
+    # Another parameter: refused, nothing stored.
+    variation.write_text(variation.read_text().replace("edge_fattening: 3", "edge_fattening: 2"))
+    with pytest.raises(RocsError, match="other variation parameters"):
+        acquire(mine, run, classes=["cup"], instances=1, repetitions=2)
+    variation.unlink()
+    with pytest.raises(RocsError, match="none now"):
+        acquire(mine, run, classes=["cup"], instances=1, repetitions=2)
+    # Another catalog: refused too, and the CLI says so without a traceback.
+    catalog.write_text(catalog.read_text() + "\n# edited\n")
+    with pytest.raises(RocsError, match="another catalog"):
+        acquire(mine, run, classes=["cup"], instances=1, repetitions=2)
+    result = CliRunner().invoke(app, ["acquire", "--out", str(run), "--catalog", str(catalog), "--classes", "cup", "--instances", "1", "--repetitions", "2"])
+    assert result.exit_code == 2 and "another catalog" in result.output and "Traceback" not in result.output
+    with Store(run) as store:
+        assert _values(store) == before
