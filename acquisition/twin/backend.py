@@ -283,11 +283,12 @@ class TwinBackend:
         return RGBDFrame(cam, degrade_rgb(rgb, noise, rng), degrade_depth(depth, cam.fx, noise, rng), stamp)
 
     def _vary_capture(self, rgb: np.ndarray, depth: np.ndarray, cam, camera: str, index: int) -> tuple[np.ndarray, np.ndarray]:
-        """The capture's exposure, correlated depth error, multipath and glare (before pixel
-        noise): ``rgb`` (h, w, 3) uint8 and true ``depth`` (h, w) metres in, the same shapes
-        out. The object's sources work on the window of the image the object can appear
-        in, which keeps their cost to a few milliseconds."""
-        v, cv, seed = self.variation, self.variation.of(self._class), self._seed
+        """The capture's exposure, correlated depth error, the object's own sources
+        (:meth:`_vary_object`) and the foreground fattening (before pixel noise): ``rgb``
+        (h, w, 3) uint8 and true ``depth`` (h, w) metres in, the same shapes out. The object's
+        sources work on the window of the image the object can appear in, which keeps their
+        cost to a few milliseconds."""
+        v, seed = self.variation, self._seed
         if v.exposure_sigma > 0:
             gain = var.lognormal_factor(v.exposure_sigma, var.generator(seed, var.SOURCE_EXPOSURE, index))
             rgb = cv2.convertScaleAbs(rgb, alpha=gain)  # saturating, like the sensor
