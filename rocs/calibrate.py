@@ -16,7 +16,7 @@ the physics of each experiment, never by copying a property value:
   (the real lengths of round objects are short because the side camera sees only their
   front half; the twin's camera will see the same). A box's, a tray's and a cup's width
   across the view is the real one less the width the sensor's foreground fattening adds
-  (``EDGE_FATTENING``).
+  (the variation file's ``edge_fattening``, ``--variation``).
 * mass: the real weight (kg).
 * hollowness: a vessel's inner floor is put where the real cavity marker was,
   floor = h (1 - ho); a tray's at 6 mm below its rim (its real hollowness was sanitised
@@ -69,6 +69,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from acquisition.twin.variation import TwinVariation, load_variation
 from rocs.config import AcquisitionConfig, ExtractionConfig
 from rocs.core.definitions import PHYSICAL
 from rocs.core.errors import RocsError
@@ -148,13 +149,14 @@ LID_DEPTH = 0.009  # m
 CLOSED_LID_DEPTH = 0.004  # m: a closed vessel's lid under its rim when its real top was flat
 TRAY_RIM = 0.006  # m from a tray's floor to its rim
 # The twin's depth sensor fattens the foreground along its rows (the variation file's
-# edge_fattening, pixels): the side camera sees every object wider by that margin on both
-# sides at its distance (about 1.08 m to the visual station). A box's (and a tray's, a cup's)
-# width across the view is identified as the real width less that widening, so that the
-# twin measures the real width. Round objects stay round: their width is their diameter,
-# and the widening is why the real robot measured them widest across the view.
-EDGE_FATTENING = 3  # px
+# edge_fattening, pixels, when it acts on the side camera): the side camera sees every object
+# wider by that margin on both sides at its distance (about 1.08 m to the visual station). A
+# box's (and a tray's, a cup's) width across the view is identified as the real width less
+# that widening, so that the twin measures the real width. Round objects stay round: their
+# width is their diameter, and the widening is why the real robot measured them widest
+# across the view.
 SIDE_DISTANCE = 1.08  # m
+VARIATION = Path("config/catalog/household_variation.yaml")  # the shipped twin's
 
 
 def _physical_values(dataset: Path) -> dict[str, dict[str, list[list[float]]]]:
@@ -227,16 +229,18 @@ def _stop_force_ratio(cls: str) -> float:
     return STOP_FORCE_RATIO.get(cls, STOP_FORCE_RATIO["default"])
 
 
-def calibrate(dataset: Path, location: str = "mean") -> dict:
+def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | None = None) -> dict:
     """The catalog as a YAML-ready dict, identified from each real instance's ``location``
-    (``mean`` or ``median``) over its repetitions."""
+    (``mean`` or ``median``) over its repetitions, for a twin that varies by ``variation``
+    (None: a twin without a variation file)."""
     cfg = AcquisitionConfig()
     k_pad = cfg.twin.pad_stiffness
     limit = cfg.experiments.effort_limit
     cfg_extraction = ExtractionConfig()
     med = _locations(dataset, location)
     focal = (cfg.twin.height / 2) / math.tan(math.radians(cfg.twin.fov_vertical) / 2)
-    widening = 2 * EDGE_FATTENING * SIDE_DISTANCE / focal
+    fattening = variation.edge_fattening if variation is not None and "side" in variation.fattening_cameras else 0
+    widening = 2 * fattening * SIDE_DISTANCE / focal
     by_class: dict[str, list[str]] = defaultdict(list)
     for inst in med:
         by_class[inst.rsplit("_", 1)[0]].append(inst)
@@ -386,6 +390,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="instead, print per class how far a twin run landed from its catalog's targets and the rig corrections that would cancel it")
     parser.add_argument("--location", choices=sorted(LOCATIONS), default="mean", help="the real instances' location over repetitions the parameters come from")
     parser.add_argument("--strain-cap", type=float, default=None, help="--residuals: the MAX_STRAIN of the run's catalog (default: the current one)")
+    parser.add_argument("--variation", type=Path, default=VARIATION,
+                        help="the twin's variation file the catalog is identified for (its edge_fattening narrows the boxes); a missing file: no variation")
     args = parser.parse_args(argv)
     if args.residuals is not None:
         print(f"{'class':12s} {'n':>3s} {'ro bias':>8s} {'ri ratio':>8s} {'-> lag':>7s} {'-> stop force':>13s}")
@@ -397,7 +403,7 @@ def main(argv: list[str] | None = None) -> None:
         for cls, key, t, r, n in compare(args.compare, args.dataset):
             print(f"{cls:12s} {key:22s} {t:8.3f} {r:8.3f}  {n}")
         return
-    catalog = calibrate(args.dataset, args.location)
+    catalog = calibrate(args.dataset, args.location, load_variation(args.variation) if args.variation.exists() else None)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     header = "# Generated by `python -m rocs.calibrate`; edit the calibration, not this file.\n"
     args.out.write_text(header + yaml.safe_dump(catalog, sort_keys=False, default_flow_style=None, width=120))

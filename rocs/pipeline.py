@@ -88,34 +88,32 @@ def _one_robot_per_instance(store: Store, selection: list[tuple[str, str]], robo
             )
 
 
-def catalog_details(cfg: RocsConfig) -> dict:
+def catalog_details(catalog: Path | str, classes: set[str]) -> dict:
     """What a catalog backend's numbers depend on beyond the configuration, for the run's
-    record: the SHA-256 of the catalog and of the variation file beside it, and the
-    variation's validated parameters (a calibration continues from a run with them:
-    ``python -m acquisition.twin.calibrate --update-from RUN``)."""
-    from acquisition.twin.catalog import load_catalog
-    from acquisition.twin.variation import load_variation, variation_path
+    record: the SHA-256 of the catalog (whose ``classes`` are given) and of the variation
+    file beside it, and the variation's validated parameters (a calibration continues from
+    a run with them: ``python -m acquisition.twin.calibrate --update-from RUN``)."""
+    from acquisition.twin.variation import variation_for, variation_path
 
-    catalog = Path(cfg.acquisition.catalog)
-    out = {"catalog_sha256": hashlib.sha256(catalog.read_bytes()).hexdigest(), "variation_sha256": None, "variation": None}
-    path = variation_path(catalog)
-    if path.exists():
-        out["variation_sha256"] = hashlib.sha256(path.read_bytes()).hexdigest()
-        out["variation"] = load_variation(path, set(load_catalog(catalog).classes)).model_dump(mode="json")
-    return out
+    catalog = Path(catalog)
+    variation = variation_for(catalog, classes)
+    return {
+        "catalog_sha256": hashlib.sha256(catalog.read_bytes()).hexdigest(),
+        "variation_sha256": None if variation is None else hashlib.sha256(variation_path(catalog).read_bytes()).hexdigest(),
+        "variation": None if variation is None else variation.model_dump(mode="json"),
+    }
 
 
 def _same_twin(store, details: dict, where: str) -> None:
     """A resumed acquisition must run the twin the stored observations came from: another
     catalog or other variation parameters would put two twins' numbers in one store, and
-    every variance and mean computed from it would mix them.
+    every variance and mean computed from it would mix them (the caller asks only when the
+    store holds observations).
 
     Raises:
-        RocsError: naming what differs, when the store holds observations and an earlier
-            acquisition recorded a different catalog or variation.
+        RocsError: naming what differs, when an earlier acquisition recorded a different
+            catalog or variation.
     """
-    if not store.observation_keys():
-        return
     for earlier in store.runs("acquire"):
         before = earlier.details
         if "catalog_sha256" in before and before["catalog_sha256"] != details["catalog_sha256"]:
@@ -183,19 +181,25 @@ def acquire(
         raise RocsError(f"--repetitions must be at least 1, got {repetitions}")
     backend_type = BACKENDS.get(backend)
     cfg = with_robot(cfg, backend)
+    catalog = None
     if backend_type.select is not None:  # recordings say what was measured; a bad one stops here, before the store opens
         selection, repetitions = backend_type.select(cfg, classes, instances, repetitions, list(EXPERIMENTS))
     else:
-        selection = load_catalog(cfg.acquisition.catalog).select(classes, instances)
+        catalog = load_catalog(cfg.acquisition.catalog)
+        selection = catalog.select(classes, instances)
     run_dir = Path(run_dir)
     robot_name, robot_hash = robot_of(cfg, backend)
     t0 = time.perf_counter()
     with Store(store if store is not None else run_dir, create=True) as store:
         _one_robot_per_instance(store, selection, robot_name)
-        twin_details = catalog_details(cfg) if backend_type.ships_catalog else {}
-        if twin_details:
+        stored_keys = store.observation_keys()
+        twin_details = {}
+        if backend_type.ships_catalog:
+            catalog = catalog or load_catalog(cfg.acquisition.catalog)
+            twin_details = catalog_details(cfg.acquisition.catalog, set(catalog.classes))
+        if twin_details and stored_keys:
             _same_twin(store, twin_details, str(store.location))
-        units = plan(store.observation_keys(), selection, repetitions)
+        units = plan(stored_keys, selection, repetitions)
         total = sum(len(r) for _, _, r in units)
         with store.transaction() as conn:
             run_id = store.begin_run(

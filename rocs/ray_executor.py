@@ -164,9 +164,8 @@ class RayExecutor:
             return
         catalog_files = None  # recordings and robots need no catalog file
         if BACKENDS.get(job.backend).ships_catalog:
-            catalog_files = (_read(cfg.acquisition.catalog, "catalog"), None)
-            if variation_path(cfg.acquisition.catalog).exists():
-                catalog_files = (catalog_files[0], _read(variation_path(cfg.acquisition.catalog), "variation file"))
+            variation = variation_path(cfg.acquisition.catalog)
+            catalog_files = (_read(cfg.acquisition.catalog, "catalog"), _read(variation, "variation file") if variation.exists() else None)
         ray, started_here = connect(self.address, workers)
         actors = []
         try:

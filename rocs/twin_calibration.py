@@ -56,6 +56,7 @@ import yaml
 from acquisition.twin.variation import ClassVariation, TwinVariation, load_variation, variation_path
 from rocs.config import RocsConfig, load_config, validate
 from rocs.core.errors import RocsError
+from rocs.evaluation.fidelity_criteria import CELL_FACTOR, CELL_SHARE, PROP_MEAN_FACTOR, ZERO_VARIANCE, within
 from rocs.evaluation.samples import COLUMNS, physical_samples
 from rocs.evaluation.stability import MEAN_ROW, stability_table
 from rocs.evaluation.table import Table
@@ -78,8 +79,7 @@ FITTED: dict[str, tuple[tuple[str, ...], int, float, bool]] = {
     "glare_probability": (("hollowness",), 2, 0.1, False),
 }
 MAX_STEP = 4.0  # the most one iteration multiplies or divides a parameter by
-ZERO = 1e-5  # a real 0 is met when the twin stays at or below this
-PROP_FACTOR, CELL_FACTOR, CELL_SHARE = 2.0, 3.0, 0.75  # the issue's acceptance figures
+# The issue's acceptance figures and rule (:func:`within`) are the fidelity report's.
 
 
 def real_table(real_run: Path) -> Table:
@@ -157,7 +157,7 @@ def seeded(variation: TwinVariation, real: Table, classes: list[str]) -> TwinVar
     for cls in classes:
         params = variation.of(cls).model_dump()
         for name, (columns, _, start, _) in FITTED.items():
-            if params[name] <= 0 and any(real.cell(cls, c) > ZERO for c in columns if cls in real.rows):
+            if params[name] <= 0 and any(real.cell(cls, c) > ZERO_VARIANCE for c in columns if cls in real.rows):
                 params[name] = start
         out[cls] = ClassVariation(**params)
     return variation.model_copy(update={"classes": {**variation.classes, **out}})
@@ -183,9 +183,9 @@ def update(variation: TwinVariation, twin: Table, real: Table, means: dict[tuple
             if not pairs:
                 continue
             # Every column the real robot varies in at all counts (a real 5e-6 held against a
-            # twin's 3e-3 matters), but one that stays within ZERO does not ask for variation.
+            # twin's 3e-3 matters), but one that stays within ZERO_VARIANCE does not ask for variation.
             wanted = [(t, m) for t, m in pairs if t > 0]
-            if all(t <= ZERO for t, _ in pairs):
+            if all(t <= ZERO_VARIANCE for t, _ in pairs):
                 params[name] = 0.0  # the real robot's repetitions do not vary here
                 continue
             if params[name] <= 0:
@@ -215,31 +215,29 @@ def comparison(twin: Table, real: Table) -> list[tuple[str, str, float, float, f
     for cls in [r for r in real.rows if r in twin.rows and r != MEAN_ROW] + [MEAN_ROW]:
         for column in COLUMNS:
             t, r = twin.cell(cls, column), real.cell(cls, column)
-            ratio = t / r if r > 0 else (1.0 if t <= ZERO else math.inf)
-            rows.append((cls, column, t, r, ratio))
+            rows.append((cls, column, t, r, _ratio(t, r)))
     return rows
+
+
+def _ratio(twin: float, real: float) -> float:
+    """twin / real; for a real 0, 1 when the twin meets it and inf when not."""
+    return twin / real if real > 0 else (1.0 if twin <= ZERO_VARIANCE else math.inf)
 
 
 def acceptance(rows: list[tuple[str, str, float, float, float]]) -> dict:
     """The issue's figures: prop_mean columns within a factor of 2, the share of class
     cells within a factor of 3 (real 0: twin <= 1e-5)."""
     mean = [r for r in rows if r[0] == MEAN_ROW]
-    cells = [r for r in rows if r[0] != MEAN_ROW]
-
-    def within(row, factor):
-        _, _, t, real, ratio = row
-        if real <= 0:
-            return t <= ZERO
-        return 1.0 / factor <= ratio <= factor
-
-    good_cells = [within(r, CELL_FACTOR) for r in cells if np.isfinite(r[2])]
+    # The cells the real run has a value for, as the fidelity report counts them.
+    cells = [r for r in rows if r[0] != MEAN_ROW and not math.isnan(r[3])]
+    good_cells = [within(t, real, CELL_FACTOR) for _, _, t, real, _ in cells]
     return {
-        "prop_mean_within": sum(within(r, PROP_FACTOR) for r in mean),
+        "prop_mean_within": sum(within(t, real, PROP_MEAN_FACTOR) for _, _, t, real, _ in mean),
         "prop_mean_columns": len(mean),
         "cells_within": sum(good_cells),
         "cells": len(good_cells),
         "share": sum(good_cells) / len(good_cells) if good_cells else 0.0,
-        "zero_cells_met": sum(within(r, 1.0) for r in cells if r[3] <= 0),
+        "zero_cells_met": sum(within(t, real, 1.0) for _, _, t, real, _ in cells if real <= 0),
         "zero_cells": sum(1 for r in cells if r[3] <= 0),
     }
 
@@ -253,9 +251,9 @@ def format_comparison(rows: list[tuple[str, str, float, float, float]], title: s
         lines.append(f"{cls:12s} {column:12s} {t:10.6f} {r:10.6f} {ratio_text:>8s}")
     a = acceptance(rows)
     lines.append(
-        f"prop_mean within x{PROP_FACTOR:g}: {a['prop_mean_within']}/{a['prop_mean_columns']} columns; "
+        f"prop_mean within x{PROP_MEAN_FACTOR:g}: {a['prop_mean_within']}/{a['prop_mean_columns']} columns; "
         f"class cells within x{CELL_FACTOR:g}: {a['cells_within']}/{a['cells']} ({a['share']:.0%}, target {CELL_SHARE:.0%}); "
-        f"real-0 cells at <= {ZERO:g}: {a['zero_cells_met']}/{a['zero_cells']}"
+        f"real-0 cells at <= {ZERO_VARIANCE:g}: {a['zero_cells_met']}/{a['zero_cells']}"
     )
     return "\n".join(lines)
 
@@ -308,8 +306,8 @@ def recorded_variation(run_dir: Path) -> TwinVariation:
 
 def _figures(a: dict) -> str:
     """The acceptance figures of :func:`acceptance` as a file header states them."""
-    return (f"prop_mean within x2 in {a['prop_mean_within']}/{a['prop_mean_columns']} columns, "
-            f"class cells within x3: {a['cells_within']}/{a['cells']} ({a['share']:.0%})")
+    return (f"prop_mean within x{PROP_MEAN_FACTOR:g} in {a['prop_mean_within']}/{a['prop_mean_columns']} columns, "
+            f"class cells within x{CELL_FACTOR:g}: {a['cells_within']}/{a['cells']} ({a['share']:.0%})")
 
 
 UPDATE_RULE = "each class parameter scaled by (real / twin variance)^(1/e) of its column."
@@ -329,16 +327,14 @@ def _header(options: str, source: str, figures: str, rule: str = UPDATE_RULE) ->
 def _class_fit(rows: list[tuple[str, str, float, float, float]], cls: str) -> tuple[int, float]:
     """How well one class's cells fit: ``(cells within x3, -sum of |log ratio|)``, larger is
     better (a twin 0 against a real variance counts as a ratio of 1e-6)."""
-    within, misfit = 0, 0.0
+    met, misfit = 0, 0.0
     for c, _, t, r, ratio in rows:
-        if c != cls or not np.isfinite(t):
+        if c != cls or math.isnan(r):
             continue
-        if r <= 0:
-            within += int(t <= ZERO)
-            continue
-        within += int(1.0 / CELL_FACTOR <= ratio <= CELL_FACTOR)
-        misfit += abs(math.log(max(ratio, 1e-6)))
-    return within, -misfit
+        met += int(within(t, r, CELL_FACTOR))
+        if r > 0:
+            misfit += abs(math.log(max(ratio, 1e-6))) if not math.isnan(ratio) else abs(math.log(1e-6))
+    return met, -misfit
 
 
 def best_of(runs: list[Path], real: Table) -> tuple[TwinVariation, dict[str, Path], list[tuple[str, str, float, float, float]]]:
@@ -378,9 +374,11 @@ def best_of(runs: list[Path], real: Table) -> tuple[TwinVariation, dict[str, Pat
     variation = variations[0].model_copy(update={"classes": {**variations[0].classes, **composed}})
     rows = [row for c, k in chosen.items() for row in tables[k] if row[0] == c]
     for column in COLUMNS:
-        t = float(np.mean([row[2] for row in rows if row[1] == column]))
+        # The mean over classes with a value, as stability_table makes prop_mean.
+        values = [row[2] for row in rows if row[1] == column and not math.isnan(row[2])]
+        t = float(np.mean(values)) if values else math.nan
         r = real.cell(MEAN_ROW, column)
-        rows.append((MEAN_ROW, column, t, r, t / r if r > 0 else (1.0 if t <= ZERO else math.inf)))
+        rows.append((MEAN_ROW, column, t, r, _ratio(t, r)))
     return variation, {c: Path(runs[k]) for c, k in chosen.items()}, rows
 
 

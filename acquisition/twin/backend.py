@@ -310,8 +310,11 @@ class TwinBackend:
         v, cv, seed = self.variation, self.variation.of(self._class), self._seed
         side_ripple = camera == "side" and cv.side_ripple > 0
         side_offset = camera == "side" and cv.side_offset > 0
-        multipath = camera == "top" and cv.multipath_probability > 0 and var.generator(seed, var.SOURCE_MULTIPATH, index).random() < cv.multipath_probability
-        if side_ripple or side_offset or multipath:
+        multipath = None  # the multipath source's generator, when a patch interreflects in this capture
+        if camera == "top" and cv.multipath_probability > 0:
+            rng = var.generator(seed, var.SOURCE_MULTIPATH, index)
+            multipath = rng if rng.random() < cv.multipath_probability else None
+        if side_ripple or side_offset or multipath is not None:
             window, on_object = self._object_pixels(depth, cam)
             part = varied[window]
             shape = on_object.shape
@@ -320,15 +323,13 @@ class TwinBackend:
                 part[on_object] += field[on_object]
             if side_offset:
                 part[on_object] += cv.side_offset * float(var.generator(seed, var.SOURCE_SIDE_OFFSET, index).standard_normal())
-            rows, cols = np.nonzero(on_object)
-            if multipath and len(rows):
-                rng = var.generator(seed, var.SOURCE_MULTIPATH, index)
-                rng.random()  # the draw that decided it
-                k = int(rng.integers(len(rows)))
+            rows, cols = np.nonzero(on_object) if multipath is not None else ((), ())
+            if len(rows):  # the patch centred on one of the object's pixels
+                k = int(multipath.integers(len(rows)))
                 length, width, _ = self.obj.extent
                 radius = max(v.multipath_radius, v.multipath_share * 0.5 * math.hypot(length, width))
                 patch = on_object & var.disk(shape, (cols[k], rows[k]), radius * cam.fx / depth[window][rows[k], cols[k]])
-                field = var.smooth_field(shape, v.surface_cell, v.multipath_sigma, rng)
+                field = var.smooth_field(shape, v.surface_cell, v.multipath_sigma, multipath)
                 part[patch] += field[patch]
         if camera == "top" and cv.glare_probability > 0:
             rng = var.generator(seed, var.SOURCE_GLARE, index)

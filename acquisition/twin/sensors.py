@@ -30,7 +30,13 @@ def depth_sigma(z: np.ndarray, noise: DepthNoiseConfig) -> np.ndarray:
     Returns:
         Standard deviation in metres, same shape as ``z``.
     """
-    return noise.a + noise.b * (z - noise.z0) ** 2
+    # In place on one copy: degrade_depth works on full images and reuses this buffer.
+    sigma = np.array(z, dtype=np.float64)
+    sigma -= noise.z0
+    np.square(sigma, out=sigma)
+    sigma *= noise.b
+    sigma += noise.a
+    return sigma
 
 
 def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig | StereoDepthNoiseConfig, rng: np.random.Generator) -> np.ndarray:
@@ -52,10 +58,7 @@ def degrade_depth(depth: np.ndarray, fx: float, noise: DepthNoiseConfig | Stereo
     z = np.asarray(depth, dtype=np.float64)
     valid = z >= noise.min_range
     valid &= z <= noise.max_range
-    sigma = np.subtract(z, noise.z0)
-    np.square(sigma, out=sigma)
-    sigma *= noise.b
-    sigma += noise.a  # depth_sigma(z, noise)
+    sigma = depth_sigma(z, noise)
     noisy = rng.standard_normal(z.shape)
     noisy *= sigma
     noisy += z

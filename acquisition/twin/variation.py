@@ -53,9 +53,9 @@ class ClassVariation(_Strict):
     )
     side_ripple: float = Field(
         0.0, ge=0, le=0.005,
-        description="metres: standard deviation of the depth camera's short-wavelength error over the object's surface in the "
-        "side view, redrawn every capture (structured light on glossy print, foam, brushed metal, a curved rim); fitted to the "
-        "size_length column",
+        description="metres: standard deviation of the depth camera's error over the object's surface in the side view, "
+        "correlated over side_ripple_cell pixels and redrawn every capture (structured light on glossy print, foam, brushed "
+        "metal, a curved rim); fitted to the size_length column",
     )
     side_offset: float = Field(
         0.0, ge=0, le=0.02,

@@ -113,7 +113,10 @@ def aligned_stability(twin: Table, real: Table) -> tuple[list[str], np.ndarray, 
     return classes, block(twin), block(real)
 
 
-def _within(twin: float, real: float, factor: float) -> bool:
+def within(twin: float, real: float, factor: float) -> bool:
+    """Whether a twin variance meets a real one: within ``factor`` either way, at most
+    :data:`ZERO_VARIANCE` where the real one is 0; a NaN real value has nothing to be
+    compared with (met), a NaN twin value against a real one fails."""
     if math.isnan(real):
         return True  # nothing to compare with
     if math.isnan(twin):
@@ -130,10 +133,10 @@ def _stability_criteria(twin: Table, real: Table) -> list[Criterion]:
         tv, rv = float(t[-1, c]), float(r[-1, c])
         ratio = tv / rv if rv > 0 and not math.isnan(tv) else math.nan
         target = f"<= {ZERO_VARIANCE:g} (real is 0)" if rv == 0 else f"within x{PROP_MEAN_FACTOR:g} of real"
-        out.append(Criterion(f"stability prop_mean {column}", ratio, target, _within(tv, rv, PROP_MEAN_FACTOR), f"twin {tv:.3g}, real {rv:.3g}"))
+        out.append(Criterion(f"stability prop_mean {column}", ratio, target, within(tv, rv, PROP_MEAN_FACTOR), f"twin {tv:.3g}, real {rv:.3g}"))
     body_t, body_r = t[:-1], r[:-1]
     compared = ~np.isnan(body_r)
-    ok = np.array([[_within(float(a), float(b), CELL_FACTOR) for a, b in zip(rt, rr)] for rt, rr in zip(body_t, body_r)], dtype=bool).reshape(body_r.shape)
+    ok = np.array([[within(float(a), float(b), CELL_FACTOR) for a, b in zip(rt, rr)] for rt, rr in zip(body_t, body_r)], dtype=bool).reshape(body_r.shape)
     n, good = int(compared.sum()), int((ok & compared).sum())
     zeros = int((body_r == 0).sum())
     share = good / n if n else math.nan

@@ -203,12 +203,12 @@ def build_kb(store: Store, config: KnowledgeConfig, *, k: int | None = None, con
             raise RocsError(f"{store.location}: no measured values of robot {robot!r} (robots here: {', '.join(repr(r) for r in store.robots()) or 'none'})")
         raise RocsError(f"{store.location}: no measured values to build knowledge from")
     return write_kb(store, generate_with_fits(classes, tables, config, k), classes, config, k=k, config_json=config_json,
-                              config_hash=config_hash, robot=robot)
+                    config_hash=config_hash, robot=robot)
 
 
 def write_kb(store: Store, generated: tuple[list[dict], dict[str, dict[str, str]], list[dict], list[dict]], classes: dict[str, str],
-                       config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
-                       robot: str | None = None) -> KnowledgeBase:
+             config: KnowledgeConfig, *, k: int | None = None, config_json: dict | None = None, config_hash: str = "",
+             robot: str | None = None) -> KnowledgeBase:
     """Store what :func:`generate_with_fits` made, replacing the knowledge in one transaction
     with the build's run, and return the KB as :func:`load_kb` would read it back (the last
     step of :func:`build_kb`; the arguments are its)."""

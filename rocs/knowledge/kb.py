@@ -109,10 +109,7 @@ def load_kb(store: Store) -> KnowledgeBase:
     Raises:
         RocsError: when no knowledge has been built yet.
     """
-    qualities = store.qualities()
-    if not qualities:
-        raise RocsError(f"{store.location}: no knowledge base yet; run `rocs build-kb` first")
-    return knowledge_base(store.instances(), qualities, store.holds_by_instance(), store.memberships(), store.runs(), store.location)
+    return knowledge_base(store.instances(), store.qualities(), store.holds_by_instance(), store.memberships(), store.runs(), store.location)
 
 
 def knowledge_base(classes: dict[str, str], qualities: list[QualityRow], holds: dict[str, dict[str, str]], memberships: list[MembershipRow],
