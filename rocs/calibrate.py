@@ -14,9 +14,14 @@ the physics of each experiment, never by copying a property value:
   of the instances' masses (of one material, heavier is bigger). Round objects are round:
   a ball's three dimensions are its diameter and a cup's rim is as long as it is wide
   (the real lengths of round objects are short because the side camera sees only their
-  front half; the twin's camera will see the same). A box's, a tray's and a cup's width
-  across the view is the real one less the width the sensor's foreground fattening adds
-  (the variation file's ``edge_fattening``, ``--variation``).
+  front half; the twin's camera will see the same), plus a handle across the view where
+  the real proportions show one. A box's, a tray's and a (to-go) cup's width across the
+  view is the real one less the width the sensor's foreground fattening adds (the variation
+  file's ``edge_fattening``, ``--variation``). A cup's rim holds the 3 cm cavity marker
+  (``MIN_RIM``): a cup whose real proportions give a narrower rim at its class's scale is
+  scaled up as a whole (a taller mug), so that its normalised size stays the real one;
+  widening the rim alone made every cup widest across the view (a width of 1, real
+  0.56-1), which turned the width's correlations with flatness, height and hollowness.
 * mass: the real weight (kg).
 * hollowness: a vessel's inner floor is put where the real cavity marker was,
   floor = h (1 - ho); a tray's at 6 mm below its rim (its real hollowness was sanitised
@@ -55,7 +60,11 @@ measured on it):
    estimate (1.16) and the strain cap;
 4. (16 Dec, the full protocol of main at db9f60a, ``--residuals``) per class: the lag and
    the stop-force ratio, and the cap raised so that the softest sponges reach their real
-   deformation.
+   deformation;
+5. (16 Dec, session 5) the press's force estimate taken at the press line's own joint
+   angles, the stop-force ratios re-expressed against it;
+6. (16 Dec, session 5, the full protocol with the fitted variation, ``--residuals``) per
+   class the lag and the stop-force ratio again.
 """
 
 from __future__ import annotations
@@ -101,6 +110,7 @@ COLOR = {
 WALL = {"bowl": 0.004, "cup": 0.005, "plate": 0.004, "to_go_cup": 0.002, "tray": 0.004}
 BOTTOM_RATIO = {"bowl": 0.55, "cup": 0.9, "plate": 0.6, "to_go_cup": 0.78}
 HANDLE_REACH = 0.028  # m a cup's handle stands out of its rim
+HANDLE_LENGTH_RATIO = 0.8  # below it, a cup's length-to-width ratio shows a handle (see _shows_handle)
 MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on its floor
 # Second identification step, from `--compare` on a twin run of the first three instances of
 # every class, two repetitions each, with the first-step catalog (14 Dec 2026, 17:20 UTC):
@@ -126,15 +136,23 @@ MIN_RIM = 0.075  # m: a drinking cup's rim; the 3 cm cavity marker lies flat on 
 # in units of roughness (pi/2 rad): "slide" and "roll" by shape, a class's own where measured
 ROUGHNESS_LAG = {
     "slide": 0.018, "roll": 0.041,
-    "ball": 0.0395, "book": 0.0214, "bowl": 0.0195, "cup": 0.0173, "metal_box": 0.0199, "paper_box": 0.0211,
-    "plastic_box": 0.0202, "plate": 0.0214, "sponge": 0.0163, "to_go_cup": 0.0160, "tray": 0.0251,
+    "ball": 0.0427, "book": 0.0183, "bowl": 0.0194, "cup": 0.0146, "metal_box": 0.0284, "paper_box": 0.0205,
+    "plastic_box": 0.0212, "plate": 0.0214, "sponge": 0.0051, "to_go_cup": 0.0151, "tray": 0.0248,
 }
 RIGIDITY_LAG = 0.0  # m of plate travel
-# the twin's press force at the stop over the Jacobian's estimate: "default", a class's own where measured
+# the twin's press force at the stop over the Jacobian's estimate: "default", a class's own where measured.
+# Fifth step (16 Dec 2026, session 5): the estimate is now taken at the press line's joint angles
+# (see press_force_limit); the ratios measured in the fourth step against the old estimate (1.09-1.24,
+# default 1.16) were divided by each class's median of new estimate / old estimate (1.10 ball, 1.19-1.22
+# the others): the plate stops at 0.91-1.02 times the force the press's own pose predicts, which was
+# what the old step's 1.16 "excess" had been absorbing. Sixth step (same session, the full protocol
+# with that catalog and the shipped variation, `--residuals RUN`): per class the lag and the stop-force
+# ratio again (the repetition-to-repetition variation had moved the means: metal boxes slid 0.0085
+# late on average, sponges 0.011 early, books pressed 8 % deep).
 STOP_FORCE_RATIO = {
-    "default": 1.16,
-    "ball": 1.090, "book": 1.087, "bowl": 1.205, "cup": 1.219, "metal_box": 1.194, "paper_box": 1.210,
-    "plastic_box": 1.211, "plate": 1.177, "sponge": 1.218, "to_go_cup": 1.237, "tray": 1.157,
+    "default": 1.0,
+    "ball": 0.999, "book": 0.991, "bowl": 0.973, "cup": 1.016, "metal_box": 1.002, "paper_box": 1.012,
+    "plastic_box": 0.990, "plate": 0.949, "sponge": 1.024, "to_go_cup": 1.048, "tray": 0.996,
 }
 # The most an object's height is compressed under the press. With the soft pad, 0.5 of the
 # object plus the pad let the tool travel up to ~0.8 h; with the stiff plate the object's
@@ -201,18 +219,25 @@ def _medians(dataset: Path) -> dict[str, dict[str, list[float]]]:
 
 def press_force_limit(height: float, effort_limit: float) -> float:
     """The vertical plate force at which the twin's first arm joint reaches the effort
-    limit, pressing an object of ``height`` metres (from the arm's Jacobian, N)."""
-    from acquisition.twin.rig import PRESS_XY, Rig
+    limit, pressing an object of ``height`` metres (from the arm's Jacobian, N).
+
+    The Jacobian is taken at the joint angles the twin's press holds the plate at that
+    height with (its solved press line), so each instance's force depends on its height
+    alone. (It was taken at a separate inverse-kinematics solve started from the previous
+    instance's solution: a change to one class moved later classes' stiffnesses, the
+    balls' by up to 8 %, and that solve's arm pose gave 10-20 % less force than the pose
+    the press holds.)
+    """
+    from acquisition.twin.rig import Rig
     from acquisition.twin.sim import Simulator
 
     global _RIG
     if _RIG is None:
         _RIG = Rig(Simulator(), AcquisitionConfig().twin)
         _RIG.build()
+        _RIG.solve_press_line()
     rig = _RIG
-    # The rig's level-plate inverse kinematics on the bare rig; the arm stays where it
-    # is solved, the start of the next instance's solve.
-    q = rig.ik(np.array([PRESS_XY[0], PRESS_XY[1], height]), reset_iterations=30)
+    q = rig.press_joints(height)
     jac_t, _ = rig.p.calculateJacobian(rig.arm, rig.plate_link, [0, 0, 0], q.tolist(), [0.0] * len(q), [0.0] * len(q))
     jz = np.abs(np.asarray(jac_t)[2])
     return float(effort_limit / jz.max())
@@ -227,6 +252,16 @@ def _roughness_lag(cls: str) -> float:
 
 def _stop_force_ratio(cls: str) -> float:
     return STOP_FORCE_RATIO.get(cls, STOP_FORCE_RATIO["default"])
+
+
+def _shows_handle(length: float, width: float) -> bool:
+    """Whether a real cup's measured proportions show a handle across the view.
+
+    The side camera sees a round rim about as long as it is wide; a handle across the view
+    adds to the width alone (real cups 2, 9 and 10: length 0.68-0.76 of the width). Cups
+    whose length matches their width (0.84-1.07) showed no handle to the camera.
+    """
+    return length < HANDLE_LENGTH_RATIO * width
 
 
 def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | None = None) -> dict:
@@ -261,12 +296,13 @@ def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | 
             entry: dict = {"name": inst}
             if shape == "ball":
                 size = (S, S, S)
-            elif cls == "cup":
-                h = hn * S
-                width = max(wn * S - widening, MIN_RIM + HANDLE_REACH)
-                size = (width - HANDLE_REACH, width, h)
-            elif cls == "to_go_cup":
-                d = max(max(wn, ln) * S, MIN_RIM)
+            elif cls == "cup" and _shows_handle(ln, wn):
+                S = max(S, (MIN_RIM + HANDLE_REACH + widening) / wn)
+                width = wn * S - widening
+                size = (width - HANDLE_REACH, width, hn * S)
+            elif cls in ("cup", "to_go_cup"):
+                S = max(S, (MIN_RIM + widening) / max(wn, ln))
+                d = max(wn, ln) * S - widening
                 size = (d, d, hn * S)
             elif cls in ("bowl", "plate"):
                 size = (S, S, max(hn * S, 0.015))
@@ -301,7 +337,7 @@ def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | 
                 entry["floor"] = round(max(floor, 0.003), 4)
             if shape == "round_vessel":
                 entry["bottom_ratio"] = BOTTOM_RATIO[cls]
-                entry["handle"] = cls == "cup"
+                entry["handle"] = cls == "cup" and _shows_handle(ln, wn)
             instances.append(entry)
         classes[cls] = {"shape": SHAPE[cls], "color": list(COLOR[cls]), "instances": instances}
     return {

@@ -152,12 +152,16 @@ def measure(
 
 def seeded(variation: TwinVariation, real: Table, classes: list[str]) -> TwinVariation:
     """``variation`` with every parameter that is 0 but whose columns vary on the real robot
-    set to its starting value (so that the first measurement shows how it responds)."""
+    set to its starting value (so that the first measurement shows how it responds), if the
+    start file does not name it. A 0 the file names is left as it is: a fitted file names
+    every parameter, and its 0s are sources an earlier fit switched off (see :func:`update`);
+    seeding them again turns back on what that fit found only disturbs the class."""
     out = {}
     for cls in classes:
+        named = variation.classes[cls].model_fields_set if cls in variation.classes else set()
         params = variation.of(cls).model_dump()
         for name, (columns, _, start, _) in FITTED.items():
-            if params[name] <= 0 and any(real.cell(cls, c) > ZERO_VARIANCE for c in columns if cls in real.rows):
+            if name not in named and params[name] <= 0 and any(real.cell(cls, c) > ZERO_VARIANCE for c in columns if cls in real.rows):
                 params[name] = start
         out[cls] = ClassVariation(**params)
     return variation.model_copy(update={"classes": {**variation.classes, **out}})

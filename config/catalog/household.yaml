@@ -10,62 +10,62 @@ classes:
       size: [0.22, 0.22, 0.22]
       mass: 0.096
       friction: 0.9
-      rolling_friction: 0.01562
-      stiffness: 620.7
+      rolling_friction: 0.01506
+      stiffness: 567.1
     - name: ball_2
       size: [0.1511, 0.1511, 0.1511]
       mass: 0.058
       friction: 0.9
-      rolling_friction: 0.00923
-      stiffness: 634.2
+      rolling_friction: 0.00884
+      stiffness: 592.9
     - name: ball_3
       size: [0.1167, 0.1167, 0.1167]
       mass: 0.05
       friction: 0.9
-      rolling_friction: 0.01223
-      stiffness: 545.1
+      rolling_friction: 0.01192
+      stiffness: 523.1
     - name: ball_4
       size: [0.0822, 0.0822, 0.0822]
       mass: 0.014
       friction: 0.9
-      rolling_friction: 0.00464
-      stiffness: 710.8
+      rolling_friction: 0.00443
+      stiffness: 699.4
     - name: ball_5
       size: [0.1856, 0.1856, 0.1856]
       mass: 0.059
       friction: 0.9
-      rolling_friction: 0.01029
-      stiffness: 433.0
+      rolling_friction: 0.00982
+      stiffness: 430.6
     - name: ball_6
       size: [0.1683, 0.1683, 0.1683]
       mass: 0.058
       friction: 0.9
-      rolling_friction: 0.01073
-      stiffness: 588.6
+      rolling_friction: 0.0103
+      stiffness: 597.3
     - name: ball_7
       size: [0.2028, 0.2028, 0.2028]
       mass: 0.069
       friction: 0.9
-      rolling_friction: 0.01269
-      stiffness: 1380.6
+      rolling_friction: 0.01217
+      stiffness: 1416.1
     - name: ball_8
       size: [0.1339, 0.1339, 0.1339]
       mass: 0.057
       friction: 0.9
-      rolling_friction: 0.00948
-      stiffness: 585.6
+      rolling_friction: 0.00914
+      stiffness: 613.7
     - name: ball_9
       size: [0.065, 0.065, 0.065]
       mass: 0.012
       friction: 0.9
-      rolling_friction: 0.00361
-      stiffness: 1558.6
+      rolling_friction: 0.00345
+      stiffness: 1654.3
     - name: ball_10
       size: [0.0994, 0.0994, 0.0994]
       mass: 0.033
       friction: 0.9
-      rolling_friction: 0.00482
-      stiffness: 433.1
+      rolling_friction: 0.00457
+      stiffness: 463.3
   book:
     shape: box
     color: [0.2, 0.35, 0.7]
@@ -73,53 +73,53 @@ classes:
     - name: book_1
       size: [0.2333, 0.1486, 0.0529]
       mass: 0.589
-      friction: 0.4051
-      stiffness: 1887.4
+      friction: 0.4108
+      stiffness: 2021.1
     - name: book_2
       size: [0.26, 0.1689, 0.0515]
       mass: 0.617
-      friction: 0.3457
-      stiffness: 1444.8
+      friction: 0.3512
+      stiffness: 1554.6
     - name: book_3
       size: [0.2079, 0.2888, 0.0484]
       mass: 1.043
-      friction: 0.4284
-      stiffness: 1872.5
+      friction: 0.4341
+      stiffness: 2022.7
     - name: book_4
       size: [0.1865, 0.2355, 0.0249]
       mass: 0.612
-      friction: 0.4121
-      stiffness: 2167.3
+      friction: 0.4178
+      stiffness: 2344.3
     - name: book_5
       size: [0.18, 0.1165, 0.0111]
       mass: 0.265
-      friction: 0.3322
-      stiffness: 2645.5
+      friction: 0.3376
+      stiffness: 2864.0
     - name: book_6
       size: [0.2045, 0.2755, 0.0364]
       mass: 0.896
-      friction: 0.3407
-      stiffness: 1646.2
+      friction: 0.3462
+      stiffness: 1789.5
     - name: book_7
       size: [0.1399, 0.1955, 0.0141]
       mass: 0.465
-      friction: 0.3613
-      stiffness: 3394.4
+      friction: 0.3669
+      stiffness: 3688.6
     - name: book_8
       size: [0.1454, 0.1821, 0.0209]
       mass: 0.317
-      friction: 0.42
-      stiffness: 1997.9
+      friction: 0.4257
+      stiffness: 2174.8
     - name: book_9
       size: [0.194, 0.2621, 0.0264]
       mass: 0.686
-      friction: 0.4152
-      stiffness: 2241.2
+      friction: 0.421
+      stiffness: 2443.6
     - name: book_10
       size: [0.1617, 0.2088, 0.0558]
       mass: 0.501
-      friction: 0.4284
-      stiffness: 1472.4
+      friction: 0.4342
+      stiffness: 1611.1
   bowl:
     shape: round_vessel
     color: [0.95, 0.95, 0.9]
@@ -127,8 +127,8 @@ classes:
     - name: bowl_1
       size: [0.1756, 0.1756, 0.0788]
       mass: 0.264
-      friction: 0.3364
-      stiffness: 1536.3
+      friction: 0.3366
+      stiffness: 1492.7
       wall: 0.004
       floor: 0.009
       bottom_ratio: 0.55
@@ -136,8 +136,8 @@ classes:
     - name: bowl_2
       size: [0.1978, 0.1978, 0.0925]
       mass: 0.343
-      friction: 0.351
-      stiffness: 1738.5
+      friction: 0.3512
+      stiffness: 1692.6
       wall: 0.004
       floor: 0.0039
       bottom_ratio: 0.55
@@ -145,8 +145,8 @@ classes:
     - name: bowl_3
       size: [0.1533, 0.1533, 0.0805]
       mass: 0.222
-      friction: 0.341
-      stiffness: 1758.6
+      friction: 0.3412
+      stiffness: 1713.5
       wall: 0.004
       floor: 0.0161
       bottom_ratio: 0.55
@@ -154,8 +154,8 @@ classes:
     - name: bowl_4
       size: [0.1867, 0.1867, 0.1065]
       mass: 0.282
-      friction: 0.3045
-      stiffness: 1856.7
+      friction: 0.3046
+      stiffness: 1812.8
       wall: 0.004
       floor: 0.0075
       bottom_ratio: 0.55
@@ -163,8 +163,8 @@ classes:
     - name: bowl_5
       size: [0.1311, 0.1311, 0.0562]
       mass: 0.035
-      friction: 0.4582
-      stiffness: 2167.5
+      friction: 0.4584
+      stiffness: 2112.8
       wall: 0.004
       floor: 0.0129
       bottom_ratio: 0.55
@@ -172,8 +172,8 @@ classes:
     - name: bowl_6
       size: [0.1422, 0.1422, 0.0725]
       mass: 0.05
-      friction: 0.418
-      stiffness: 1871.7
+      friction: 0.4182
+      stiffness: 1827.2
       wall: 0.004
       floor: 0.0103
       bottom_ratio: 0.55
@@ -181,8 +181,8 @@ classes:
     - name: bowl_7
       size: [0.12, 0.12, 0.0878]
       mass: 0.028
-      friction: 0.4427
-      stiffness: 1858.7
+      friction: 0.4429
+      stiffness: 1817.0
       wall: 0.004
       floor: 0.0054
       bottom_ratio: 0.55
@@ -190,8 +190,8 @@ classes:
     - name: bowl_8
       size: [0.1644, 0.1644, 0.0714]
       mass: 0.244
-      friction: 0.2879
-      stiffness: 1370.6
+      friction: 0.2881
+      stiffness: 1339.3
       wall: 0.004
       floor: 0.0056
       bottom_ratio: 0.55
@@ -199,8 +199,8 @@ classes:
     - name: bowl_9
       size: [0.22, 0.22, 0.1304]
       mass: 0.548
-      friction: 0.3269
-      stiffness: 2028.6
+      friction: 0.3271
+      stiffness: 1987.5
       wall: 0.004
       floor: 0.0089
       bottom_ratio: 0.55
@@ -208,8 +208,8 @@ classes:
     - name: bowl_10
       size: [0.2089, 0.2089, 0.1065]
       mass: 0.505
-      friction: 0.3885
-      stiffness: 1911.8
+      friction: 0.3887
+      stiffness: 1874.1
       wall: 0.004
       floor: 0.032
       bottom_ratio: 0.55
@@ -219,93 +219,93 @@ classes:
     color: [0.9, 0.85, 0.3]
     instances:
     - name: cup_1
-      size: [0.075, 0.103, 0.1167]
+      size: [0.075, 0.075, 0.1385]
       mass: 0.218
-      friction: 0.4434
-      stiffness: 2504.3
+      friction: 0.4485
+      stiffness: 2153.9
       wall: 0.005
-      floor: 0.012
+      floor: 0.0142
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_2
-      size: [0.075, 0.103, 0.076]
+      size: [0.075, 0.103, 0.0766]
       mass: 0.201
-      friction: 0.4141
-      stiffness: 2335.0
+      friction: 0.4191
+      stiffness: 2344.7
       wall: 0.005
       floor: 0.003
       bottom_ratio: 0.9
       handle: true
     - name: cup_3
-      size: [0.075, 0.103, 0.1033]
+      size: [0.078, 0.078, 0.1033]
       mass: 0.099
-      friction: 0.3983
-      stiffness: 3662.0
+      friction: 0.4032
+      stiffness: 3709.6
       wall: 0.005
       floor: 0.0082
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_4
-      size: [0.075, 0.103, 0.1067]
+      size: [0.075, 0.075, 0.1284]
       mass: 0.13
-      friction: 0.3363
-      stiffness: 2516.6
+      friction: 0.3411
+      stiffness: 2135.5
       wall: 0.005
-      floor: 0.0977
+      floor: 0.1194
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_5
-      size: [0.0875, 0.1155, 0.1065]
+      size: [0.1155, 0.1155, 0.1065]
       mass: 0.318
-      friction: 0.3781
-      stiffness: 1599.2
+      friction: 0.383
+      stiffness: 1621.3
       wall: 0.005
       floor: 0.003
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_6
-      size: [0.075, 0.103, 0.1233]
+      size: [0.0956, 0.0956, 0.1233]
       mass: 0.302
-      friction: 0.325
-      stiffness: 2109.1
+      friction: 0.3297
+      stiffness: 2139.9
       wall: 0.005
       floor: 0.0126
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_7
-      size: [0.075, 0.103, 0.12]
+      size: [0.0814, 0.0814, 0.12]
       mass: 0.239
-      friction: 0.2895
-      stiffness: 2861.1
+      friction: 0.2941
+      stiffness: 2904.1
       wall: 0.005
       floor: 0.003
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_8
-      size: [0.075, 0.103, 0.11]
+      size: [0.075, 0.075, 0.1452]
       mass: 0.166
-      friction: 0.3698
-      stiffness: 3508.9
+      friction: 0.3746
+      stiffness: 2732.2
       wall: 0.005
-      floor: 0.0043
+      floor: 0.0057
       bottom_ratio: 0.9
-      handle: true
+      handle: false
     - name: cup_9
       size: [0.0908, 0.1188, 0.1008]
       mass: 0.324
-      friction: 0.4267
-      stiffness: 2294.9
+      friction: 0.4317
+      stiffness: 2328.9
       wall: 0.005
       floor: 0.0101
       bottom_ratio: 0.9
       handle: true
     - name: cup_10
-      size: [0.075, 0.103, 0.0739]
+      size: [0.075, 0.103, 0.0844]
       mass: 0.058
-      friction: 0.4439
-      stiffness: 2817.1
+      friction: 0.449
+      stiffness: 2508.8
       wall: 0.005
-      floor: 0.0085
+      floor: 0.0097
       bottom_ratio: 0.9
       handle: true
   metal_box:
@@ -315,53 +315,53 @@ classes:
     - name: metal_box_1
       size: [0.0939, 0.0888, 0.0792]
       mass: 0.041
-      friction: 0.3262
-      stiffness: 1603.3
+      friction: 0.3115
+      stiffness: 1635.5
     - name: metal_box_2
       size: [0.1545, 0.1555, 0.1172]
       mass: 0.098
-      friction: 0.4155
-      stiffness: 1035.2
+      friction: 0.3999
+      stiffness: 1057.7
     - name: metal_box_3
       size: [0.1913, 0.1888, 0.0667]
       mass: 0.146
-      friction: 0.3819
-      stiffness: 1796.5
+      friction: 0.3667
+      stiffness: 1831.0
     - name: metal_box_4
       size: [0.144, 0.1388, 0.0589]
       mass: 0.085
-      friction: 0.3819
-      stiffness: 2358.8
+      friction: 0.3667
+      stiffness: 2401.6
     - name: metal_box_5
       size: [0.25, 0.1778, 0.0958]
       mass: 0.232
-      friction: 0.3536
-      stiffness: 1318.6
+      friction: 0.3386
+      stiffness: 1345.3
     - name: metal_box_6
       size: [0.2084, 0.2055, 0.0487]
       mass: 0.152
-      friction: 0.4435
-      stiffness: 1383.6
+      friction: 0.4276
+      stiffness: 1406.8
     - name: metal_box_7
       size: [0.1044, 0.081, 0.1333]
       mass: 0.076
-      friction: 0.3711
-      stiffness: 2385.9
+      friction: 0.356
+      stiffness: 2436.1
     - name: metal_box_8
       size: [0.1683, 0.1721, 0.0836]
       mass: 0.101
-      friction: 0.4453
-      stiffness: 1244.6
+      friction: 0.4294
+      stiffness: 1269.3
     - name: metal_box_9
       size: [0.1471, 0.2221, 0.0736]
       mass: 0.167
-      friction: 0.4577
-      stiffness: 1906.9
+      friction: 0.4416
+      stiffness: 1943.3
     - name: metal_box_10
       size: [0.1098, 0.1055, 0.0356]
       mass: 0.058
-      friction: 0.4443
-      stiffness: 2656.4
+      friction: 0.4284
+      stiffness: 2697.0
   paper_box:
     shape: box
     color: [0.75, 0.6, 0.4]
@@ -369,53 +369,53 @@ classes:
     - name: paper_box_1
       size: [0.1, 0.0661, 0.0262]
       mass: 0.011
-      friction: 0.404
-      stiffness: 1629.4
+      friction: 0.4051
+      stiffness: 1645.6
     - name: paper_box_2
       size: [0.0735, 0.177, 0.2778]
       mass: 0.054
-      friction: 0.3688
-      stiffness: 4025.5
+      friction: 0.3699
+      stiffness: 4052.9
     - name: paper_box_3
       size: [0.0799, 0.111, 0.0349]
       mass: 0.015
-      friction: 0.5018
-      stiffness: 2512.8
+      friction: 0.503
+      stiffness: 2547.0
     - name: paper_box_4
       size: [0.184, 0.2221, 0.0424]
       mass: 0.044
-      friction: 0.4275
-      stiffness: 2746.8
+      friction: 0.4286
+      stiffness: 2783.7
     - name: paper_box_5
       size: [0.0867, 0.1555, 0.0973]
       mass: 0.017
-      friction: 0.3552
-      stiffness: 1163.5
+      friction: 0.3562
+      stiffness: 1183.4
     - name: paper_box_6
       size: [0.0784, 0.1333, 0.0373]
       mass: 0.015
-      friction: 0.363
-      stiffness: 2041.8
+      friction: 0.364
+      stiffness: 2066.8
     - name: paper_box_7
       size: [0.1392, 0.2444, 0.0331]
       mass: 0.044
-      friction: 0.4348
-      stiffness: 1731.2
+      friction: 0.4359
+      stiffness: 1750.3
     - name: paper_box_8
       size: [0.0743, 0.1999, 0.0528]
       mass: 0.02
-      friction: 0.2198
-      stiffness: 1399.2
+      friction: 0.2208
+      stiffness: 1416.6
     - name: paper_box_9
       size: [0.1026, 0.1927, 0.3]
       mass: 0.674
-      friction: 0.3092
-      stiffness: 3649.3
+      friction: 0.3102
+      stiffness: 3660.8
     - name: paper_box_10
       size: [0.1716, 0.1777, 0.0956]
       mass: 0.02
-      friction: 0.3641
-      stiffness: 1049.6
+      friction: 0.3652
+      stiffness: 1069.4
   plastic_box:
     shape: box
     color: [0.3, 0.7, 0.4]
@@ -423,53 +423,53 @@ classes:
     - name: plastic_box_1
       size: [0.1659, 0.1555, 0.1019]
       mass: 0.048
-      friction: 0.4501
-      stiffness: 2138.0
+      friction: 0.4482
+      stiffness: 2129.4
     - name: plastic_box_2
       size: [0.0789, 0.0888, 0.0501]
       mass: 0.012
-      friction: 0.4339
-      stiffness: 1916.8
+      friction: 0.4321
+      stiffness: 1901.6
     - name: plastic_box_3
       size: [0.094, 0.1537, 0.2333]
       mass: 0.101
-      friction: 0.3259
-      stiffness: 2605.6
+      friction: 0.3241
+      stiffness: 2585.7
     - name: plastic_box_4
       size: [0.1347, 0.1282, 0.15]
       mass: 0.026
-      friction: 0.3344
-      stiffness: 929.0
+      friction: 0.3327
+      stiffness: 927.4
     - name: plastic_box_5
       size: [0.1167, 0.0904, 0.0398]
       mass: 0.022
-      friction: 0.4022
-      stiffness: 2913.8
+      friction: 0.4003
+      stiffness: 2892.0
     - name: plastic_box_6
       size: [0.1833, 0.163, 0.0744]
       mass: 0.055
-      friction: 0.4561
-      stiffness: 1503.0
+      friction: 0.4542
+      stiffness: 1495.0
     - name: plastic_box_7
       size: [0.2037, 0.2039, 0.25]
       mass: 0.109
-      friction: 0.3655
-      stiffness: 1055.6
+      friction: 0.3638
+      stiffness: 1046.8
     - name: plastic_box_8
       size: [0.1526, 0.2055, 0.0813]
       mass: 0.092
-      friction: 0.442
-      stiffness: 1322.4
+      friction: 0.4401
+      stiffness: 1318.4
     - name: plastic_box_9
       size: [0.1779, 0.1888, 0.1114]
       mass: 0.072
-      friction: 0.4346
-      stiffness: 1094.0
+      friction: 0.4327
+      stiffness: 1091.8
     - name: plastic_box_10
       size: [0.1033, 0.1221, 0.0531]
       mass: 0.026
-      friction: 0.4222
-      stiffness: 888.8
+      friction: 0.4203
+      stiffness: 883.2
   plate:
     shape: round_vessel
     color: [0.96, 0.96, 0.96]
@@ -478,7 +478,7 @@ classes:
       size: [0.1911, 0.1911, 0.0242]
       mass: 0.17
       friction: 0.3219
-      stiffness: 1505.7
+      stiffness: 1469.3
       wall: 0.004
       floor: 0.0039
       bottom_ratio: 0.6
@@ -487,7 +487,7 @@ classes:
       size: [0.2133, 0.2133, 0.0265]
       mass: 0.331
       friction: 0.3397
-      stiffness: 2308.2
+      stiffness: 2250.4
       wall: 0.004
       floor: 0.007
       bottom_ratio: 0.6
@@ -496,7 +496,7 @@ classes:
       size: [0.28, 0.28, 0.0292]
       mass: 0.656
       friction: 0.3096
-      stiffness: 1829.9
+      stiffness: 1783.0
       wall: 0.004
       floor: 0.0073
       bottom_ratio: 0.6
@@ -505,7 +505,7 @@ classes:
       size: [0.2244, 0.2244, 0.0338]
       mass: 0.343
       friction: 0.3335
-      stiffness: 1911.6
+      stiffness: 1862.2
       wall: 0.004
       floor: 0.0066
       bottom_ratio: 0.6
@@ -514,7 +514,7 @@ classes:
       size: [0.2467, 0.2467, 0.0246]
       mass: 0.436
       friction: 0.2989
-      stiffness: 1899.1
+      stiffness: 1846.9
       wall: 0.004
       floor: 0.0048
       bottom_ratio: 0.6
@@ -523,7 +523,7 @@ classes:
       size: [0.2689, 0.2689, 0.0289]
       mass: 0.61
       friction: 0.4022
-      stiffness: 2493.2
+      stiffness: 2424.5
       wall: 0.004
       floor: 0.0123
       bottom_ratio: 0.6
@@ -532,7 +532,7 @@ classes:
       size: [0.18, 0.18, 0.0183]
       mass: 0.019
       friction: 0.5853
-      stiffness: 1831.9
+      stiffness: 1778.3
       wall: 0.004
       floor: 0.0061
       bottom_ratio: 0.6
@@ -541,7 +541,7 @@ classes:
       size: [0.2578, 0.2578, 0.0531]
       mass: 0.543
       friction: 0.3955
-      stiffness: 1685.7
+      stiffness: 1641.7
       wall: 0.004
       floor: 0.0065
       bottom_ratio: 0.6
@@ -550,7 +550,7 @@ classes:
       size: [0.2022, 0.2022, 0.0335]
       mass: 0.177
       friction: 0.4043
-      stiffness: 2572.8
+      stiffness: 2500.9
       wall: 0.004
       floor: 0.003
       bottom_ratio: 0.6
@@ -559,7 +559,7 @@ classes:
       size: [0.2356, 0.2356, 0.0268]
       mass: 0.389
       friction: 0.3136
-      stiffness: 2219.8
+      stiffness: 2155.7
       wall: 0.004
       floor: 0.0035
       bottom_ratio: 0.6
@@ -571,143 +571,143 @@ classes:
     - name: sponge_1
       size: [0.0582, 0.0755, 0.0213]
       mass: 0.005
-      friction: 0.5837
-      stiffness: 1246.1
+      friction: 0.6075
+      stiffness: 1260.7
     - name: sponge_2
       size: [0.0752, 0.1221, 0.0281]
       mass: 0.012
-      friction: 0.7798
-      stiffness: 1801.2
+      friction: 0.8084
+      stiffness: 1823.2
     - name: sponge_3
       size: [0.1, 0.0741, 0.0293]
       mass: 0.007
-      friction: 0.9987
-      stiffness: 1379.5
+      friction: 1.0345
+      stiffness: 1396.3
     - name: sponge_4
       size: [0.0664, 0.0688, 0.0254]
       mass: 0.003
-      friction: 1.1187
-      stiffness: 1537.5
+      friction: 1.1591
+      stiffness: 1555.2
     - name: sponge_5
       size: [0.0855, 0.0821, 0.033]
       mass: 0.005
-      friction: 0.6582
-      stiffness: 1018.7
+      friction: 0.6837
+      stiffness: 1031.3
     - name: sponge_6
       size: [0.0745, 0.0955, 0.0455]
       mass: 0.008
-      friction: 0.613
-      stiffness: 481.4
+      friction: 0.6375
+      stiffness: 487.9
     - name: sponge_7
       size: [0.0905, 0.1088, 0.0492]
       mass: 0.011
-      friction: 0.43
-      stiffness: 588.7
+      friction: 0.451
+      stiffness: 596.9
     - name: sponge_8
       size: [0.0403, 0.1021, 0.0205]
       mass: 0.008
-      friction: 0.6358
-      stiffness: 2747.3
+      friction: 0.6608
+      stiffness: 2777.9
     - name: sponge_9
       size: [0.0838, 0.1288, 0.0427]
       mass: 0.013
-      friction: 0.7074
-      stiffness: 1541.0
+      friction: 0.7342
+      stiffness: 1561.7
     - name: sponge_10
       size: [0.1138, 0.1155, 0.0183]
       mass: 0.012
-      friction: 0.5377
-      stiffness: 1219.1
+      friction: 0.5606
+      stiffness: 1232.1
   to_go_cup:
     shape: round_vessel
     color: [0.9, 0.9, 0.85]
     instances:
     - name: to_go_cup_1
-      size: [0.075, 0.075, 0.1056]
+      size: [0.075, 0.075, 0.1385]
       mass: 0.013
-      friction: 0.4459
-      stiffness: 3917.4
+      friction: 0.4476
+      stiffness: 3097.3
       wall: 0.002
-      floor: 0.0108
+      floor: 0.0142
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_2
-      size: [0.0932, 0.0932, 0.1133]
+      size: [0.082, 0.082, 0.1133]
       mass: 0.014
-      friction: 0.4615
-      stiffness: 2452.3
+      friction: 0.4632
+      stiffness: 2517.6
       wall: 0.002
       floor: 0.0133
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_3
-      size: [0.1313, 0.1313, 0.1522]
+      size: [0.1202, 0.1202, 0.1522]
       mass: 0.046
-      friction: 0.4007
-      stiffness: 2570.8
+      friction: 0.4023
+      stiffness: 2642.5
       wall: 0.002
       floor: 0.012
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_4
-      size: [0.075, 0.075, 0.0978]
+      size: [0.075, 0.075, 0.1284]
       mass: 0.01
-      friction: 0.3549
-      stiffness: 2781.8
+      friction: 0.3565
+      stiffness: 2202.9
       wall: 0.002
-      floor: 0.0888
+      floor: 0.1194
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_5
-      size: [0.09, 0.09, 0.0757]
+      size: [0.0788, 0.0788, 0.0757]
       mass: 0.007
-      friction: 0.5376
-      stiffness: 2265.1
+      friction: 0.5394
+      stiffness: 2327.7
       wall: 0.002
       floor: 0.003
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_6
-      size: [0.1048, 0.1048, 0.1211]
+      size: [0.0937, 0.0937, 0.1211]
       mass: 0.019
-      friction: 0.3273
-      stiffness: 2181.2
+      friction: 0.3288
+      stiffness: 2246.2
       wall: 0.002
       floor: 0.0124
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_7
-      size: [0.1054, 0.1054, 0.1367]
+      size: [0.0942, 0.0942, 0.1367]
       mass: 0.032
-      friction: 0.3739
-      stiffness: 3169.8
+      friction: 0.3755
+      stiffness: 3267.3
       wall: 0.002
       floor: 0.003
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_8
-      size: [0.0765, 0.0765, 0.1289]
+      size: [0.075, 0.075, 0.1452]
       mass: 0.03
-      friction: 0.4021
-      stiffness: 3060.2
+      friction: 0.4038
+      stiffness: 2818.5
       wall: 0.002
-      floor: 0.0051
+      floor: 0.0057
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_9
-      size: [0.0895, 0.0895, 0.1444]
+      size: [0.0783, 0.0783, 0.1444]
       mass: 0.037
-      friction: 0.4291
-      stiffness: 2225.7
+      friction: 0.4308
+      stiffness: 2297.4
       wall: 0.002
       floor: 0.003
       bottom_ratio: 0.78
       handle: false
     - name: to_go_cup_10
-      size: [0.1501, 0.1501, 0.16]
+      size: [0.1389, 0.1389, 0.16]
       mass: 0.059
-      friction: 0.3734
-      stiffness: 1270.3
+      friction: 0.375
+      stiffness: 1311.9
       wall: 0.002
       floor: 0.0327
       bottom_ratio: 0.78
@@ -719,70 +719,70 @@ classes:
     - name: tray_1
       size: [0.4167, 0.4038, 0.043]
       mass: 0.446
-      friction: 0.4286
-      stiffness: 1240.7
+      friction: 0.4291
+      stiffness: 1296.0
       wall: 0.004
       floor: 0.037
     - name: tray_2
       size: [0.442, 0.4388, 0.0444]
       mass: 0.554
-      friction: 0.3919
-      stiffness: 1127.3
+      friction: 0.3924
+      stiffness: 1176.6
       wall: 0.004
       floor: 0.0384
     - name: tray_3
       size: [0.4132, 0.4221, 0.0375]
       mass: 0.489
-      friction: 0.4421
-      stiffness: 1854.7
+      friction: 0.4426
+      stiffness: 1932.9
       wall: 0.004
       floor: 0.0315
     - name: tray_4
       size: [0.2358, 0.3388, 0.0434]
       mass: 0.168
-      friction: 0.326
-      stiffness: 1300.6
+      friction: 0.3266
+      stiffness: 1355.2
       wall: 0.004
       floor: 0.0374
     - name: tray_5
       size: [0.2357, 0.3221, 0.0378]
       mass: 0.167
-      friction: 0.3391
-      stiffness: 1428.4
+      friction: 0.3396
+      stiffness: 1486.7
       wall: 0.004
       floor: 0.0318
     - name: tray_6
       size: [0.3313, 0.3888, 0.0327]
       mass: 0.312
-      friction: 0.603
-      stiffness: 1570.4
+      friction: 0.6036
+      stiffness: 1632.7
       wall: 0.004
       floor: 0.0267
     - name: tray_7
       size: [0.1714, 0.2888, 0.0251]
       mass: 0.022
-      friction: 0.326
-      stiffness: 2253.5
+      friction: 0.3266
+      stiffness: 2339.5
       wall: 0.004
       floor: 0.0191
     - name: tray_8
       size: [0.311, 0.3055, 0.0383]
       mass: 0.072
-      friction: 0.582
-      stiffness: 1063.1
+      friction: 0.5826
+      stiffness: 1104.7
       wall: 0.004
       floor: 0.0323
     - name: tray_9
       size: [0.2226, 0.3721, 0.0475]
       mass: 0.245
-      friction: 0.3512
-      stiffness: 1181.1
+      friction: 0.3517
+      stiffness: 1228.2
       wall: 0.004
       floor: 0.0415
     - name: tray_10
       size: [0.2284, 0.3555, 0.0347]
       mass: 0.187
-      friction: 0.3873
-      stiffness: 2384.2
+      friction: 0.3879
+      stiffness: 2475.8
       wall: 0.004
       floor: 0.0287

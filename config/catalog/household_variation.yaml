@@ -5,8 +5,10 @@
 # Then by hand: fattening_cameras [side] (with the top camera's fattening the twin rejected the trays' top planes,
 # tray flatness 0.13 against the real 0.91). Measured so on the full protocol: prop_mean within x2 in 8/8 columns,
 # class cells within x3: 72/88 (82%).
-description: Repetition-to-repetition variation of the twin, fitted to the real robot's
-  Table 2 by python -m acquisition.twin.calibrate.
+# Then (cups scaled to their real proportions in the catalog) cup and to_go_cup refitted: two iterations of
+# --classes cup,to_go_cup --instances 10 --repetitions 10 from this file; these are the parameters the
+# second iteration measured (cup and to_go_cup cells within x3: 14/16).
+description: Repetition-to-repetition variation of the twin, fitted to the real robot's Table 2 by python -m acquisition.twin.calibrate.
 depth_ripple: 0.0005
 ripple_cell: 32
 surface_cell: 8
@@ -44,12 +46,12 @@ classes:
     multipath_probability: 0.0
     glare_probability: 0.003288
   cup:
-    friction_sigma: 0.072343
-    stiffness_sigma: 0.163047
-    side_ripple: 0.000227
-    side_offset: 0.001726
+    friction_sigma: 0.071677
+    stiffness_sigma: 0.160604
+    side_ripple: 0.000236
+    side_offset: 0.002991
     multipath_probability: 0.0
-    glare_probability: 0.000373
+    glare_probability: 0.000402
   metal_box:
     friction_sigma: 0.262581
     stiffness_sigma: 0.158789
@@ -86,12 +88,12 @@ classes:
     multipath_probability: 0.061426
     glare_probability: 0.0
   to_go_cup:
-    friction_sigma: 0.084381
-    stiffness_sigma: 0.172377
-    side_ripple: 0.00077
-    side_offset: 0.013042
+    friction_sigma: 0.083777
+    stiffness_sigma: 0.174244
+    side_ripple: 0.000806
+    side_offset: 0.015294
     multipath_probability: 0.0
-    glare_probability: 1.0e-06
+    glare_probability: 0.0
   tray:
     friction_sigma: 0.087144
     stiffness_sigma: 0.211758

@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from acquisition.twin.catalog import load_catalog
-from rocs.calibrate import LID_DEPTH, MAX_STRAIN, ROUGHNESS_LAG, STOP_FORCE_RATIO, _locations, _medians, calibrate, main, residuals
+from rocs.calibrate import LID_DEPTH, MAX_STRAIN, MIN_RIM, ROUGHNESS_LAG, STOP_FORCE_RATIO, _locations, _medians, calibrate, main, press_force_limit, residuals
 from rocs.cli import app
 from rocs.core.errors import RocsError
 from rocs_testing import CATALOG, REAL_DATASET
@@ -61,6 +61,34 @@ def test_the_committed_catalog_is_what_the_calibration_writes(tmp_path):
     _, _, cup_1 = catalog.instance("cup_1")
     assert cup_1.size[2] - cup_1.floor > 0.05  # an open cup: its floor where the real marker was
     assert MAX_STRAIN > max(v["rigidity"][0] for i, v in _locations(REAL_DATASET).items() if i.startswith("sponge_"))
+
+
+def test_an_instances_press_force_depends_on_its_height_alone():
+    # Each instance's estimate once came from a solve started at the previous instance's
+    # solution: one class's change moved every later class's stiffness.
+    first = press_force_limit(0.05, 8.0)
+    press_force_limit(0.21, 8.0)
+    press_force_limit(0.012, 8.0)
+    assert press_force_limit(0.05, 8.0) == first
+    assert press_force_limit(0.21, 8.0) != first  # the force does depend on the height
+
+
+def test_cups_keep_their_real_proportions_and_a_rim_for_the_cavity_marker():
+    catalog = load_catalog(CATALOG)
+    real = _locations(REAL_DATASET)
+    shown = []
+    for cls in ("cup", "to_go_cup"):
+        for inst in catalog.classes[cls].instances:
+            length, width, height = inst.size
+            rim = length  # the rim's diameter; a handle adds to the width only
+            assert rim >= MIN_RIM - 1e-4
+            ln, wn, hn = real[inst.name]["size"]
+            # What the side camera measures: the width plus the sensor's fattening (11 mm).
+            seen_width = width + 0.011
+            assert seen_width / height == pytest.approx(max(ln, wn) / hn if cls == "to_go_cup" or not inst.handle else wn / hn, rel=0.02)
+            shown.append(inst.handle)
+    # Only cups whose real length is well short of their width show a handle.
+    assert 0 < sum(shown) < 10
 
 
 def test_residuals_of_a_run_that_is_the_real_data_are_nil(tmp_path):

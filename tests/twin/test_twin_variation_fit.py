@@ -13,7 +13,7 @@ from rocs.config import load_config
 from rocs.core.errors import RocsError
 from rocs.dataset import import_rocs
 from rocs.store import Store
-from rocs.twin_calibration import acceptance, comparison, main, measure, real_table, update, write_variation
+from rocs.twin_calibration import acceptance, comparison, main, measure, real_table, seeded, update, write_variation
 from rocs_testing import CATALOG, DEFAULT_CONFIG, REAL_DATASET
 
 
@@ -32,8 +32,9 @@ def _log_ratio(twin, real, cls, column):
 
 def test_one_iteration_writes_a_valid_file_that_moves_the_variance_towards_the_real_one(tmp_path, real_store, capsys):
     start = tmp_path / "start.yaml"
-    # Far too much: a book's top stiffness spread by a factor e either way.
-    write_variation(start, TwinVariation(classes={"book": ClassVariation(stiffness_sigma=1.0)}), "test start")
+    # Far too much: a book's top stiffness spread by a factor e either way; a hand-written
+    # start that names nothing else (a written file would name every parameter).
+    start.write_text("classes:\n  book:\n    stiffness_sigma: 1.0\n")
     out = tmp_path / "fitted.yaml"
     work = tmp_path / "work"
     args = ["--real", str(real_store), "--config", str(DEFAULT_CONFIG), "--catalog", str(CATALOG), "--out", str(out), "--start", str(start),
@@ -114,6 +115,21 @@ def test_update_follows_the_ratio_within_its_step_bound_and_turns_off_what_does_
     figures = acceptance(comparison(real, real))
     assert figures["share"] == 1.0 and figures["prop_mean_within"] == figures["prop_mean_columns"] == 8
     assert np.isfinite(figures["cells"])
+
+
+def test_a_restart_seeds_only_the_parameters_its_start_file_does_not_name(tmp_path, real_store):
+    # A fitted file names every parameter; the 0 it holds for the book's multipath is a
+    # source the fit switched off, and a restart from it must not switch it back on.
+    start = tmp_path / "start.yaml"
+    write_variation(start, TwinVariation(classes={"book": ClassVariation(stiffness_sigma=0.2, multipath_probability=0.0)}), "test start")
+    loaded = load_variation(start, {"book", "tray"})
+    seeded_start = seeded(loaded, real_table(real_store), ["book", "tray"])
+    book, tray = seeded_start.of("book"), seeded_start.of("tray")
+    assert book.multipath_probability == 0.0 and book.stiffness_sigma == 0.2
+    # The file names all of the book's parameters (a written file holds every field).
+    assert book.friction_sigma == loaded.of("book").friction_sigma == 0.0
+    # A class the file does not have starts from the seeds where the real tray varies.
+    assert tray.friction_sigma > 0 and tray.multipath_probability > 0
 
 
 def test_a_missing_real_store_is_a_clear_error(tmp_path, capsys):
