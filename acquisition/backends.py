@@ -28,7 +28,7 @@ def _open_twin(cfg: RocsConfig, experiments: Sequence[Experiment]):
     catalog = load_catalog(cfg.acquisition.catalog)
     # The repetition-to-repetition variation lies beside the catalog (<stem>_variation.yaml).
     variation = variation_for(cfg.acquisition.catalog, set(catalog.classes))
-    return with_recording(TwinBackend(catalog, cfg.acquisition.twin, rig, variation), cfg, experiments)
+    return with_recording(TwinBackend(catalog, cfg.acquisition.twin, rig, variation, arm_at_press_only=True), cfg, experiments)
 
 
 def _open_recordings(cfg: RocsConfig, experiments: Sequence[Experiment]):

@@ -56,7 +56,7 @@ def _cfg():
 
 def twin_only(cfg) -> None:
     catalog = load_catalog(cfg.acquisition.catalog)
-    twin = TwinBackend(catalog, cfg.acquisition.twin, variation=variation_for(cfg.acquisition.catalog, set(catalog.classes)))
+    twin = TwinBackend(catalog, cfg.acquisition.twin, variation=variation_for(cfg.acquisition.catalog, set(catalog.classes)), arm_at_press_only=True)
     rows: dict[str, list[tuple[float, float, float, float]]] = {e: [] for e in EXPERIMENTS.names()}
     load_times = []
     full_reps, repetitions = _full_protocol(cfg)

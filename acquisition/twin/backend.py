@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -54,6 +55,17 @@ def _quat_yaw(yaw: float) -> list[float]:
     return [0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]
 
 
+@dataclass
+class _World:
+    """One simulator with the rig and the loaded object built in it, and the state saved
+    after building them."""
+
+    sim: Simulator
+    rig: Rig
+    obj: ObjectModel | None = None
+    state: int | None = None
+
+
 class TwinBackend:
     """The embedded RoCS set-up: a :class:`~acquisition.backend.Robot` with ground truth,
     timing and deferred capture.
@@ -64,23 +76,37 @@ class TwinBackend:
         rig: the rig's hardware (the default is the paper's set-up).
         variation: what varies from one repetition to the next besides placement and
             pixel noise (:mod:`acquisition.twin.variation`); None: nothing more.
+        arm_at_press_only: simulate the arm only while the object is at the press station.
+            The stations other than the press then have a world of their own, built alike
+            without the arm, and the arm (:meth:`joint_state`, :meth:`tool_height`,
+            :meth:`move_tool`) answers at the press only. Nothing they measure changes:
+            the arm stands out of every camera's view and touches nothing but the object's
+            cap, PyBullet solves each simulation island on its own (its solver's minimum
+            batch size is 0), and an object away from the press shares no island with the
+            arm; but stepping the arm's seven motors was two thirds of every physics step
+            on the ramp, the scale and the table.
     """
 
     name = "twin"
     markers = {"reference": layout.REFERENCE_MARKER, "cavity": layout.CAVITY_MARKER, "ramp": layout.RAMP_MARKER}
 
-    def __init__(self, catalog: Catalog, cfg: TwinConfig, rig: RigParams = RigParams(), variation: TwinVariation | None = None):
+    def __init__(
+        self, catalog: Catalog, cfg: TwinConfig, rig: RigParams = RigParams(), variation: TwinVariation | None = None, *, arm_at_press_only: bool = False
+    ):
         self.catalog = catalog
         self.variation = variation
         self.cfg = cfg
-        self.sim = Simulator()
-        self.p = self.sim.p
-        self.rig = Rig(self.sim, cfg, rig)
+        press = Simulator()
+        self._press_world = _World(press, Rig(press, cfg, rig))
+        if arm_at_press_only:
+            free = Simulator()
+            self._free_world = _World(free, Rig(free, cfg, rig, with_arm=False))
+        else:
+            self._free_world = self._press_world
+        self._use(self._press_world)
         self.scale_resolution = rig.scale_resolution
         self.truth = TruthTracker()
-        self.obj: ObjectModel | None = None
         self.instance: str | None = None
-        self._state = None
         self._rng = np.random.default_rng(0)
         self._t = 0.0
         self._world_version = 0  # changes at every physics step and placement
@@ -101,7 +127,16 @@ class TwinBackend:
     @property
     def physics_seconds(self) -> float:
         """Wall time spent stepping physics so far, seconds (for benchmarks)."""
-        return self.sim.physics_seconds
+        return sum(world.sim.physics_seconds for world in self._worlds())
+
+    def _worlds(self) -> list[_World]:
+        """The press's world, then the other stations' when they have one of their own."""
+        return [self._press_world] if self._free_world is self._press_world else [self._press_world, self._free_world]
+
+    def _use(self, world: _World) -> None:
+        """Make ``world`` the one that steps, renders and is asked (``sim``, ``p``, ``rig``, ``obj``)."""
+        self._world = world
+        self.sim, self.p, self.rig, self.obj = world.sim, world.sim.p, world.rig, world.obj
 
     # -- set-up ---------------------------------------------------------------------------
 
@@ -112,22 +147,28 @@ class TwinBackend:
         self._hold_constraint = None  # resetSimulation removes it
         cls_name, cls, spec = self.catalog.instance(instance)
         self._class = cls_name
-        self.rig.build()
-        self.obj = build_object(self.p, cls, spec, pad_stiffness=self.cfg.pad_stiffness, damping_time=self.cfg.contact_damping_time)
-        # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
-        self.rig.drive_ramp(0.0)
-        self.rig.solve_press_line()
-        self._state = self.sim.save_state()
+        model = None
+        for world in self._worlds():
+            world.rig.build()
+            model = build_object(world.sim.p, cls, spec, pad_stiffness=self.cfg.pad_stiffness, damping_time=self.cfg.contact_damping_time, like=model)
+            world.obj = model
+            # The cap's joint needs no motor; the ramp and the arm are driven explicitly.
+            world.rig.drive_ramp(0.0)
+            if world.rig.with_arm:
+                world.rig.solve_press_line()
+            world.state = world.sim.save_state()
+        self._use(self._press_world)
         self.instance = instance
 
     def place(self, instance: str, repetition: int, seed: int, station: str) -> None:
         """Put ``instance`` at ``station`` (table, press, ramp, scale) with a seeded placement error."""
         self.load(instance)
-        p, rig, obj = self.p, self.rig, self.obj
         if self._hold_constraint is not None:
-            p.removeConstraint(self._hold_constraint)
+            self._press_world.sim.p.removeConstraint(self._hold_constraint)
             self._hold_constraint = None
-        self.sim.restore_state(self._state)
+        self._use(self._press_world if station == "press" else self._free_world)
+        p, rig, obj = self.p, self.rig, self.obj
+        self.sim.restore_state(self._world.state)
         # Saved states hold poses and velocities, not dynamics parameters: undo the slip.
         p.changeDynamics(obj.body, -1, lateralFriction=obj.spec.friction)
         self._friction, self._stiffness = obj.spec.friction, obj.spec.stiffness
@@ -199,7 +240,9 @@ class TwinBackend:
 
     def _home_arm(self) -> None:
         """Put the arm in its ready pose: plate level, its face at the ready height above
-        the press station, motors holding there."""
+        the press station, motors holding there (in a world with the arm)."""
+        if self.rig.arm is None:
+            return
         ready = self.rig.params.ready_height
         q = self.rig.press_joints(ready)
         self.rig.set_arm(q)
@@ -407,7 +450,7 @@ class TwinBackend:
     def _pose(self) -> tuple:
         """The state of what moves in an experiment: object base, ramp and arm joints."""
         sim, rig, body = self.sim, self.rig, self.obj.body
-        joints = [(rig.ramp, 0)] + [(rig.arm, j) for j in rig.arm_joints]
+        joints = [(rig.ramp, 0)] + [(rig.arm, j) for j in rig.arm_joints]  # no arm joints without the arm
         return (sim.base_pose(body), sim.base_velocity(body), [(b, j, sim.joint_state(b, j)) for b, j in joints])
 
     def _set_pose(self, pose: tuple) -> None:
@@ -422,14 +465,14 @@ class TwinBackend:
         """Arm joint names, positions (rad) and external efforts (N m): the rig's
         external-torque estimate (:meth:`acquisition.twin.rig.Rig.arm_efforts`) plus
         sensor noise."""
-        q, external = self.rig.arm_efforts()
+        q, external = self._arm().arm_efforts()
         effort = external + self._rng.normal(0.0, self.cfg.effort_noise, len(q))
         return self.rig.arm_joint_names, q, effort
 
     def tool_height(self) -> float:
         """Height of the plate's face by forward kinematics of the measured joints, metres
         (the plate facing's compression is invisible to it, as on a real arm)."""
-        return self.rig.tool_height()
+        return self._arm().tool_height()
 
     def read_scale(self) -> float:
         """One scale reading from the contact forces on the platform, kg, at the scale's
@@ -450,6 +493,7 @@ class TwinBackend:
         ``duration`` seconds along a straight vertical line (a joint target on the solved
         press line every ``IK_STEPS`` physics steps, targets interpolated between,
         PyBullet's position control)."""
+        self._arm()
         n = self._steps(duration)
         z0 = self._z_target
         done = 0
@@ -464,6 +508,12 @@ class TwinBackend:
             self._q_target = q
             done += chunk
         self._z_target = z
+
+    def _arm(self) -> Rig:
+        """The rig, when the world the object is in has the arm."""
+        if self.rig.arm is None:
+            raise RocsError(f"this twin simulates the arm at the press station only (arm_at_press_only), and the object is at the {self._station}")
+        return self.rig
 
     def set_ramp(self, angle: float, duration: float) -> None:
         """Turn the ramp joint to ``angle`` radians at a constant rate over ``duration`` s."""
@@ -482,5 +532,6 @@ class TwinBackend:
         return self.truth.values()
 
     def close(self) -> None:
-        self.sim.close()
-        self.rig.close()
+        for world in self._worlds():
+            world.sim.close()
+            world.rig.close()

@@ -201,10 +201,14 @@ class Rig:
         sim: the simulator to build in.
         cfg: twin parameters (time step, solver, cameras).
         params: the rig's hardware.
+        with_arm: build the arm; without it ``arm`` and ``plate_link`` are None and
+            ``arm_joints`` empty (a rig for the stations that do not press, see
+            :class:`acquisition.twin.backend.TwinBackend`).
     """
 
-    def __init__(self, sim: Simulator, cfg: TwinConfig, params: RigParams = RigParams()):
+    def __init__(self, sim: Simulator, cfg: TwinConfig, params: RigParams = RigParams(), *, with_arm: bool = True):
         self.sim, self.p, self.cfg, self.params = sim, sim.p, cfg, params
+        self.with_arm = with_arm
         self._tmp = tempfile.TemporaryDirectory(prefix="rocs-twin-")
         self._textures = {}
         self._arm_urdf = self._write_arm_urdf(Path(self._tmp.name))
@@ -235,7 +239,7 @@ class Rig:
         p.changeVisualShape(ref, -1, textureUniqueId=tex[REFERENCE_MARKER.marker_id])
         cav = p.createMultiBody(baseMass=0, baseVisualShapeIndex=_marker_quad(p, CAVITY_MARKER), basePosition=[0, 0, -3])
         p.changeVisualShape(cav, -1, textureUniqueId=tex[CAVITY_MARKER.marker_id])
-        arm, joints, plate = self._build_arm()
+        arm, joints, plate = self._build_arm() if self.with_arm else (None, [], None)
         ramp = self._build_ramp(tex[RAMP_MARKER.marker_id])
         scale_half = [0.12, 0.12, SCALE_TOP / 2]
         scale = p.createMultiBody(
@@ -250,7 +254,7 @@ class Rig:
         self.arm, self.arm_joints, self.plate_link = arm, joints, plate
         self.ramp, self.scale = ramp, scale
         self.side, self.top = self._camera("side"), self._camera("top")
-        self.arm_joint_names = self.sim.joint_names(arm, joints)
+        self.arm_joint_names = self.sim.joint_names(arm, joints) if self.with_arm else ()
 
     def _write_arm_urdf(self, directory: Path) -> Path:
         """The iiwa URDF from pybullet_data with absolute mesh paths and a press plate on

@@ -12,7 +12,7 @@ for a press force F, so deformation follows from the force.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -170,7 +170,7 @@ def _shape_arrays(p, parts: list[dict], com: tuple[float, float, float], visual:
     )
 
 
-def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float, damping_time: float) -> ObjectModel:
+def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float, damping_time: float, like: ObjectModel | None = None) -> ObjectModel:
     """Create the object in the client ``p`` (a ``BulletClient``), parked out of the way.
 
     Args:
@@ -180,6 +180,9 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
         pad_stiffness: stiffness of the press plate's facing, N/m; it acts in series with
             the object's own stiffness at the cap contact.
         damping_time: contact damping divided by contact stiffness, seconds.
+        like: the model of the same object built in another client: its body is built
+            alike and its ground-truth geometry reused (the top area's outline is most of
+            the cost of a model).
     """
     body_parts, cap_parts, com = _parts(cls.shape, spec)
     col = _shape_arrays(p, body_parts, com, visual=False)
@@ -209,6 +212,8 @@ def build_object(p, cls: ClassSpec, spec: InstanceSpec, *, pad_stiffness: float,
     p.changeDynamics(body, -1, lateralFriction=spec.friction, rollingFriction=spec.rolling_friction, spinningFriction=0.0, restitution=0.0)
     k = cap_contact_stiffness(spec.stiffness, pad_stiffness)
     p.changeDynamics(body, 0, lateralFriction=0.5, contactStiffness=k, contactDamping=k * damping_time)
+    if like is not None:
+        return replace(like, body=body)
     extent = rendered_extent(cls.shape, spec)
     top = extent[2]
     if cls.shape in ("round_vessel", "rect_vessel"):
