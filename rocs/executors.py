@@ -9,6 +9,7 @@ runs them in this process, or in a pool of ``workers`` processes; ``ray`` on Ray
 
 from __future__ import annotations
 
+import gc
 import multiprocessing as mp
 import queue
 import traceback
@@ -23,6 +24,7 @@ def _pool_worker(cfg_json: str, backend: str, run_dir: str, keep_raw: bool, prev
     from pathlib import Path
 
     worker = Worker(Job(RocsConfig.model_validate_json(cfg_json), backend, Path(run_dir), keep_raw, preview))
+    frozen = False
     try:
         while True:
             try:
@@ -33,6 +35,12 @@ def _pool_worker(cfg_json: str, backend: str, run_dir: str, keep_raw: bool, prev
                 break
             for res in worker.run_units([unit]):
                 results.put(("ok", res))
+                if not frozen:
+                    # The modules and the backend live as long as the worker: the
+                    # collector's full passes need not traverse them again (a third of
+                    # its time in a worker, about 0.2 % of the worker's CPU).
+                    gc.freeze()
+                    frozen = True
         worker.close()
         results.put(("done", None))
     except Exception:  # the parent reports it and stops the run
