@@ -12,6 +12,7 @@ for a press force F, so deformation follows from the force.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -253,14 +254,24 @@ def _rotation(q) -> np.ndarray:
 
 def _support(part: dict, d: np.ndarray) -> float:
     """The largest projection of a part's points on the direction ``d`` (object frame)."""
-    c = float(np.dot(part["pos"], d))
+    return _support_function(part)(d)
+
+
+def _support_function(part: dict) -> Callable[[np.ndarray], float]:
+    """:func:`_support` of one part as a function of the direction, the part's arrays
+    made once (the top area's outline asks 720 directions of every part; the same
+    operations on the same operands, so the same numbers)."""
+    pos = np.asarray(part["pos"])
     if part["type"] == "box":
-        local = _rotation(part["orn"]).T @ d
-        return c + float(np.dot(np.abs(local), part["half"]))
+        rotation_t = _rotation(part["orn"]).T
+        half = np.asarray(part["half"])
+        return lambda d: float(np.dot(pos, d)) + float(np.dot(np.abs(rotation_t @ d), half))
     if part["type"] == "sphere":
-        return c + part["radius"] * float(np.linalg.norm(d))
+        radius = part["radius"]
+        return lambda d: float(np.dot(pos, d)) + radius * float(np.linalg.norm(d))
     # cylinders are built upright (identity orientation): axis along z
-    return c + part["radius"] * float(np.hypot(d[0], d[1])) + (part["length"] / 2 + RENDERED_CYLINDER_GROWTH) * abs(float(d[2]))
+    radius, reach = part["radius"], part["length"] / 2 + RENDERED_CYLINDER_GROWTH
+    return lambda d: float(np.dot(pos, d)) + radius * float(np.hypot(d[0], d[1])) + reach * abs(float(d[2]))
 
 
 def rendered_extent(shape: str, spec: InstanceSpec, yaw: float = 0.0) -> tuple[float, float, float]:
@@ -318,7 +329,8 @@ def _outline_area(parts: list[dict], directions: int = 720) -> float:
     function: the polygon of the support lines' consecutive intersections."""
     angles = np.linspace(0.0, 2 * math.pi, directions, endpoint=False)
     normals = np.column_stack([np.cos(angles), np.sin(angles)])
-    reach = np.array([max(_support(part, np.array([nx, ny, 0.0])) for part in parts) for nx, ny in normals])
+    supports = [_support_function(part) for part in parts]
+    reach = np.array([max(support(np.array([nx, ny, 0.0])) for support in supports) for nx, ny in normals])
     following = np.roll(np.arange(directions), -1)
     # vertex i: n_i . v = p_i and n_{i+1} . v = p_{i+1}
     a, b = normals, normals[following]
