@@ -237,13 +237,28 @@ def fatten_foreground(depth: np.ndarray, pixels: int, focal_baseline: float, min
     """
     if pixels <= 0:
         return depth
-    disparity = np.zeros(depth.shape, dtype=np.float64)
-    np.divide(focal_baseline, depth, out=disparity, where=depth > 0)
-    # The nearest surface within the window is the one with the largest disparity.
+    out = depth.copy()
+    # Only rows whose disparities span more than min_disparity can change (on the side
+    # view: those across the object and the table's far edge). Division and subtraction
+    # round monotonically, so a row's largest and smallest disparities are those of its
+    # nearest and farthest depths, and no difference within the row exceeds theirs.
+    positive = depth > 0
+    nearest_depth = np.where(positive, depth, np.inf).min(axis=1)
+    with np.errstate(divide="ignore"):
+        largest = np.where(np.isfinite(nearest_depth), focal_baseline / nearest_depth, 0.0)
+        smallest = np.where(positive.all(axis=1), focal_baseline / depth.max(axis=1), 0.0)
+    rows = np.flatnonzero(largest - smallest > min_disparity)
+    if len(rows) == 0:
+        return out
+    part = depth[rows]
+    disparity = np.zeros(part.shape, dtype=np.float64)
+    np.divide(focal_baseline, part, out=disparity, where=part > 0)
+    # The nearest surface within the window is the one with the largest disparity (the
+    # window lies along a row: the rows are dilated on their own).
     nearest = cv2.dilate(disparity, np.ones((1, 2 * pixels + 1), np.uint8), borderType=cv2.BORDER_REPLICATE)
     wins = nearest - disparity > min_disparity
-    out = depth.copy()
-    out[wins] = focal_baseline / nearest[wins]
+    part[wins] = focal_baseline / nearest[wins]
+    out[rows] = part
     return out
 
 

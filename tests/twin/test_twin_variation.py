@@ -207,6 +207,34 @@ def test_fatten_foreground_takes_the_nearer_surface_within_the_window_and_nothin
     assert np.array_equal(fatten_foreground(edge, 1, 43.5, 1.0), np.array([[0.0, 0.0, 1.0, 1.0, 1.0, 1.0]]))
 
 
+def test_fatten_foreground_on_the_rows_that_can_change_is_the_whole_image_computation_to_the_bit():
+    """Rows whose disparities span no more than min_disparity are skipped: the output is
+    still the dilation of the whole image's disparities."""
+    import cv2
+
+    def whole_image(depth, pixels, fb, min_disparity):
+        disparity = np.zeros(depth.shape)
+        np.divide(fb, depth, out=disparity, where=depth > 0)
+        nearest = cv2.dilate(disparity, np.ones((1, 2 * pixels + 1), np.uint8), borderType=cv2.BORDER_REPLICATE)
+        wins = nearest - disparity > min_disparity
+        out = depth.copy()
+        out[wins] = fb / nearest[wins]
+        return out
+
+    rng = np.random.default_rng(4)
+    for k in range(30):
+        depth = 1.0 + rng.normal(0.0, 0.002, (40, 60))  # a table: no row spans a pixel of disparity
+        if k % 3:
+            depth[rng.integers(40) :, :] = 0.0  # its far edge
+        if k % 2:
+            r, c = rng.integers(0, 30), rng.integers(0, 50)
+            depth[r : r + 8, c : c + 9] = rng.uniform(0.5, 0.99)  # an object
+        depth[rng.random(depth.shape) < 0.01 * (k % 4)] = 0.0  # dropouts
+        for pixels, min_disparity in ((3, 1.0), (1, 0.05), (6, 4.0)):
+            expected = whole_image(depth, pixels, 43.4, min_disparity)
+            assert fatten_foreground(depth, pixels, 43.4, min_disparity).tobytes() == expected.tobytes()
+
+
 def test_smooth_field_is_correlated_and_of_the_asked_spread():
     field = smooth_field((480, 640), 32, 0.002, np.random.default_rng(0))
     assert field.shape == (480, 640)
