@@ -427,8 +427,12 @@ class TwinBackend:
         past frame puts the world back afterwards, to floating-point rounding (so a
         controller images past frames once it has stopped moving things). Frames must be
         imaged before the next placement.
+
+        The ramp camera's pose is found when the frame is imaged, from the noted ramp
+        joint: forward kinematics of the same joint position give the same pose, and most
+        noted frames are never imaged.
         """
-        cam = self.rig.camera(camera)
+        fixed = self.rig.camera(camera) if camera != "ramp" else None
         noted = (self._world_version, self._placement, self._pose(), int(self._rng.integers(2**63)), self._t, self._next_capture())
 
         def image() -> RGBDFrame:
@@ -437,11 +441,11 @@ class TwinBackend:
                 raise RocsError("a noted twin frame must be imaged before the next placement")
             rng = np.random.default_rng(noise_seed)
             if version == self._world_version:
-                return self._image(cam, camera, rng, stamp, index)
+                return self._image(fixed if fixed is not None else self.rig.camera(camera), camera, rng, stamp, index)
             now = self._pose()
             self._set_pose(pose)
             try:
-                return self._image(cam, camera, rng, stamp, index)
+                return self._image(fixed if fixed is not None else self.rig.camera(camera), camera, rng, stamp, index)
             finally:
                 self._set_pose(now)
 
