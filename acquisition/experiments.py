@@ -109,27 +109,30 @@ def _noted(backend: Robot, camera: str) -> Callable[[], RGBDFrame]:
 
 
 class KeptFrames(Sequence[RGBDFrame]):
-    """A roughness observation's frames: those imaged while the controller watched, then
-    the frames after the first sighting, all imaged, in order, when one of them is first
-    asked for.
+    """A roughness observation's frames, in order: those imaged while the controller
+    watched, and the others (the frames since its last look before the sighting and the
+    frames after the sighting) as functions that image them, called when a frame at or
+    beyond them is first asked for, in order.
 
-    The extractor stops at the first sighting (:func:`rocs.features.sliding_onset`), so on
-    the twin the frames after it cost nothing unless something reads them (raw files,
-    previews, bags), which then happens before the next placement
-    (:class:`~acquisition.backend.DeferredCapture`). Imaged together and in order, they are
-    the frames imaging them at the end of the controller gave.
+    The extractor reads the frames in order and stops at the first sighting
+    (:func:`rocs.features.sliding_onset`), so on the twin the frames past it cost nothing
+    unless something reads them (raw files, previews, bags), which then happens before the
+    next placement (:class:`~acquisition.backend.DeferredCapture`). A noted frame is the
+    render of its own noted moment (the twin sets the noted poses before imaging it), so
+    it is the same frame whichever frames were imaged before it.
 
     Args:
-        imaged: the frames already imaged, in order.
-        later: the frames that follow them, as functions that image them.
+        frames: each frame, imaged or as a function that images it, in order.
     """
 
-    def __init__(self, imaged: list[RGBDFrame], later: list[Callable[[], RGBDFrame]]):
-        self._frames = list(imaged)
-        self._later = list(later)
+    def __init__(self, frames: list[RGBDFrame | Callable[[], RGBDFrame]]):
+        self._frames = list(frames)
+        self._imaged = 0  # frames before this index are all imaged
+        while self._imaged < len(self._frames) and isinstance(self._frames[self._imaged], RGBDFrame):
+            self._imaged += 1
 
     def __len__(self) -> int:
-        return len(self._frames) + len(self._later)
+        return len(self._frames)
 
     def __getitem__(self, index):
         if isinstance(index, slice):
@@ -139,15 +142,17 @@ class KeptFrames(Sequence[RGBDFrame]):
             index += n
         if not 0 <= index < n:
             raise IndexError(f"frame {index} of {n}")
-        if index >= len(self._frames):
-            self._frames += [image() for image in self._later]
-            self._later = []
+        while self._imaged <= index:
+            entry = self._frames[self._imaged]
+            if not isinstance(entry, RGBDFrame):
+                self._frames[self._imaged] = entry()
+            self._imaged += 1
         return self._frames[index]
 
     @property
     def pending(self) -> int:
         """How many frames are not imaged yet."""
-        return len(self._later)
+        return sum(not isinstance(entry, RGBDFrame) for entry in self._frames)
 
 
 def roughness(
@@ -162,7 +167,7 @@ def roughness(
     are kept too, so the first frame showing the marker is in the observation and the
     onset is still resolved to one frame period. The observation holds the frames looked
     at, those since the last look and those after: on the twin, only they are rendered,
-    the ones after when first read (:class:`KeptFrames`).
+    all but the looked-at ones when first read (:class:`KeptFrames`).
     """
     t0 = _time.perf_counter()
     backend.place(instance, repetition, seed, "ramp")
@@ -189,14 +194,15 @@ def roughness(
             if marker_seen(frames[k], marker):
                 seen = k
     later: list[int] = []
+    kept_frames: dict[int, RGBDFrame | Callable[[], RGBDFrame]] = dict(frames)
     if seen is not None:
         for i in range(max(1, seen - every + 1), seen):
-            if i not in frames:
-                frames[i] = noted[i]()
+            kept_frames.setdefault(i, noted[i])  # imaged when read
         later = list(range(seen + 1, len(noted)))
-    kept = sorted(frames)
-    kept_frames = KeptFrames([frames[i] for i in kept], [noted[i] for i in later])
-    data = RoughnessData(np.asarray([angles[i] for i in kept + later]), kept_frames, marker, params.ramp_rate)
+    kept = sorted(kept_frames)
+    data = RoughnessData(
+        np.asarray([angles[i] for i in kept + later]), KeptFrames([kept_frames[i] for i in kept] + [noted[i] for i in later]), marker, params.ramp_rate
+    )
     obs = _observation(backend, instance, class_name, repetition, "roughness", seed, data, reason, _time.perf_counter() - t0)
     obs.meta["ramp_frames_taken"] = len(noted)
     return obs

@@ -250,16 +250,18 @@ def test_ramp_controller_looking_at_every_fourth_frame_finds_the_same_onset(twin
 
 
 def test_frames_after_the_sighting_are_imaged_when_first_read_and_as_they_were(twin):
-    """The extractor stops at the first sighting: the ramp_frames_after frames after it are
-    imaged only when read, all at once and in order, so whichever is read first they are
-    the same frames; read after the next placement they are a clear error."""
+    """The extractor stops at the first sighting: the ramp_frames_after frames after it
+    (and those since the controller's last look that follow it) are imaged only when
+    read, in order, and whichever is read first they are the same frames; read after the
+    next placement they are a clear error."""
     from rocs.core.errors import RocsError
     from rocs.features import sliding_onset
 
     after = CFG.experiments.ramp_frames_after
     first = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
     onset = sliding_onset(first.data)
-    assert after > 0 and first.data.frames.pending == after and onset.index < len(first.data.frames) - after
+    assert after > 0 and first.data.frames.pending >= after and onset.index < len(first.data.frames) - after
+    assert first.data.frames.pending <= len(first.data.frames) - onset.index - 1  # read up to the sighting, no further
     last = first.data.frames[-1]  # the last one first: all of them are imaged, in order
     assert first.data.frames.pending == 0
     again = ex.roughness(twin, "plastic_box_4", "plastic_box", 1, 5, CFG.experiments, marker_seen)
