@@ -339,7 +339,9 @@ class TwinBackend:
         seen = depth > 0
         if v.depth_ripple > 0:
             ripple = var.smooth_field(depth.shape, v.ripple_cell, v.depth_ripple, var.generator(seed, var.SOURCE_RIPPLE, index))
-            varied[seen] += ripple[seen]
+            # In place where seen (the same additions as varied[seen] += ripple[seen], without
+            # gathering and scattering the 3x10^5 pixels: 4.1 -> 1.1 ms a 640x480 view).
+            np.add(varied, ripple, out=varied, where=seen)
         if self._station != "table" or camera not in ("side", "top"):
             return rgb, varied  # only the table's two cameras have their depth read
         self._vary_object(varied, depth, seen, cam, camera, index)
@@ -363,9 +365,9 @@ class TwinBackend:
             shape = on_object.shape
             if side_ripple:
                 field = var.smooth_field(shape, v.side_cell, cv.side_ripple, var.generator(seed, var.SOURCE_SURFACE, index))
-                part[on_object] += field[on_object]
+                np.add(part, field, out=part, where=on_object)
             if side_offset:
-                part[on_object] += cv.side_offset * float(var.generator(seed, var.SOURCE_SIDE_OFFSET, index).standard_normal())
+                np.add(part, cv.side_offset * float(var.generator(seed, var.SOURCE_SIDE_OFFSET, index).standard_normal()), out=part, where=on_object)
             rows, cols = np.nonzero(on_object) if multipath is not None else ((), ())
             if len(rows):  # the patch centred on one of the object's pixels
                 k = int(multipath.integers(len(rows)))
@@ -373,7 +375,7 @@ class TwinBackend:
                 radius = max(v.multipath_radius, v.multipath_share * 0.5 * math.hypot(length, width))
                 patch = on_object & var.disk(shape, (cols[k], rows[k]), radius * cam.fx / depth[window][rows[k], cols[k]])
                 field = var.smooth_field(shape, v.surface_cell, v.multipath_sigma, multipath)
-                part[patch] += field[patch]
+                np.add(part, field, out=part, where=patch)
         if camera == "top" and cv.glare_probability > 0:
             rng = var.generator(seed, var.SOURCE_GLARE, index)
             if rng.random() < cv.glare_probability:
@@ -383,7 +385,7 @@ class TwinBackend:
                 w = cam.cy + cam.fy * centre[1] / centre[2]
                 spot = seen & var.disk(depth.shape, (u, w), v.glare_radius * cam.fx / centre[2])
                 # A wrong match lies behind the surface, by the magnitude of a normal draw.
-                varied[spot] += abs(float(rng.standard_normal())) * v.glare_depth_error
+                np.add(varied, abs(float(rng.standard_normal())) * v.glare_depth_error, out=varied, where=spot)
 
     def _object_pixels(self, depth: np.ndarray, cam) -> tuple[tuple[slice, slice], np.ndarray]:
         """Where the object is in a fixed camera's image, without a segmentation render:
