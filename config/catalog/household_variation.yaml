@@ -7,7 +7,8 @@
 # class cells within x3: 72/88 (82%).
 # Then (cups scaled to their real proportions in the catalog) cup and to_go_cup refitted: two iterations of
 # --classes cup,to_go_cup --instances 10 --repetitions 10 from this file; these are the parameters the
-# second iteration measured (cup and to_go_cup cells within x3: 14/16).
+# second iteration measured (cup and to_go_cup cells within x3: 14/16). Measured so on the full protocol
+# (with the catalog's press-line stiffnesses): prop_mean within x2 in 8/8 columns, class cells within x3: 73/88 (83%).
 description: Repetition-to-repetition variation of the twin, fitted to the real robot's Table 2 by python -m acquisition.twin.calibrate.
 depth_ripple: 0.0005
 ripple_cell: 32
