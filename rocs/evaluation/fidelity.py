@@ -81,19 +81,29 @@ def class_stats(samples: PhysicalSamples) -> ClassStats:
 
 def dominant_qualities(store: Store, config: KnowledgeConfig) -> dict[str, dict[str, str]]:
     """``{property: {class: the quality most of its instances hold}}`` (ties: lowest label)."""
+    return _dominance(store, config)[0]
+
+
+def _dominance(store: Store, config: KnowledgeConfig) -> tuple[dict[str, dict[str, str]], dict[str, dict[str, tuple[str, ...]]]]:
+    """:func:`dominant_qualities` and, per property, the classes whose largest membership
+    proportion more than one quality reaches, with those qualities (the dominant one is
+    then the lowest label: a tie the report names, since one instance decides it)."""
     classes, tables = instance_values(store, config.aggregation)
     _, _, memberships = generate(classes, tables, config)
-    best: dict[tuple[str, str], tuple[float, str]] = {}
+    by_class: dict[tuple[str, str], list[tuple[float, str]]] = {}
     for m in memberships:
         prop = m["quality"].rsplit("_", 1)[0]
-        key = (prop, m["class_name"])
-        candidate = (-m["proportion"], m["quality"])
-        if key not in best or candidate < best[key]:
-            best[key] = candidate
-    out: dict[str, dict[str, str]] = {}
-    for (prop, cls), (_, quality) in best.items():
-        out.setdefault(prop, {})[cls] = quality
-    return out
+        by_class.setdefault((prop, m["class_name"]), []).append((-m["proportion"], m["quality"]))
+    dominant: dict[str, dict[str, str]] = {}
+    ties: dict[str, dict[str, tuple[str, ...]]] = {}
+    for (prop, cls), candidates in by_class.items():
+        candidates.sort()
+        dominant.setdefault(prop, {})[cls] = candidates[0][1]
+        # Proportions are counts over the class's instances: equal counts give equal floats.
+        tied = tuple(q for share, q in candidates if share == candidates[0][0])
+        if len(tied) > 1:
+            ties.setdefault(prop, {})[cls] = tied
+    return dominant, ties
 
 
 @dataclass(frozen=True)
@@ -108,6 +118,8 @@ class Fidelity:
         sign_pairs: ``(column a, column b, r_twin, r_real)`` of every pair.
         kb_agreement: ``{property: share of class pairs on which both KBs agree}``.
         kb_disagreements: ``{property: [(class a, class b, shares in twin, shares in real)]}``.
+        kb_ties: ``{property: [(class, "twin" or "real", the tied qualities)]}``: classes whose
+            dominant quality is a tie, broken by the lowest label.
         stability: ``{"twin": table, "real": table}``, the paper's Table 2 of each run, or
             why a run has none (one repetition per instance has no variance).
     """
@@ -122,6 +134,7 @@ class Fidelity:
     kb_agreement: dict[str, float]
     kb_disagreements: dict[str, list[tuple[str, str, bool, bool]]]
     stability: dict[str, Table | str]
+    kb_ties: dict[str, list[tuple[str, str, tuple[str, ...]]]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -171,14 +184,17 @@ def compare_runs(twin: Path | str | Store, real: Path | str | Store, *, knowledg
                 agree += int(np.sign(rt) == np.sign(rr))
         sign_agreement = agree / signed if signed else math.nan
 
-        dominant = [dominant_qualities(s, knowledge) for s in stores]
+        dominance = [_dominance(s, knowledge) for s in stores]
+        dominant = [d for d, _ in dominance]
         locations = [s.location for s in stores]
     kb_agreement: dict[str, float] = {}
     kb_disagreements: dict[str, list] = {}
+    kb_ties: dict[str, list] = {}
     for prop in ALL:
         if prop not in dominant[0] or prop not in dominant[1]:
             continue
         classes = [c for c in common if c in dominant[0][prop] and c in dominant[1][prop]]
+        kb_ties[prop] = [(c, label, ties[prop][c]) for c in classes for label, (_, ties) in zip(("twin", "real"), dominance) if c in ties.get(prop, {})]
         same = 0
         wrong = []
         for a, b in itertools.combinations(classes, 2):
@@ -197,7 +213,7 @@ def compare_runs(twin: Path | str | Store, real: Path | str | Store, *, knowledg
             stab[label] = stability_table(s)
         except RocsError as exc:  # one repetition per instance has no variance
             stab[label] = str(exc)
-    return Fidelity(locations[0], locations[1], common, mean_diff, spread_diff, sign_agreement, pairs, kb_agreement, kb_disagreements, stab)
+    return Fidelity(locations[0], locations[1], common, mean_diff, spread_diff, sign_agreement, pairs, kb_agreement, kb_disagreements, stab, kb_ties)
 
 
 def fidelity_sections(result: Fidelity, out_dir: Path | None = None) -> list[Section]:
@@ -212,6 +228,7 @@ def fidelity_sections(result: Fidelity, out_dir: Path | None = None) -> list[Sec
     Tables (CSV columns): ``fidelity_criteria`` (criterion, measured, target, passed,
     detail), ``fidelity_kb_agreement`` (property, class_pairs_agreeing),
     ``fidelity_kb_disagreements`` (property, class_a, class_b, twin_shares, real_shares),
+    ``fidelity_kb_ties`` (property, class, kb: twin or real, tied_qualities separated by spaces),
     ``fidelity_correlation_signs`` (column_a, column_b, r_twin, r_real, signs_agree: True,
     False or "no sign"), ``fidelity_mean_diff`` and ``fidelity_spread_diff`` (class, then
     the physical columns, twin - real), ``fidelity_stability_twin`` and
@@ -239,6 +256,9 @@ def fidelity_sections(result: Fidelity, out_dir: Path | None = None) -> list[Sec
         TextTable("fidelity_kb_disagreements", "Class pairs on which the KBs disagree (does the pair share its dominant quality?)",
                   ("property", "class_a", "class_b", "twin_shares", "real_shares"),
                   tuple((p, a, b, str(t), str(r)) for p in props for a, b, t, r in result.kb_disagreements[p])),
+        TextTable("fidelity_kb_ties", "Classes whose dominant quality is a tie (broken by the lowest label: one instance decides it)",
+                  ("property", "class", "kb", "tied_qualities"),
+                  tuple((p, c, kb, " ".join(q)) for p in props for c, kb, q in result.kb_ties.get(p, []))),
     ]
     signed = [(rt, rr) for _, _, rt, rr in result.sign_pairs if _has_sign(rt, rr)]
     agree = sum(int(np.sign(rt) == np.sign(rr)) for rt, rr in signed)

@@ -112,3 +112,31 @@ def test_correlation_pairs_without_r_on_one_side_fail():
     assert c.measured == 24 and c.passed  # 23 close + both without r
     assert "a/d +0.10 vs +nan" in c.detail
     assert not _correlation_criterion(pairs[:22] + pairs[23:] + [("b", "c", 0.9, 0.1)]).passed
+
+
+def test_tied_dominant_qualities_are_listed_as_the_holds_count_them(report):
+    from collections import Counter
+
+    from rocs.config import KnowledgeConfig
+    from rocs.knowledge.generation import generate, instance_values
+    from rocs.store import Store
+
+    tmp, result = report
+    expected = set()
+    for kb in ("twin", "real"):
+        with Store(tmp / kb) as store:
+            classes, tables = instance_values(store, KnowledgeConfig().aggregation)
+        _, holds, _ = generate(classes, tables, KnowledgeConfig())
+        for prop in result.kb_agreement:
+            for cls in set(classes.values()):
+                counts = Counter(holds[i][prop] for i, c in classes.items() if c == cls and prop in holds[i])
+                if not counts:
+                    continue  # no instance of the class measured the property (the twin's boxes: hollowness)
+                top = max(counts.values())
+                tied = tuple(sorted(q for q, n in counts.items() if n == top))
+                if len(tied) > 1:
+                    expected.add((prop, cls, kb, tied))
+    listed = {(p, c, kb, tuple(sorted(q))) for p, rows in result.kb_ties.items() for c, kb, q in rows}
+    assert listed == expected and listed  # three instances a class: some split 1/1/1
+    with (tmp / "fid" / "fidelity_kb_ties.csv").open() as fh:
+        assert {(r["property"], r["class"], r["kb"], tuple(sorted(r["tied_qualities"].split()))) for r in csv.DictReader(fh)} == listed
