@@ -254,6 +254,15 @@ def _stop_force_ratio(cls: str) -> float:
     return STOP_FORCE_RATIO.get(cls, STOP_FORCE_RATIO["default"])
 
 
+def side_widening(variation: TwinVariation | None, cfg: AcquisitionConfig) -> float:
+    """How much wider than true the side camera measures an object, metres: the foreground
+    fattening (``edge_fattening`` pixels at each edge, when the side camera has it) at the
+    side camera's distance from the objects (``SIDE_DISTANCE``)."""
+    fattening = variation.edge_fattening if variation is not None and "side" in variation.fattening_cameras else 0
+    focal = (cfg.twin.height / 2) / math.tan(math.radians(cfg.twin.fov_vertical) / 2)
+    return 2 * fattening * SIDE_DISTANCE / focal
+
+
 def _shows_handle(length: float, width: float) -> bool:
     """Whether a real cup's measured proportions show a handle across the view.
 
@@ -273,9 +282,7 @@ def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | 
     limit = cfg.experiments.effort_limit
     cfg_extraction = ExtractionConfig()
     med = _locations(dataset, location)
-    focal = (cfg.twin.height / 2) / math.tan(math.radians(cfg.twin.fov_vertical) / 2)
-    fattening = variation.edge_fattening if variation is not None and "side" in variation.fattening_cameras else 0
-    widening = 2 * fattening * SIDE_DISTANCE / focal
+    widening = side_widening(variation, cfg)
     by_class: dict[str, list[str]] = defaultdict(list)
     for inst in med:
         by_class[inst.rsplit("_", 1)[0]].append(inst)
@@ -294,9 +301,10 @@ def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | 
             ln, wn, hn = ln / top, wn / top, hn / top
             shape = SHAPE[cls]
             entry: dict = {"name": inst}
+            handle = cls == "cup" and _shows_handle(ln, wn)
             if shape == "ball":
                 size = (S, S, S)
-            elif cls == "cup" and _shows_handle(ln, wn):
+            elif handle:
                 S = max(S, (MIN_RIM + HANDLE_REACH + widening) / wn)
                 width = wn * S - widening
                 size = (width - HANDLE_REACH, width, hn * S)
@@ -337,7 +345,7 @@ def calibrate(dataset: Path, location: str = "mean", variation: TwinVariation | 
                 entry["floor"] = round(max(floor, 0.003), 4)
             if shape == "round_vessel":
                 entry["bottom_ratio"] = BOTTOM_RATIO[cls]
-                entry["handle"] = cls == "cup" and _shows_handle(ln, wn)
+                entry["handle"] = handle
             instances.append(entry)
         classes[cls] = {"shape": SHAPE[cls], "color": list(COLOR[cls]), "instances": instances}
     return {

@@ -400,7 +400,7 @@ def _best_of(args, real: Table) -> int:
         f"Expected (each class measures what its run did): {_figures(acceptance(rows))}.",
         rule=", ".join(f"{cls} {run.name}" for cls, run in sources.items()) + ".",
     )
-    write_variation(out, variation.model_copy(update={"description": variation.description}), header)
+    write_variation(out, variation, header)
     print(f"wrote {out}")
     return 0
 

@@ -135,6 +135,8 @@ def interp_rows(x: float, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
         return fp[j].copy()
     slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
     return slope * (x - xp[j]) + fp[j]
+
+
 # The iiwa's joint limits, radians, and a rest pose with the elbow up and the wrist over
 # the press station, for the null-space solve that picks the arm's branch.
 _IK_REST = [0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0]

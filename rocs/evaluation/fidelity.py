@@ -79,15 +79,11 @@ def class_stats(samples: PhysicalSamples) -> ClassStats:
     return ClassStats(classes, mean, spread)
 
 
-def dominant_qualities(store: Store, config: KnowledgeConfig) -> dict[str, dict[str, str]]:
-    """``{property: {class: the quality most of its instances hold}}`` (ties: lowest label)."""
-    return _dominance(store, config)[0]
-
-
-def _dominance(store: Store, config: KnowledgeConfig) -> tuple[dict[str, dict[str, str]], dict[str, dict[str, tuple[str, ...]]]]:
-    """:func:`dominant_qualities` and, per property, the classes whose largest membership
-    proportion more than one quality reaches, with those qualities (the dominant one is
-    then the lowest label: a tie the report names, since one instance decides it)."""
+def dominant_qualities(store: Store, config: KnowledgeConfig) -> tuple[dict[str, dict[str, str]], dict[str, dict[str, tuple[str, ...]]]]:
+    """``({property: {class: the quality most of its instances hold}}, ties)``: a tie
+    (several qualities reach the class's largest membership proportion) goes to the lowest
+    label, and ``ties`` names those classes per property with the tied qualities (one
+    instance decides such a class, so the report lists them)."""
     classes, tables = instance_values(store, config.aggregation)
     _, _, memberships = generate(classes, tables, config)
     by_class: dict[tuple[str, str], list[tuple[float, str]]] = {}
@@ -184,7 +180,7 @@ def compare_runs(twin: Path | str | Store, real: Path | str | Store, *, knowledg
                 agree += int(np.sign(rt) == np.sign(rr))
         sign_agreement = agree / signed if signed else math.nan
 
-        dominance = [_dominance(s, knowledge) for s in stores]
+        dominance = [dominant_qualities(s, knowledge) for s in stores]
         dominant = [d for d, _ in dominance]
         locations = [s.location for s in stores]
     kb_agreement: dict[str, float] = {}

@@ -12,7 +12,9 @@ import pytest
 from typer.testing import CliRunner
 
 from acquisition.twin.catalog import load_catalog
-from rocs.calibrate import LID_DEPTH, MAX_STRAIN, MIN_RIM, ROUGHNESS_LAG, STOP_FORCE_RATIO, _locations, _medians, calibrate, main, press_force_limit, residuals
+from acquisition.twin.variation import load_variation, variation_path
+from rocs.config import AcquisitionConfig
+from rocs.calibrate import LID_DEPTH, MAX_STRAIN, MIN_RIM, ROUGHNESS_LAG, STOP_FORCE_RATIO, _locations, _medians, calibrate, main, press_force_limit, residuals, side_widening
 from rocs.cli import app
 from rocs.core.errors import RocsError
 from rocs_testing import CATALOG, REAL_DATASET
@@ -76,6 +78,8 @@ def test_an_instances_press_force_depends_on_its_height_alone():
 def test_cups_keep_their_real_proportions_and_a_rim_for_the_cavity_marker():
     catalog = load_catalog(CATALOG)
     real = _locations(REAL_DATASET)
+    widening = side_widening(load_variation(variation_path(CATALOG)), AcquisitionConfig())
+    assert 0.005 < widening < 0.02  # metres: 3 px at each edge, about 1.1 m away
     shown = []
     for cls in ("cup", "to_go_cup"):
         for inst in catalog.classes[cls].instances:
@@ -83,8 +87,8 @@ def test_cups_keep_their_real_proportions_and_a_rim_for_the_cavity_marker():
             rim = length  # the rim's diameter; a handle adds to the width only
             assert rim >= MIN_RIM - 1e-4
             ln, wn, hn = real[inst.name]["size"]
-            # What the side camera measures: the width plus the sensor's fattening (11 mm).
-            seen_width = width + 0.011
+            # What the side camera measures: the width plus the sensor's fattening.
+            seen_width = width + widening
             assert seen_width / height == pytest.approx(max(ln, wn) / hn if cls == "to_go_cup" or not inst.handle else wn / hn, rel=0.02)
             shown.append(inst.handle)
     # Only cups whose real length is well short of their width show a handle.
