@@ -33,7 +33,7 @@ from typing import ClassVar
 from rocs.config import DEFAULT_CONFIG, RocsConfig, load_config
 from rocs.core.errors import RocsError
 from rocs.knowledge import KnowledgeBase, Membership, Quality, load_kb
-from rocs.properties import ALL
+from rocs.properties import KNOWLEDGE
 from rocs.store import Store
 
 # The run kind whose id names a knowledge base build; a new one means new knowledge.
@@ -104,7 +104,7 @@ class QualityInfo(Quality, _Json):
     @classmethod
     def of(cls, quality: Quality) -> "QualityInfo":
         row = _fields_of(quality) | {"centroid": tuple(quality.centroid)}
-        return cls(**row, dimensions=tuple(ALL[quality.property].dimensions))
+        return cls(**row, dimensions=tuple(KNOWLEDGE[quality.property].dimensions))
 
 
 @dataclass(frozen=True)
@@ -314,7 +314,7 @@ class KBHandle:
             ObservationInfo(r.repetition, r.experiment, r.backend, r.seed, str(r.status), r.reason or "", r.run_id)
             for r in self._store.observations(instance=name)
         )
-        return InstanceInfo(name, self.kb.instances[name], {p: held[p] for p in ALL if p in held}, measurements, observations, self._previews(name))
+        return InstanceInfo(name, self.kb.instances[name], {p: held[p] for p in KNOWLEDGE if p in held}, measurements, observations, self._previews(name))
 
     def _previews(self, name: str) -> tuple[str, ...]:
         folder = self.preview_dir()
