@@ -49,7 +49,9 @@ def solve_bounded(arguments: list[str], *, files: list[Path], programs: list[tup
         RocsError: clingo's error, a limit reached (naming its configuration key) or an
             interrupt.
     """
-    request = json.dumps({"arguments": arguments, "files": [str(f) for f in files], "programs": programs, "memory_mb": memory_mb})
+    request = json.dumps(
+        {"arguments": arguments, "files": [str(f) for f in files], "programs": programs, "memory_mb": memory_mb, "seconds": seconds, "parent": os.getpid()}
+    )
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(_ROOT), env.get("PYTHONPATH", "")) if p)
     started = time.monotonic()

@@ -59,3 +59,42 @@ def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
     assert proc.returncode == 2, stderr
     assert "interrupted (Ctrl-C)" in stderr and "Traceback" not in stderr
     assert not Path(f"/proc/{child}").exists() or b"Z" in Path(f"/proc/{child}/stat").read_bytes().split()[2:3]
+
+
+def _gone(pid: int) -> bool:
+    stat = Path(f"/proc/{pid}/stat")
+    try:
+        return stat.read_bytes().split()[2:3] == [b"Z"]
+    except FileNotFoundError:
+        return True
+
+
+def test_the_solver_does_not_outlive_a_killed_query(small_run, tmp_path):
+    """SIGKILL (or the OOM killer) gives the query no chance to end its solver; the solver,
+    orphaned, must end itself instead of solving for hours."""
+    program = tmp_path / "pigeons.lp"
+    program.write_text(PIGEONHOLE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rocs", "query", str(small_run), str(program)],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )
+    child = None
+    try:
+        deadline = time.monotonic() + 60
+        while child is None and time.monotonic() < deadline and proc.poll() is None:
+            child = _solver_child(proc.pid)
+            time.sleep(0.05)
+        assert child is not None, "the solver process never started"
+        time.sleep(1.0)  # the worker has read its request and is solving
+        proc.kill()
+        proc.wait()
+        deadline = time.monotonic() + 10
+        while not _gone(child) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _gone(child), "the solver kept running after its query was killed"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        if child is not None and not _gone(child):
+            os.kill(child, signal.SIGKILL)
