@@ -145,6 +145,16 @@ def _failed_extensions(experiment: str, reason: str) -> Values:
     return values
 
 
+def _flatness(plane, side_object, failures: dict[str, str], params: ExtractionConfig) -> PropertyValue:
+    # Flatness counts the object's points from both cameras (see rocs.properties.flatness):
+    # from the top camera alone it would be another quantity, so it fails without the side.
+    if plane is None:
+        return PropertyValue.failed("flatness", failures["top"])
+    if side_object is None:
+        return PropertyValue.failed("flatness", f"needs the side camera's view of the object too: {failures['side']}")
+    return flatness.extract(plane, params)
+
+
 def _visual(data: VisualData, params: ExtractionConfig, inputs: Mapping) -> Extracted:
     failures: dict[str, str] = {}
     features: dict = {}
@@ -178,7 +188,7 @@ def _visual(data: VisualData, params: ExtractionConfig, inputs: Mapping) -> Extr
         if top_table is not None:
             def top_plane():
                 obj = features["top_object"] = object_points(top_cloud, top_table, top_ref.world_position, **roi)
-                return top_level_plane(obj, top_table, normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
+                return top_level_plane(obj, top_table, beside=features.get("side_object"), normal_radius=params.normal_radius, normal_angle=params.normal_angle, **geometry)
 
             plane = _attempt("top", failures, top_plane)
             top_object = features.get("top_object")
@@ -190,7 +200,7 @@ def _visual(data: VisualData, params: ExtractionConfig, inputs: Mapping) -> Extr
 
     values = [
         size.extract(box, params) if box is not None else PropertyValue.failed("size", failures["side"]),
-        flatness.extract(plane, params) if plane is not None else PropertyValue.failed("flatness", failures["top"]),
+        _flatness(plane, features.get("side_object"), failures, params),
     ]
     if box is None:
         values.append(PropertyValue.failed("hollowness", f"needs the object height: {failures['side']}"))

@@ -313,13 +313,13 @@ class TwinBackend:
         return self._captures
 
     def _image(self, cam, camera: str, rng: np.random.Generator, stamp: float, index: int) -> RGBDFrame:
-        oracle = camera == "top" and self._station == "table"
+        oracle = camera in ("top", "side") and self._station == "table"
         t0 = _time.perf_counter()
         rgb, depth, seg = self.rig.render(cam, segmentation=oracle)
         self.render_seconds += _time.perf_counter() - t0
         if oracle:
-            # A marker lying on the object is part of what the top camera sees of it.
-            self.truth.top_view(depth, (seg == self.obj.body) | (seg == self.rig.cavity_marker), cam)
+            # A marker lying on the object is part of what the cameras see of it.
+            self.truth.table_view(camera, depth, (seg == self.obj.body) | (seg == self.rig.cavity_marker), cam)
         if self.variation is not None:
             rgb, depth = self._vary_capture(rgb, depth, cam, camera, index)
         noise = self.cfg.depth_noise

@@ -10,7 +10,8 @@ quantities of :meth:`TruthTracker.values`:
   extent_along, extent_across (m, the rendered body's extent along and across the side
   camera's view in its placed pose, yaw included), cavity_depth (m), capacity (ml, the
   cavity's volume below the rim), top_area (m², the outline of the top 2 cm), mass (kg),
-  oracle_flatness (from a noise-free labelled top view);
+  oracle_flatness (from noise-free labelled top and side views, counted as the extractor
+  counts, see :mod:`rocs.properties.flatness`);
 * press: deformation (m, the object's own, at the stop), pad_compression (m), press_force
   (N), contact_tool_z (m, plate height at first contact);
 * ramp: onset_angle (rad, ramp angle when the object first moved 2 mm or turned relative
@@ -37,10 +38,12 @@ class TruthTracker:
 
     def __init__(self) -> None:
         self._truth: dict[str, float] = {}
+        self._views: dict[str, tuple] = {}
 
     def placed(self) -> None:
         """A new placement: nothing is known of it yet."""
         self._truth = {}
+        self._views = {}
 
     def on_table(self, obj: ObjectModel, yaw: float) -> None:
         """The object stands on the table at ``yaw`` radians."""
@@ -52,9 +55,14 @@ class TruthTracker:
              "capacity": obj.capacity * 1e6, "top_area": obj.top_area}
         )
 
-    def top_view(self, depth: np.ndarray, seen: np.ndarray, cam) -> None:
-        """A noise-free top view: ``depth`` (h, w) metres and the object's pixels ``seen``."""
-        self._truth["oracle_flatness"] = oracle_flatness(depth, seen, cam)
+    def table_view(self, camera: str, depth: np.ndarray, seen: np.ndarray, cam) -> None:
+        """A noise-free view by the table's ``"top"`` or ``"side"`` camera: ``depth`` (h, w)
+        metres and the object's pixels ``seen``. The oracle flatness is taken when both
+        are in, whichever comes first."""
+        self._views[camera] = (depth, seen, cam)
+        if "top" in self._views and "side" in self._views:
+            self._truth["oracle_flatness"] = oracle_flatness(*self._views["top"], beside=self._views["side"])
+            self._views = {}
 
     def pressed(self, force: float, tool_height: Callable[[], float], stiffness: float, pad_stiffness: float) -> None:
         """After a step under the press: the plate's force on the object's cap, newtons;
@@ -119,8 +127,22 @@ def _one_sided(pts: np.ndarray, mask: np.ndarray, axis: int) -> tuple[np.ndarray
     return np.where(use_f[..., None], fwd, bwd), ok_f | ok_b
 
 
+def _world_points(depth: np.ndarray, mask: np.ndarray, cam) -> tuple[np.ndarray, np.ndarray]:
+    """The world points of the window around ``mask`` (one pixel of margin): ``(points,
+    mask)``, shapes (h', w', 3) and (h', w')."""
+    rows, cols = np.nonzero(mask)
+    r0, r1 = max(rows.min() - 1, 0), min(rows.max() + 2, mask.shape[0])
+    c0, c1 = max(cols.min() - 1, 0), min(cols.max() + 2, mask.shape[1])
+    depth, mask = depth[r0:r1, c0:c1], mask[r0:r1, c0:c1]
+    v, u = np.mgrid[r0:r1, c0:c1]
+    x = (u - cam.cx) / cam.fx * depth
+    y = (v - cam.cy) / cam.fy * depth
+    T = cam.world_from_camera
+    return np.stack([x, y, depth], axis=-1) @ T[:3, :3].T + T[:3, 3], mask
+
+
 def oracle_flatness(
-    depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02, max_tilt_deg: float = 10.0, agreement: float = 0.95
+    depth: np.ndarray, mask: np.ndarray, cam, band: float = 0.02, max_tilt_deg: float = 10.0, agreement: float = 0.95, beside: tuple | None = None
 ) -> float:
     """Flatness from a noise-free labelled top view: the paper's ``|plane points| / |object
     points|``, 0 when fewer than ``agreement`` of the plane points' normals agree.
@@ -130,24 +152,19 @@ def oracle_flatness(
     below the highest one (the top level, as the extractor's RANSAC band finds it), every
     one of them counted. Normals are per pixel from one-sided differences on the pixel's
     own surface (see :func:`_one_sided`); pixels without an object neighbour in a direction
-    have no normal and are left out of the agreement test only.
+    have no normal and are left out of the agreement test only. ``beside``, another
+    camera's noise-free labelled view, is counted as the extractor counts the side camera's
+    points: its pixels in the top band are plane points, all of them object points.
 
     Args:
         depth: noise-free depth, shape (h, w), metres along the optical axis.
         mask: object pixels, shape (h, w), bool.
         cam: the top camera (``CameraModel``).
+        beside: ``(depth, mask, cam)`` of the side camera's view, or None.
     """
     if mask.sum() < 10:
         return 0.0
-    rows, cols = np.nonzero(mask)
-    r0, r1 = max(rows.min() - 1, 0), min(rows.max() + 2, mask.shape[0])
-    c0, c1 = max(cols.min() - 1, 0), min(cols.max() + 2, mask.shape[1])
-    depth, mask = depth[r0:r1, c0:c1], mask[r0:r1, c0:c1]
-    v, u = np.mgrid[r0:r1, c0:c1]
-    x = (u - cam.cx) / cam.fx * depth
-    y = (v - cam.cy) / cam.fy * depth
-    T = cam.world_from_camera
-    pts = np.stack([x, y, depth], axis=-1) @ T[:3, :3].T + T[:3, 3]
+    pts, mask = _world_points(depth, mask, cam)
     du, ok_u = _one_sided(pts, mask, axis=1)
     dv, ok_v = _one_sided(pts, mask, axis=0)
     n = np.cross(du, dv)
@@ -161,4 +178,9 @@ def oracle_flatness(
     level = np.abs(n[tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
     if level.mean() < agreement:
         return 0.0
-    return float(region.sum() / mask.sum())
+    plane, seen = int(region.sum()), int(mask.sum())
+    if beside is not None and beside[1].any():
+        side_pts, side_mask = _world_points(*beside)
+        plane += int((side_mask & (side_pts[..., 2] >= top - band)).sum())
+        seen += int(side_mask.sum())
+    return float(plane / seen)

@@ -23,7 +23,7 @@ Truths, per observation (``Store.ground_truth()`` rows):
         than the sanitizing rule's ``hollowness_min_depth`` (1 cm by default) of the
         extracting run's config; rigidity: ``deformation / height``;
     roughness: ``onset_angle / (pi / 2)``, by ``onset_mode`` (slide, roll, tip);
-    flatness: ``oracle_flatness`` (noise-free labelled top view);
+    flatness: ``oracle_flatness`` (noise-free labelled top and side views, counted as the extractor counts them);
     the absolute extensions: ``cavity_depth`` (0 below the same 1 cm rule), ``top_area``
         (m², the outline of the top 2 cm) and ``capacity`` (ml, the cavity below the rim,
         compared for cavities the rule keeps), the last two as errors relative to the truth.

@@ -8,7 +8,8 @@ within one inlier distance of the object's top, and the plane's points are the t
 points near it, so that a cup's cavity floor, which holds more points than its rim, is not
 mistaken for the top of the cup. Normals come from neighbourhoods of about 2 cm: at the
 twin's and the Xtion's depth noise (2 mm and 3 mm quantisation steps at 1 m) smaller ones
-scatter by more than the tolerance on a perfectly flat face.
+scatter by more than the tolerance on a perfectly flat face. Flatness counts the side
+camera's points against the plane as well (``beside``; see :mod:`rocs.properties.flatness`).
 """
 
 from __future__ import annotations
@@ -43,6 +44,11 @@ class TopPlane:
         top: height of the object's highest point above the table, metres.
         on_plane: which object points are the plane points, boolean, shape
             (object_points,); None when not kept.
+        beside_plane_points, beside_points: the same counts in the object's points as
+            another camera sees them (``beside`` of :func:`top_level_plane`), against this
+            plane; 0 when there is none.
+        beside_on_plane: which of those are plane points, shape (beside_points,); None
+            when there is none.
     """
 
     plane_points: int
@@ -51,6 +57,14 @@ class TopPlane:
     tilt: float
     top: float
     on_plane: np.ndarray | None = None
+    beside_plane_points: int = 0
+    beside_points: int = 0
+    beside_on_plane: np.ndarray | None = None
+
+    @property
+    def flatness(self) -> float:
+        """Plane points over object points, over every view counted (paper Eq. 2)."""
+        return (self.plane_points + self.beside_plane_points) / (self.object_points + self.beside_points)
 
 
 def surface_normals(
@@ -109,12 +123,16 @@ def top_level_plane(
     seed: int,
     normal_radius: float,
     normal_angle: float,
+    beside: Cloud | None = None,
 ) -> TopPlane:
     """Find the top-level plane of an object seen from above and measure its normals' agreement.
 
     Args:
         obj: the object's points from the top camera.
         table: the table under it.
+        beside: the object's points as another camera sees them (the side camera), in the
+            same world frame; they are counted as plane points (in the top band and near
+            the plane) or object points, but neither find the plane nor vote on its normals.
         leaf: voxel leaf of RANSAC and the normals, metres; points are counted per
             depth pixel.
         threshold: RANSAC inlier distance, metres (also the depth of the top band).
@@ -149,4 +167,10 @@ def top_level_plane(
         share = float(np.average(agrees, weights=grid.counts[tested]))
     plane_pixels = on_plane[grid.voxel_of_point]
     tilt = float(np.arccos(min(1.0, abs(float(plane.normal @ table.plane.normal)))))
-    return TopPlane(int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels)
+    beside_on_plane = None
+    if beside is not None:
+        beside_on_plane = (table.height(beside.points) >= top - threshold) & (np.abs(plane.distance(beside.points)) <= threshold)
+    return TopPlane(
+        int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels,
+        0 if beside is None else int(beside_on_plane.sum()), 0 if beside is None else len(beside), beside_on_plane,
+    )

@@ -1,5 +1,18 @@
 """Flatness ``fl = |p| / |o|`` from the top-level plane (paper Eq. 2).
 
+The paper defines flatness as the area of an object's greatest plane over its overall
+surface area. From straight above a prism shows nothing but its top, so the top camera
+alone would give every box, book and tray 1. The object's points are counted over both
+cameras' views: the top camera finds the plane and tests its normals
+(:func:`rocs.features.top_level_plane`); the side camera's points count as plane points
+where they lie in the top band near that plane, and as object points otherwise. The real
+robot's values say it counted so: with the side camera e = 21 deg above the table, a box l
+deep along the side camera's axis, w wide and h high shows ``(1 + sin e) l w`` of top
+against ``cos e h w`` of front face, so ``fl = l / (l + 0.684 h)``. Over the 60 books,
+boxes, sponges and trays of the RoCS dataset this prediction, with no parameter fitted,
+has a correlation of 0.97 with the published instance means and a mean error of 0.059
+(``tests/dataset/test_dataset_flatness_views.py``).
+
 Sanitizing rule (paper): a candidate plane whose points' normals agree with it for fewer
 than 95 % of them is rejected, and flatness is 0.
 """
@@ -29,4 +42,4 @@ def extract(features: TopPlane, params: ExtractionConfig) -> PropertyValue:
             f"fewer than {params.normal_agreement:.0%}",
             0.0,
         )
-    return PropertyValue.ok(NAME, min(1.0, features.plane_points / features.object_points))
+    return PropertyValue.ok(NAME, min(1.0, features.flatness))

@@ -62,18 +62,25 @@ def test_closed_box_is_flat_and_not_hollow():
     value, status, reason = result.values[("hollowness", "hollowness")]
     assert (value, status) == (0.0, Status.SANITIZED) and "below 1.0 cm" in reason
     flat, status, _ = result.values[("flatness", "flatness")]
-    assert status == Status.OK and flat > 0.85
+    # Both views count (rocs.properties.flatness): the top, seen whole from above and
+    # foreshortened from the side (21 deg up), against the side camera's front face, whose
+    # upper 2 cm lie in the plane's inlier band. The box is 16 cm deep along the side view.
+    up = math.atan2(0.45 - 0.06, 1.0)
+    top, front, band = (1 + math.sin(up)) * 0.16, math.cos(up) * 0.06, math.cos(up) * 0.02
+    assert status == Status.OK and flat == pytest.approx((top + band) / (top + front), abs=0.03)
 
 
-def test_reference_marker_hidden_from_the_side_fails_size_and_hollowness_only():
+def test_reference_marker_hidden_from_the_side_fails_size_flatness_and_hollowness_only():
     scene = Scene(boxes=[Box((-0.08, -0.10, 0.0), (0.08, 0.10, 0.06))], markers=[Marker(REF, (0.0, -0.33, 0.0)), Marker(CAV, (0.0, 0.0, 0.06))])
     result = extract(observation("visual", visual(scene, side_marker=False)), PARAMS)
     v = result.values
     assert v[("size", "width")] == (None, Status.FAILED, "reference marker 0 not seen by the side camera")
     assert v[("extent", "height")][:2] == (None, Status.FAILED)
     assert v[("hollowness", "hollowness")][1] == Status.FAILED and "needs the object height" in v[("hollowness", "hollowness")][2]
-    assert v[("flatness", "flatness")][1] == Status.OK
-    assert result.status == Status.OK and result.context == {}
+    # Flatness counts the side camera's points too: from the top alone it would be another quantity.
+    assert v[("flatness", "flatness")] == (None, Status.FAILED, "needs the side camera's view of the object too: reference marker 0 not seen by the side camera")
+    # Every physical property of the experiment failed, so the observation did.
+    assert result.status == Status.FAILED and result.context == {}, (result.status, result.reason)
 
 
 def test_rigidity_needs_the_visual_height_and_uses_it():

@@ -53,7 +53,7 @@ def _points(cloud) -> np.ndarray:
 
 def test_open3d_reads_every_file_as_written(inspected):
     _, found, clouds = inspected
-    assert set(clouds) == {f"{camera}_{part}" for camera in ("side", "top") for part in ("scene", "table", "object")} | {"top_plane"}
+    assert set(clouds) == {f"{camera}_{part}" for camera in ("side", "top") for part in ("scene", "table", "object")} | {"top_plane", "side_plane"}
     for f in found["files"]:
         cloud = clouds[f["name"]]
         assert len(cloud.points) == f["points"] > 0 and cloud.has_colors()
@@ -72,10 +72,14 @@ def test_object_clouds_are_what_the_stored_values_measured(inspected):
     assert np.ptp(along) == pytest.approx(stored[("extent", "length")], abs=1e-12)
     assert 0 < stored[("extent", "width")] - np.ptp(across) < 0.005
     plane, top = found["top_plane"], _points(clouds["top_object"])
-    on_plane = _points(clouds["top_plane"])
+    on_plane, side_on_plane = _points(clouds["top_plane"]), _points(clouds["side_plane"])
     assert (len(on_plane), len(top)) == (plane["plane_points"], plane["object_points"])
-    assert len(on_plane) < len(top) and len(on_plane) / len(top) == pytest.approx(stored[("flatness", "flatness")], abs=1e-15)
+    assert (len(side_on_plane), len(side)) == (plane["beside_plane_points"], plane["beside_points"])
+    # Flatness counts both cameras' points (rocs.properties.flatness).
+    counted = (len(on_plane) + len(side_on_plane)) / (len(top) + len(side))
+    assert 0 < len(side_on_plane) < len(side) and counted == pytest.approx(stored[("flatness", "flatness")], abs=1e-15)
     assert {tuple(p) for p in on_plane} <= {tuple(p) for p in top}
+    assert {tuple(p) for p in side_on_plane} <= {tuple(p) for p in side}
 
 
 def test_table_points_lie_on_the_table_and_objects_above_it(inspected):

@@ -137,3 +137,26 @@ def test_oracle_rejects_a_round_top_and_counts_only_the_top_level():
     depth = _depth_of(step, cam, levels=(0.0, 0.03, 0.08))
     mask = depth < 0.99
     assert oracle_flatness(depth, mask, cam) == pytest.approx(0.5, abs=0.03)
+
+
+def test_oracle_counts_a_second_view_against_the_top_level():
+    """As the extractor counts the side camera's points (rocs.properties.flatness): another
+    view's pixels in the top band are plane points, all of them object points."""
+    cam = _camera()
+    box = lambda x, y: np.where((np.abs(x) < 0.1) & (np.abs(y) < 0.1), 0.08, 0.0)  # noqa: E731
+    depth = _depth_of(box, cam, levels=(0.0, 0.08))
+    mask = depth < 0.99
+    # The second view, here a box with a lower step, half of it at the top's level.
+    step = lambda x, y: np.where((np.abs(x) < 0.1) & (np.abs(y) < 0.1), np.where(y > 0, 0.08, 0.03), 0.0)  # noqa: E731
+    beside_depth = _depth_of(step, cam, levels=(0.0, 0.03, 0.08))
+    beside_mask = beside_depth < 0.99
+    plane_beside = beside_mask & np.isclose(beside_depth, 1.0 - 0.08)
+    expected = (mask.sum() + plane_beside.sum()) / (mask.sum() + beside_mask.sum())
+    assert oracle_flatness(depth, mask, cam, beside=(beside_depth, beside_mask, cam)) == pytest.approx(expected, abs=1e-9)
+    # About half the second view is plane (its upper half, nearer the camera, a little more).
+    assert 0.6 < expected < 0.8
+    # A rejected top stays 0 whatever the other view shows.
+    r = 0.1
+    ball = lambda x, y: np.where(x**2 + y**2 < r**2, r + np.sqrt(np.maximum(r**2 - x**2 - y**2, 0.0)), 0.0)  # noqa: E731
+    ball_depth = _depth_of(ball, cam)
+    assert oracle_flatness(ball_depth, ball_depth < 0.99, cam, beside=(depth, mask, cam)) == 0.0
