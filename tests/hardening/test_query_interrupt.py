@@ -31,12 +31,19 @@ def _solver_child(pid: int) -> int | None:
     return None
 
 
+def _interruptible() -> None:
+    # A shell without job control starts background commands (`make test &`) with SIGINT
+    # ignored, and the query would inherit that: give it the terminal's default.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
     program = tmp_path / "pigeons.lp"
     program.write_text(PIGEONHOLE)
     proc = subprocess.Popen(
         [sys.executable, "-m", "rocs", "query", str(small_run), str(program)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
+        preexec_fn=_interruptible,
     )
     try:
         deadline = time.monotonic() + 60
