@@ -154,7 +154,9 @@ def oracle_flatness(
     own surface (see :func:`_one_sided`); pixels without an object neighbour in a direction
     have no normal and are left out of the agreement test only. ``beside``, another
     camera's noise-free labelled view, is counted as the extractor counts the side camera's
-    points: its pixels in the top band are plane points, all of them object points.
+    points: of its pixels in the top band, the share whose normals are level (the top face
+    seen from the side, not the upper part of the face below its edge) are plane points,
+    and all of its pixels are object points.
 
     Args:
         depth: noise-free depth, shape (h, w), metres along the optical axis.
@@ -178,9 +180,17 @@ def oracle_flatness(
     level = np.abs(n[tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
     if level.mean() < agreement:
         return 0.0
-    plane, seen = int(region.sum()), int(mask.sum())
+    plane, seen = float(region.sum()), int(mask.sum())
     if beside is not None and beside[1].any():
         side_pts, side_mask = _world_points(*beside)
-        plane += int((side_mask & (side_pts[..., 2] >= top - band)).sum())
+        side_band = side_mask & (side_pts[..., 2] >= top - band)
+        side_du, side_ok_u = _one_sided(side_pts, side_mask, axis=1)
+        side_dv, side_ok_v = _one_sided(side_pts, side_mask, axis=0)
+        side_n = np.cross(side_du, side_dv)
+        side_n /= np.maximum(np.linalg.norm(side_n, axis=-1, keepdims=True), 1e-12)
+        side_tested = side_band & side_ok_u & side_ok_v
+        if side_tested.any():
+            side_level = np.abs(side_n[side_tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
+            plane += float(side_level.mean()) * int(side_band.sum())
         seen += int(side_mask.sum())
     return float(plane / seen)

@@ -44,11 +44,13 @@ class TopPlane:
         top: height of the object's highest point above the table, metres.
         on_plane: which object points are the plane points, boolean, shape
             (object_points,); None when not kept.
-        beside_plane_points, beside_points: the same counts in the object's points as
-            another camera sees them (``beside`` of :func:`top_level_plane`), against this
-            plane; 0 when there is none.
-        beside_on_plane: which of those are plane points, shape (beside_points,); None
-            when there is none.
+        beside_band_points, beside_points: the object's points as another camera sees
+            them (``beside`` of :func:`top_level_plane`): in the top band within the inlier
+            distance of this plane, and all; 0 when there is none.
+        beside_agreement: share of the band points whose normal agrees with the plane's,
+            which :attr:`flatness` counts as the plane's (0 when there is none).
+        beside_in_band: which of the other camera's points are in the band, shape
+            (beside_points,); None when there is none.
     """
 
     plane_points: int
@@ -57,14 +59,15 @@ class TopPlane:
     tilt: float
     top: float
     on_plane: np.ndarray | None = None
-    beside_plane_points: int = 0
+    beside_band_points: int = 0
     beside_points: int = 0
-    beside_on_plane: np.ndarray | None = None
+    beside_agreement: float = 0.0
+    beside_in_band: np.ndarray | None = None
 
     @property
     def flatness(self) -> float:
         """Plane points over object points, over every view counted (paper Eq. 2)."""
-        return (self.plane_points + self.beside_plane_points) / (self.object_points + self.beside_points)
+        return (self.plane_points + self.beside_agreement * self.beside_band_points) / (self.object_points + self.beside_points)
 
 
 def surface_normals(
@@ -131,8 +134,9 @@ def top_level_plane(
         obj: the object's points from the top camera.
         table: the table under it.
         beside: the object's points as another camera sees them (the side camera), in the
-            same world frame; they are counted as plane points (in the top band and near
-            the plane) or object points, but neither find the plane nor vote on its normals.
+            same world frame; they are counted as plane points (in the top band, near the
+            plane and with an agreeing normal) or object points, but neither find the plane
+            nor vote on its acceptance.
         leaf: voxel leaf of RANSAC and the normals, metres; points are counted per
             depth pixel.
         threshold: RANSAC inlier distance, metres (also the depth of the top band).
@@ -156,10 +160,10 @@ def top_level_plane(
     # estimates it to half a percent, at a fraction of the cost of every normal of a tray.
     tested = seeded_sample(np.nonzero(on_plane)[0], _NORMALS_SAMPLED, seed)
     share = 0.0
+    # At most _MAX_NEIGHBOURS neighbours cover the radius only on a grid that coarse;
+    # on the fine grid they would reach a fraction of it (2.5 mm voxels: 1.4 cm of 3).
+    support_leaf = max(leaf, normal_radius * math.sqrt(math.pi / _MAX_NEIGHBOURS))
     if len(tested):
-        # At most _MAX_NEIGHBOURS neighbours cover the radius only on a grid that coarse;
-        # on the fine grid they would reach a fraction of it (2.5 mm voxels: 1.4 cm of 3).
-        support_leaf = max(leaf, normal_radius * math.sqrt(math.pi / _MAX_NEIGHBOURS))
         support = voxel_grid(obj.points, support_leaf).points if support_leaf > leaf else voxels
         normals = surface_normals(support, normal_radius, obj.camera_centre, queries=voxels[tested])
         agrees = np.abs(normals @ plane.normal) >= np.cos(normal_angle)
@@ -167,10 +171,17 @@ def top_level_plane(
         share = float(np.average(agrees, weights=grid.counts[tested]))
     plane_pixels = on_plane[grid.voxel_of_point]
     tilt = float(np.arccos(min(1.0, abs(float(plane.normal @ table.plane.normal)))))
-    beside_on_plane = None
-    if beside is not None:
-        beside_on_plane = (table.height(beside.points) >= top - threshold) & (np.abs(plane.distance(beside.points)) <= threshold)
-    return TopPlane(
-        int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels,
-        0 if beside is None else int(beside_on_plane.sum()), 0 if beside is None else len(beside), beside_on_plane,
-    )
+    if beside is None:
+        return TopPlane(int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels)
+    in_band = (table.height(beside.points) >= top - threshold) & (np.abs(plane.distance(beside.points)) <= threshold)
+    # From the side camera's 21 deg the inlier band also takes in the upper 2 cm of the face
+    # below the plane's edge (the top camera, straight above, sees no such face in its
+    # band). Those points' normals lie across the plane's, so the share of band points
+    # whose normals agree is the share that are the plane's; a seeded sample estimates it.
+    checked = seeded_sample(np.nonzero(in_band)[0], _NORMALS_SAMPLED, seed)
+    beside_share = 0.0
+    if len(checked):
+        side_support = voxel_grid(beside.points, support_leaf).points
+        normals = surface_normals(side_support, normal_radius, beside.camera_centre, queries=beside.points[checked])
+        beside_share = float(np.mean(np.abs(normals @ plane.normal) >= np.cos(normal_angle)))
+    return TopPlane(int(plane_pixels.sum()), len(obj), share, tilt, top, plane_pixels, int(in_band.sum()), len(beside), beside_share, in_band)

@@ -14,8 +14,10 @@ with ``rocs acquire --keep-raw``, as PLY files (world frame, metres, RGB from th
 ``<camera>_object.ply``
     the object's points (the side ones are what the bounding box measures);
 ``top_plane.ply``, ``side_plane.ply``
-    the object's top-level plane points from each camera (flatness counts both against
-    ``top_object`` and ``side_object`` together, see :mod:`rocs.properties.flatness`).
+    the object's top-level plane points from the top camera, and the side camera's points
+    in the plane's band (flatness counts the first and the share ``beside_agreement`` of
+    the second against ``top_object`` and ``side_object`` together, see
+    :mod:`rocs.properties.flatness`).
 
 ``inspect.json`` beside them gives each file's point count and bounds and the extractor's
 own numbers (table plane, bounding box, top plane, the values and their status).
@@ -131,13 +133,14 @@ def segment_visual(observation: Observation, params: ExtractionConfig) -> Visual
     if plane is not None and top_object is not None:
         numbers["top_plane"] = {"plane_points": plane.plane_points, "object_points": plane.object_points, "agreement": plane.agreement,
                                 "tilt": plane.tilt, "top": plane.top,
-                                "beside_plane_points": plane.beside_plane_points, "beside_points": plane.beside_points}
+                                "beside_band_points": plane.beside_band_points, "beside_points": plane.beside_points,
+                                "beside_agreement": plane.beside_agreement}
         on_plane = top_object.subset(plane.on_plane)
         clouds.append(SegmentedCloud("top_plane", "top camera object points on the top-level plane", on_plane.points, _colors(observation.data.top, on_plane)))
         side_object = features.get("side_object")
-        if side_object is not None and plane.beside_on_plane is not None:
-            side_plane = side_object.subset(plane.beside_on_plane)
-            clouds.append(SegmentedCloud("side_plane", "side camera object points on the top-level plane (flatness counts them)", side_plane.points, _colors(observation.data.side, side_plane)))
+        if side_object is not None and plane.beside_in_band is not None:
+            side_plane = side_object.subset(plane.beside_in_band)
+            clouds.append(SegmentedCloud("side_plane", "side camera object points in the top-level plane's band (flatness counts the share beside_agreement of them)", side_plane.points, _colors(observation.data.side, side_plane)))
     return VisualSegmentation(clouds, numbers)
 
 

@@ -5,7 +5,9 @@ surface area. From straight above a prism shows nothing but its top, so the top 
 alone would give every box, book and tray 1. The object's points are counted over both
 cameras' views: the top camera finds the plane and tests its normals
 (:func:`rocs.features.top_level_plane`); the side camera's points count as plane points
-where they lie in the top band near that plane, and as object points otherwise. The real
+where they lie in the top band near that plane with normals along its own (the band also
+takes in the upper 2 cm of the face below the top's edge, which the side camera sees), and
+as object points otherwise. The real
 robot's values say it counted so: with the side camera e = 21 deg above the table, a box l
 deep along the side camera's axis, w wide and h high shows ``(1 + sin e) l w`` of top
 against ``cos e h w`` of front face, so ``fl = l / (l + 0.684 h)``. Over the 60 books,

@@ -63,11 +63,13 @@ def test_closed_box_is_flat_and_not_hollow():
     assert (value, status) == (0.0, Status.SANITIZED) and "below 1.0 cm" in reason
     flat, status, _ = result.values[("flatness", "flatness")]
     # Both views count (rocs.properties.flatness): the top, seen whole from above and
-    # foreshortened from the side (21 deg up), against the side camera's front face, whose
-    # upper 2 cm lie in the plane's inlier band. The box is 16 cm deep along the side view.
+    # foreshortened from the side (21 deg up), against the side camera's front face. The
+    # face's upper 2 cm lie in the plane's inlier band, but their normals leave them out of
+    # the plane. The box is 16 cm deep along the side view.
     up = math.atan2(0.45 - 0.06, 1.0)
     top, front, band = (1 + math.sin(up)) * 0.16, math.cos(up) * 0.06, math.cos(up) * 0.02
-    assert status == Status.OK and flat == pytest.approx((top + band) / (top + front), abs=0.03)
+    assert status == Status.OK and flat == pytest.approx(top / (top + front), abs=0.02)
+    assert flat < (top + band) / (top + front) - 0.04
 
 
 def test_reference_marker_hidden_from_the_side_fails_size_flatness_and_hollowness_only():

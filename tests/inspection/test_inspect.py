@@ -74,9 +74,11 @@ def test_object_clouds_are_what_the_stored_values_measured(inspected):
     plane, top = found["top_plane"], _points(clouds["top_object"])
     on_plane, side_on_plane = _points(clouds["top_plane"]), _points(clouds["side_plane"])
     assert (len(on_plane), len(top)) == (plane["plane_points"], plane["object_points"])
-    assert (len(side_on_plane), len(side)) == (plane["beside_plane_points"], plane["beside_points"])
-    # Flatness counts both cameras' points (rocs.properties.flatness).
-    counted = (len(on_plane) + len(side_on_plane)) / (len(top) + len(side))
+    assert (len(side_on_plane), len(side)) == (plane["beside_band_points"], plane["beside_points"])
+    # Flatness counts both cameras' points (rocs.properties.flatness): of the side camera's
+    # points in the band, the share whose normals agree.
+    assert 0 < plane["beside_agreement"] <= 1
+    counted = (len(on_plane) + plane["beside_agreement"] * len(side_on_plane)) / (len(top) + len(side))
     assert 0 < len(side_on_plane) < len(side) and counted == pytest.approx(stored[("flatness", "flatness")], abs=1e-15)
     assert {tuple(p) for p in on_plane} <= {tuple(p) for p in top}
     assert {tuple(p) for p in side_on_plane} <= {tuple(p) for p in side}

@@ -155,6 +155,15 @@ def test_oracle_counts_a_second_view_against_the_top_level():
     assert oracle_flatness(depth, mask, cam, beside=(beside_depth, beside_mask, cam)) == pytest.approx(expected, abs=1e-9)
     # About half the second view is plane (its upper half, nearer the camera, a little more).
     assert 0.6 < expected < 0.8
+    # In the band but not level (the upper part of a face below the top's edge, as the side
+    # camera sees it): not the plane's. Here a 17 deg slope from the top's level down to the table.
+    slope = lambda x, y: np.where((np.abs(x) < 0.1) & (np.abs(y) < 0.1), np.where(y > 0, 0.08, np.maximum(0.08 + 0.3 * y, 0.0)), 0.0)  # noqa: E731
+    sloped_depth = _depth_of(slope, cam)
+    sloped_mask = sloped_depth < 0.99
+    flat_half = sloped_mask & (sloped_depth <= 1.0 - 0.08 + 1e-4)
+    counted = oracle_flatness(depth, mask, cam, beside=(sloped_depth, sloped_mask, cam))
+    assert counted == pytest.approx((mask.sum() + flat_half.sum()) / (mask.sum() + sloped_mask.sum()), abs=0.02)
+    assert counted < oracle_flatness(depth, mask, cam, beside=(sloped_depth, sloped_mask, cam), max_tilt_deg=20.0)
     # A rejected top stays 0 whatever the other view shows.
     r = 0.1
     ball = lambda x, y: np.where(x**2 + y**2 < r**2, r + np.sqrt(np.maximum(r**2 - x**2 - y**2, 0.0)), 0.0)  # noqa: E731
