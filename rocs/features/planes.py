@@ -6,9 +6,9 @@ plane's, which rejects round tops (a ball's cap is within the inlier band of som
 but its normals fan out). "Top-level" is taken literally: RANSAC runs on the object points
 within one inlier distance of the object's top, and the plane's points are the top band's
 points near it, so that a cup's cavity floor, which holds more points than its rim, is not
-mistaken for the top of the cup. Normals come from neighbourhoods of about 2 cm: at the
-twin's and the Xtion's depth noise (2 mm and 3 mm quantisation steps at 1 m) smaller ones
-scatter by more than the tolerance on a perfectly flat face. Flatness counts the side
+mistaken for the top of the cup. Normals come from neighbourhoods of a few centimetres
+(``normal_radius``, 3 cm): at the twin's and the Xtion's depth noise (2 mm and 3 mm
+quantisation steps at 1 m) smaller ones scatter by more than the tolerance on a flat face. Flatness counts the side
 camera's points against the plane as well (``beside``; see :mod:`rocs.properties.flatness`).
 """
 

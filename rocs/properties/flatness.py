@@ -7,13 +7,12 @@ cameras' views: the top camera finds the plane and tests its normals
 (:func:`rocs.features.top_level_plane`); the side camera's points count as plane points
 where they lie in the top band near that plane with normals along its own (the band also
 takes in the upper 2 cm of the face below the top's edge, which the side camera sees), and
-as object points otherwise. The real
-robot's values say it counted so: with the side camera e = 21 deg above the table, a box l
-deep along the side camera's axis, w wide and h high shows ``(1 + sin e) l w`` of top
-against ``cos e h w`` of front face, so ``fl = l / (l + 0.684 h)``. Over the 60 books,
-boxes, sponges and trays of the RoCS dataset this prediction, with no parameter fitted,
-has a correlation of 0.97 with the published instance means and a mean error of 0.059
-(``tests/dataset/test_dataset_flatness_views.py``).
+as object points otherwise. The real robot's values say it counted so: with the side camera
+e = 21 deg above the table, a box l deep along the side camera's axis, w wide and h high
+shows ``(1 + sin e) l w`` of top against ``cos e h w`` of front face, so
+``fl = l / (l + 0.684 h)``. Over the 60 books, boxes, sponges and trays of the RoCS dataset
+this prediction, with no parameter fitted, has a correlation of 0.97 with the published
+instance means and a mean error of 0.059 (``tests/dataset/test_dataset_flatness_views.py``).
 
 Sanitizing rule (paper): a candidate plane whose points' normals agree with it for fewer
 than 95 % of them is rejected, and flatness is 0.
