@@ -6,8 +6,8 @@ and ends this process itself, so an interrupt is handled once, in one place. It 
 outlive its parent either: a parent killed outright (SIGKILL, the OOM killer) cannot end
 it, and a program such as the pigeonhole principle keeps clasp busy for hours. So it asks
 the kernel to kill it when the parent ends (Linux's ``PR_SET_PDEATHSIG``), and holds
-itself to a CPU-time limit a little beyond the parent's wall-time limit wherever that is
-not available.
+itself to a CPU-time limit a little beyond the parent's wall-time limit, which ends it
+where prctl is not available.
 """
 
 from __future__ import annotations

@@ -127,6 +127,16 @@ def _one_sided(pts: np.ndarray, mask: np.ndarray, axis: int) -> tuple[np.ndarray
     return np.where(use_f[..., None], fwd, bwd), ok_f | ok_b
 
 
+def _pixel_normals(pts: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normals per pixel from one-sided differences (see :func:`_one_sided`), and where
+    they are defined: shapes (h, w, 3) and (h, w)."""
+    du, ok_u = _one_sided(pts, mask, axis=1)
+    dv, ok_v = _one_sided(pts, mask, axis=0)
+    n = np.cross(du, dv)
+    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    return n, ok_u & ok_v
+
+
 def _world_points(depth: np.ndarray, mask: np.ndarray, cam) -> tuple[np.ndarray, np.ndarray]:
     """The world points of the window around ``mask`` (one pixel of margin): ``(points,
     mask)``, shapes (h', w', 3) and (h', w')."""
@@ -167,14 +177,11 @@ def oracle_flatness(
     if mask.sum() < 10:
         return 0.0
     pts, mask = _world_points(depth, mask, cam)
-    du, ok_u = _one_sided(pts, mask, axis=1)
-    dv, ok_v = _one_sided(pts, mask, axis=0)
-    n = np.cross(du, dv)
-    n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+    n, defined = _pixel_normals(pts, mask)
     z = pts[..., 2]
     top = z[mask].max()
     region = mask & (z >= top - band)
-    tested = region & ok_u & ok_v
+    tested = region & defined
     if tested.sum() == 0:
         return 0.0
     level = np.abs(n[tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
@@ -184,11 +191,8 @@ def oracle_flatness(
     if beside is not None and beside[1].any():
         side_pts, side_mask = _world_points(*beside)
         side_band = side_mask & (side_pts[..., 2] >= top - band)
-        side_du, side_ok_u = _one_sided(side_pts, side_mask, axis=1)
-        side_dv, side_ok_v = _one_sided(side_pts, side_mask, axis=0)
-        side_n = np.cross(side_du, side_dv)
-        side_n /= np.maximum(np.linalg.norm(side_n, axis=-1, keepdims=True), 1e-12)
-        side_tested = side_band & side_ok_u & side_ok_v
+        side_n, side_defined = _pixel_normals(side_pts, side_mask)
+        side_tested = side_band & side_defined
         if side_tested.any():
             side_level = np.abs(side_n[side_tested][:, 2]) >= math.cos(math.radians(max_tilt_deg))
             plane += float(side_level.mean()) * int(side_band.sum())
