@@ -22,8 +22,9 @@ size_width has no parameter of its own: the twin's widths vary as the real ones 
 the sensor's foreground fattening (``edge_fattening``, not fitted) makes round objects
 widest across the view, and otherwise through the normalisation by the largest dimension.
 
-The response model is ``variance = base + gain * param^e`` (``e = 2`` for a spread,
-``1`` for a probability, 2 for the rare glare, see ``FITTED``): with the base (what placement and pixel noise give alone) small
+The response model is ``variance = base + gain * param^e`` (``e = 2`` for a spread, and
+2 for the probabilities of rare events, glare and multipath, whose full steps overshoot, see
+``FITTED``): with the base (what placement and pixel noise give alone) small
 next to the target, the update ``param *= (target / measured)^(1/e)`` (each step's factor
 held to [1/4, 4], the parameter to its bounds) converges in two to four iterations. A
 column whose real variance is 0 gets its parameter set to 0. The fitted file is written
@@ -72,7 +73,11 @@ FITTED: dict[str, tuple[tuple[str, ...], int, float, bool]] = {
     "stiffness_sigma": (("rigidity",), 2, 0.1, False),
     "side_ripple": (("size_length",), 2, 0.001, False),
     "side_offset": (("size_height",), 2, 0.002, False),
-    "multipath_probability": (("flatness",), 1, 0.2, True),
+    # A rejected plane is a rare event too (a few in a class's hundred top captures), and
+    # with flatness counted over both views (planes accepted at 0.6-0.9, not 1) a full step
+    # overshot: sponge x2.44 became x1.60 of the real variance, book x3.09 became x1.19
+    # (16 Dec, full protocol). Taken as the square root, like glare's below.
+    "multipath_probability": (("flatness",), 2, 0.2, True),
     # Glare is rarer: a few events in a class's hundred top captures, so one run's variance
     # of hollowness is a Poisson count of them and a full step overshoots (16 Dec: x5.5
     # became x0.18 in one step); it is taken as the square root, like a spread's.

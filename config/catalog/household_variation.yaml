@@ -9,6 +9,10 @@
 # --classes cup,to_go_cup --instances 10 --repetitions 10 from this file; these are the parameters the
 # second iteration measured (cup and to_go_cup cells within x3: 14/16). Measured so on the full protocol
 # (with the catalog's press-line stiffnesses): prop_mean within x2 in 8/8 columns, class cells within x3: 73/88 (83%).
+# Then (flatness counted over both views, e1f4592: the planes it accepts read lower, so a rejection moves
+# the variance less; flatness prop_mean 0.58) multipath_probability alone took one --update-from step on
+# that code's full run, with the exponent 2 of rare events (a full step overshot: x1.60 for sponges);
+# every other parameter is as it was.
 description: Repetition-to-repetition variation of the twin, fitted to the real robot's Table 2 by python -m acquisition.twin.calibrate.
 depth_ripple: 0.0005
 ripple_cell: 32
@@ -37,7 +41,7 @@ classes:
     stiffness_sigma: 0.217557
     side_ripple: 0.0
     side_offset: 0.002061
-    multipath_probability: 0.046209
+    multipath_probability: 0.081255
     glare_probability: 0.011906
   bowl:
     friction_sigma: 0.0776
@@ -58,7 +62,7 @@ classes:
     stiffness_sigma: 0.158789
     side_ripple: 0.002428
     side_offset: 0.000448
-    multipath_probability: 0.033006
+    multipath_probability: 0.040669
     glare_probability: 0.0
   paper_box:
     friction_sigma: 0.072519
@@ -72,7 +76,7 @@ classes:
     stiffness_sigma: 0.100077
     side_ripple: 0.004867
     side_offset: 0.008049
-    multipath_probability: 0.013782
+    multipath_probability: 0.023863
     glare_probability: 0.012453
   plate:
     friction_sigma: 0.081209
@@ -86,7 +90,7 @@ classes:
     stiffness_sigma: 0.172971
     side_ripple: 3.0e-06
     side_offset: 0.002659
-    multipath_probability: 0.061426
+    multipath_probability: 0.095931
     glare_probability: 0.0
   to_go_cup:
     friction_sigma: 0.083777
