@@ -25,7 +25,9 @@ from rocs.core.observation import ExperimentData, Observation, RigidityData, Rou
 from rocs.config import ExtractionConfig
 from rocs.core.errors import RocsError
 from rocs.features import (
+    Cloud,
     MeasurementError,
+    TopPlane,
     bounding_box,
     cavity_features,
     depth_to_cloud,
@@ -145,7 +147,7 @@ def _failed_extensions(experiment: str, reason: str) -> Values:
     return values
 
 
-def _flatness(plane, side_object, failures: dict[str, str], params: ExtractionConfig) -> PropertyValue:
+def _flatness(plane: TopPlane | None, side_object: Cloud | None, failures: dict[str, str], params: ExtractionConfig) -> PropertyValue:
     # Flatness counts the object's points from both cameras (see rocs.properties.flatness):
     # from the top camera alone it would be another quantity, so it fails without the side.
     if plane is None:
