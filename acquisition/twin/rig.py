@@ -45,6 +45,10 @@ CAVITY_MARKER = MarkerSpec(ARUCO_DICT, 1, 0.03)
 RAMP_MARKER = MarkerSpec(ARUCO_DICT, 2, 0.05)
 
 REFERENCE_XY = (0.0, -0.33)
+# The side camera: 1 m from the object on -x, looking a little down at it (21 deg above the
+# table), as flatness's two-view count assumes (rocs.properties.flatness).
+SIDE_CAMERA_EYE = (-1.0, 0.0, 0.45)
+SIDE_CAMERA_TARGET = (0.0, 0.0, 0.06)
 PRESS_XY = (-2.0, 0.0)
 ARM_BASE_XY = (-2.55, 0.0)
 RAMP_HINGE = (-2.0, 0.6, 0.02)
@@ -339,7 +343,7 @@ class Rig:
 
     def _camera(self, name: str) -> CameraModel:
         if name == "side":
-            pose = look_at([-1.0, 0.0, 0.45], [0.0, 0.0, 0.06], [0, 0, 1])
+            pose = look_at(list(SIDE_CAMERA_EYE), list(SIDE_CAMERA_TARGET), [0, 0, 1])
         elif name == "top":
             pose = look_at([0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [1, 0, 0])
         else:

@@ -13,11 +13,14 @@ from collections import defaultdict
 
 import numpy as np
 
+from acquisition.twin.rig import SIDE_CAMERA_EYE, SIDE_CAMERA_TARGET
 from rocs.dataset import read_rocs_dir
 from rocs_testing import REAL_DATASET
 
 FLAT_TOPPED = ("book", "metal_box", "paper_box", "plastic_box", "sponge", "tray")
-SIDE_ELEVATION = math.atan2(0.45 - 0.06, 1.0)  # the twin's side camera, as the paper's set-up places it
+# The twin's side camera, placed as the paper's set-up places it.
+_VIEW = np.subtract(SIDE_CAMERA_TARGET, SIDE_CAMERA_EYE)
+SIDE_ELEVATION = math.atan2(-_VIEW[2], math.hypot(_VIEW[0], _VIEW[1]))
 
 
 def _instance_means():

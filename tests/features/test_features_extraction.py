@@ -66,7 +66,8 @@ def test_closed_box_is_flat_and_not_hollow():
     # foreshortened from the side (21 deg up), against the side camera's front face. The
     # face's upper 2 cm lie in the plane's inlier band, but their normals leave them out of
     # the plane. The box is 16 cm deep along the side view.
-    up = math.atan2(0.45 - 0.06, 1.0)
+    axis = np.asarray(SIDE.world_from_camera)[:3, 2]  # the optical axis, world frame
+    up = math.asin(-axis[2])
     top, front, band = (1 + math.sin(up)) * 0.16, math.cos(up) * 0.06, math.cos(up) * 0.02
     assert status == Status.OK and flat == pytest.approx(top / (top + front), abs=0.02)
     assert flat < (top + band) / (top + front) - 0.04

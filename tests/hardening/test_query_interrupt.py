@@ -31,27 +31,45 @@ def _solver_child(pid: int) -> int | None:
     return None
 
 
+def _gone(pid: int) -> bool:
+    """Whether a process has ended (gone, or a zombie its parent has not reaped)."""
+    stat = Path(f"/proc/{pid}/stat")
+    try:
+        return stat.read_bytes().split()[2:3] == [b"Z"]
+    except FileNotFoundError:
+        return True
+
+
 def _interruptible() -> None:
     # A shell without job control starts background commands (`make test &`) with SIGINT
     # ignored, and the query would inherit that: give it the terminal's default.
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
+def _query_solving(small_run, tmp_path, **streams) -> tuple[subprocess.Popen, int]:
+    """``rocs query`` on the pigeonhole program, started with the default SIGINT, once its
+    solver process has started: ``(query, solver pid)``."""
     program = tmp_path / "pigeons.lp"
     program.write_text(PIGEONHOLE)
     proc = subprocess.Popen(
         [sys.executable, "-m", "rocs", "query", str(small_run), str(program)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
-        preexec_fn=_interruptible,
+        cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)}, preexec_fn=_interruptible, **streams,
     )
+    deadline = time.monotonic() + 60
+    child = None
+    while child is None and time.monotonic() < deadline and proc.poll() is None:
+        child = _solver_child(proc.pid)
+        time.sleep(0.05)
+    if child is None:
+        proc.kill()
+        proc.wait()
+    assert child is not None, "the solver process never started"
+    return proc, child
+
+
+def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
+    proc, child = _query_solving(small_run, tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        deadline = time.monotonic() + 60
-        child = None
-        while child is None and time.monotonic() < deadline and proc.poll() is None:
-            child = _solver_child(proc.pid)
-            time.sleep(0.05)
-        assert child is not None, "the solver process never started"
         time.sleep(1.5)  # well into solving
         assert proc.poll() is None, proc.communicate()
         sent = time.monotonic()
@@ -65,33 +83,14 @@ def test_sigint_ends_a_long_solve_within_one_second(small_run, tmp_path):
     assert elapsed < 1.0, f"took {elapsed:.2f} s after SIGINT"
     assert proc.returncode == 2, stderr
     assert "interrupted (Ctrl-C)" in stderr and "Traceback" not in stderr
-    assert not Path(f"/proc/{child}").exists() or b"Z" in Path(f"/proc/{child}/stat").read_bytes().split()[2:3]
-
-
-def _gone(pid: int) -> bool:
-    stat = Path(f"/proc/{pid}/stat")
-    try:
-        return stat.read_bytes().split()[2:3] == [b"Z"]
-    except FileNotFoundError:
-        return True
+    assert _gone(child)
 
 
 def test_the_solver_does_not_outlive_a_killed_query(small_run, tmp_path):
     """SIGKILL (or the OOM killer) gives the query no chance to end its solver; the solver,
     orphaned, must end itself instead of solving for hours."""
-    program = tmp_path / "pigeons.lp"
-    program.write_text(PIGEONHOLE)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "rocs", "query", str(small_run), str(program)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)},
-    )
-    child = None
+    proc, child = _query_solving(small_run, tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 60
-        while child is None and time.monotonic() < deadline and proc.poll() is None:
-            child = _solver_child(proc.pid)
-            time.sleep(0.05)
-        assert child is not None, "the solver process never started"
         time.sleep(1.0)  # the worker has read its request and is solving
         proc.kill()
         proc.wait()
@@ -103,5 +102,5 @@ def test_the_solver_does_not_outlive_a_killed_query(small_run, tmp_path):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-        if child is not None and not _gone(child):
+        if not _gone(child):
             os.kill(child, signal.SIGKILL)
